@@ -1,0 +1,505 @@
+"""The coach computer of one team (`tribots coach`), the hub of the star network (paper 3.2, 5.2).
+
+- Robots talk only to the coach over UDP (`shared.transport.LinkEndpoint`); the coach keeps each
+  robot's newest state, tells every robot about its team-mates and the team's ball 5-7 times a
+  second (latest-value), assigns roles (reliable) and forwards the captain's and other untyped
+  messages.
+- It is a client of the RefBox (the simulator's automatic referee or a real MSL RefBox) and
+  forwards every command reliably to every robot of the team, also to robots not heard from yet
+  (they get the commands once they are), in order.
+- When a simulator is attached it subscribes to its truth stream, to show truth on the dashboard
+  and to measure each robot's believed pose against it. Nothing of it is sent to the robots.
+- It serves the dashboard: REST + WebSocket (FastAPI, uvicorn, in this event loop) and a Viser 3D
+  view (its own thread and port).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import bisect
+import json
+import logging
+import math
+import signal
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from coach_server.refbox_client import RefBoxClient
+from coach_server.roles import RobotSituation, RoleAssigner
+from dashboard.models import (
+    BallView,
+    LinkStats,
+    PoseRobot,
+    PoseView,
+    RefereeEvent,
+    RefereeView,
+    RobotView,
+    TeamSnapshot,
+    TruthView,
+)
+from shared.clock import make_clock
+from shared.config import TribotsConfig
+from shared.geometry import team_sign, to_team_frame
+from shared.messages import BallMsg, MateMsg, RefereeMsg, RobotStateMsg, RoleMsg, TeamStateMsg, TextMsg, dump, parse
+from shared.simlink import MonitorFrame
+from shared.transport import Address, LinkEndpoint, SecureEndpoint, open_endpoint
+from shared.wire import Datagram, Kind, key_bytes
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class RobotRecord:
+    number: int
+    state: RobotStateMsg | None = None
+    heard: float | None = None  # coach clock of the newest state
+    role: str = ""
+    malformed: int = 0
+    pose_errors: list[float] = field(default_factory=list)
+    ball_errors: list[float] = field(default_factory=list)
+    texts_from: int = 0
+
+
+class MonitorEndpoint(SecureEndpoint):
+    """Receives the simulator's truth stream (subscribing once a second)."""
+
+    def __init__(self, coach: "CoachServer", key: bytes) -> None:
+        super().__init__(key, sender_id=40 + (0 if coach.team == "blue" else 1), clock=coach.clock, accepted_senders=range(0, 1))
+        self.coach = coach
+
+    def on_datagram(self, dg: Datagram, addr: Address) -> None:
+        if dg.kind != Kind.MONITOR_FRAME:
+            raise ValueError(f"unexpected datagram kind {dg.kind}")
+        self.coach.on_monitor(MonitorFrame.from_dict(dg.payload))
+
+
+class CoachServer:
+    def __init__(self, cfg: TribotsConfig, team: str, stats_path: str | None = None, use_sim: bool = True, dashboard: bool = True) -> None:
+        self.cfg, self.team = cfg, team
+        self.tc = cfg.team(team)
+        self.mode = cfg.game.mode
+        self.clock = make_clock(self.mode)
+        self.numbers = list(range(1, cfg.game.team_size + 1))
+        self.link = LinkEndpoint(key_bytes(self.tc.key), 0, self.clock, accepted_senders=range(1, 16), seed=cfg.game.seed)
+        for n in self.numbers:
+            self.link.add_peer(n, None, cfg.link_impairment(team, n, "down"))
+        self.robots: dict[int, RobotRecord] = {n: RobotRecord(n) for n in self.numbers}
+        self.roles = RoleAssigner()
+        self.captain: int | None = None
+        self.referee_log: list[RefereeMsg] = []
+        self.score = {"blue": 0, "yellow": 0}
+        self.second_half = False
+        self.phase = "stopped"
+        self.use_sim = use_sim
+        self.dashboard = dashboard
+        self.monitor = MonitorEndpoint(self, key_bytes(cfg.sim.key)) if use_sim else None
+        self.truth: deque[MonitorFrame] = deque(maxlen=400)
+        self.truth_times: deque[float] = deque(maxlen=400)
+        refbox = self.tc.refbox or f"{cfg.sim.host}:{cfg.sim.refbox_port}"
+        host, _, port = refbox.rpartition(":")
+        self.refbox = RefBoxClient(host or "127.0.0.1", int(port), self.on_referee, self.worldstate)
+        self.stats_path = stats_path
+        self.stop_requested = False
+        self.http_port: int | None = None
+        self.viser_port: int | None = None
+        self.viser = None
+        self.texts: deque[TextMsg] = deque(maxlen=100)
+        self.ball: BallMsg | None = None
+        self._stop_event = asyncio.Event()
+
+    # -- robots ------------------------------------------------------------------------------------
+    def active(self, n: int) -> bool:
+        r = self.robots.get(n)
+        return r is not None and r.heard is not None and self.clock() - r.heard <= self.cfg.coach.inactive_after_s
+
+    def _take_messages(self) -> None:
+        inbox = self.link.inbox
+        while inbox:
+            m = inbox.popleft()
+            rec = self.robots.get(m.peer)
+            if rec is None:
+                log.warning("message from robot %d, which is not in this team of %d", m.peer, len(self.numbers))
+                continue
+            try:
+                msg = parse(m.type, m.payload)
+            except ValueError as e:
+                rec.malformed += 1
+                log.warning("dropped a %r message from robot %d: %s", m.type, m.peer, e)
+                continue
+            if isinstance(msg, RobotStateMsg):
+                if msg.number != m.peer:
+                    rec.malformed += 1
+                    log.warning("robot %d sent the state of robot %d; dropped", m.peer, msg.number)
+                    continue
+                rec.state, rec.heard = msg, self.clock()
+                self._measure(rec, msg)
+            elif isinstance(msg, TextMsg):
+                rec.texts_from += 1
+                self.relay_text(TextMsg(sender=m.peer, to=msg.to, text=msg.text))
+            else:
+                rec.malformed += 1
+                log.warning("robot %d sent a %s, which robots do not send", m.peer, m.type)
+
+    def relay_text(self, msg: TextMsg) -> None:
+        """Untyped messages: to the coach, to one robot, or to all (but the sender)."""
+        self.texts.append(msg)
+        if msg.to == "coach":
+            return
+        targets = self.numbers if msg.to == "all" else [msg.to] if msg.to in self.robots else []
+        for n in targets:
+            if n != msg.sender:
+                self.link.send_reliable(n, "text", dump(msg))
+
+    def _fuse_ball(self) -> None:
+        """The team's ball: the freshest confident own observation among the active robots."""
+        best: tuple[float, BallMsg] | None = None
+        now = self.clock()
+        for n in self.numbers:
+            r = self.robots[n]
+            if not self.active(n) or r.state is None or r.state.ball is None:
+                continue
+            b = r.state.ball
+            age = b.age + (now - (r.heard or now))
+            score = b.confidence * (1.0 if r.state.ball_seen else 0.3) / (1.0 + age)
+            if best is None or score > best[0]:
+                best = (score, b.model_copy(update={"age": min(age, 1e5)}))
+        self.ball = best[1] if best else None
+
+    def _choose_captain(self) -> None:
+        """The robot in ball possession leads; of two claims, the one whose ball is nearer to the
+        team's ball (then the lower number) wins, the same way for every party."""
+        claims = [
+            self.robots[n] for n in self.numbers if self.active(n) and self.robots[n].state and self.robots[n].state.ball_possession
+        ]
+        if not claims:
+            self.captain = None
+            return
+        b = self.ball
+
+        def key(r: RobotRecord) -> tuple[float, int]:
+            s = r.state
+            assert s is not None
+            d = math.hypot(s.x - b.x, s.y - b.y) if b is not None else 0.0
+            return (round(d, 1), r.number)
+
+        self.captain = min(claims, key=key).number
+
+    def _assign_roles(self) -> None:
+        active = [RobotSituation(n, self.robots[n].state.x, self.robots[n].state.y) for n in self.numbers if self.active(n) and self.robots[n].state]
+        before = self.roles.epoch
+        roles = self.roles.assign(active, (self.ball.x, self.ball.y) if self.ball else None)
+        if self.roles.epoch != before:
+            for n, role in roles.items():
+                if self.robots[n].role != role:
+                    self.robots[n].role = role
+                    self.link.send_reliable(n, "role", dump(RoleMsg(role=role, epoch=self.roles.epoch)))
+
+    def _send_team_state(self) -> None:
+        now = self.clock()
+        mates = []
+        for n in self.numbers:
+            r = self.robots[n]
+            if self.active(n) and r.state is not None:
+                s = r.state
+                mates.append(MateMsg(number=n, x=s.x, y=s.y, phi=s.phi, vx=s.vx, vy=s.vy, role=r.role or s.role,
+                                     ball_possession=s.ball_possession, age=max(0.0, now - (r.heard or now))))
+        msg = dump(TeamStateMsg(time=now, mates=mates, ball=self.ball, captain=self.captain))
+        for n in self.numbers:
+            self.link.send_latest(n, "team", "team_state", msg)
+
+    def exchange(self) -> None:
+        """One exchange of the coach: 5-7 times a second."""
+        self._take_messages()
+        self._fuse_ball()
+        self._choose_captain()
+        self._assign_roles()
+        self._send_team_state()
+
+    # -- referee -----------------------------------------------------------------------------------
+    def on_referee(self, command: str, target: str, robot_id: int | None) -> None:
+        msg = RefereeMsg(index=len(self.referee_log), command=command, target=target, robot_id=robot_id, time=self.clock())
+        self.referee_log.append(msg)
+        if command == "SECOND_HALF":
+            self.second_half = True
+        elif command == "GOAL":
+            scorer = self.team if target == "own" else ("yellow" if self.team == "blue" else "blue")
+            self.score[scorer] += 1
+        if command == "START":
+            self.phase = "running"
+        elif command in ("STOP", "HALF_TIME", "END_GAME", "GAMEOVER"):
+            self.phase = "stopped" if command == "STOP" else "ended" if command in ("END_GAME", "GAMEOVER") else "half_time"
+        elif command not in ("FIRST_HALF", "SECOND_HALF", "GOAL"):
+            self.phase = "set_piece"
+        data = dump(msg)
+        for n in self.numbers:
+            self.link.send_reliable(n, "referee", data)
+        log.info("referee: %s (%s)", command, target)
+
+    def worldstate(self) -> dict[str, Any]:
+        """The team's world state for the RefBox (MSLWMD schema)."""
+        robots = []
+        now = self.clock()
+        for n in self.numbers:
+            r = self.robots[n]
+            if r.state is None:
+                continue
+            s = r.state
+            robots.append({
+                "id": n,
+                "pose": [round(s.x, 3), round(s.y, 3), round(s.phi, 3)],
+                "targetPose": [round(s.x, 3), round(s.y, 3), round(s.phi, 3)],
+                "velocity": [round(s.vx, 3), round(s.vy, 3), round(s.omega, 3)],
+                "intention": s.behavior or r.role,
+                "batteryLevel": 100.0,
+                "ballEngaged": 1 if s.ball_possession else 0,
+            })
+        balls = []
+        if self.ball is not None:
+            b = self.ball
+            balls.append({"position": [b.x, b.y, b.z], "velocity": [b.vx, b.vy, 0.0], "confidence": b.confidence})
+        age = min((now - r.heard for r in self.robots.values() if r.heard is not None), default=0.0)
+        return {
+            "type": "worldstate",
+            "teamName": self.team,
+            "intention": "attack" if self.captain is not None else "defend",
+            "robots": robots,
+            "balls": balls,
+            "obstacles": [],
+            "ageMs": int(max(0.0, age) * 1000),
+        }
+
+    # -- truth -------------------------------------------------------------------------------------
+    def on_monitor(self, f: MonitorFrame) -> None:
+        if self.truth and f.time <= self.truth[-1].time:
+            return
+        self.truth.append(f)
+        self.truth_times.append(f.time)
+        self.clock.update(f.time)
+
+    def truth_at(self, t: float) -> MonitorFrame | None:
+        if not self.truth:
+            return None
+        times = self.truth_times
+        i = bisect.bisect_left(times, t)
+        cands = [j for j in (i - 1, i) if 0 <= j < len(times)]
+        j = min(cands, key=lambda j: abs(times[j] - t))
+        return self.truth[j] if abs(times[j] - t) <= 0.1 else None
+
+    def _measure(self, rec: RobotRecord, s: RobotStateMsg) -> None:
+        f = self.truth_at(s.time)
+        if f is None:
+            return
+        sign = team_sign(self.team, f.second_half)
+        for r in f.robots:
+            if r.team == self.team and r.number == s.number:
+                tx, ty, _ = to_team_frame(sign, r.x, r.y, r.phi)
+                rec.pose_errors.append(math.hypot(tx - s.x, ty - s.y))
+                break
+        if s.ball is not None and s.ball_seen:
+            bx, by = (f.ball[0], f.ball[1]) if sign > 0 else (-f.ball[0], -f.ball[1])
+            rec.ball_errors.append(math.hypot(bx - s.ball.x, by - s.ball.y))
+
+    # -- dashboard ---------------------------------------------------------------------------------
+    def _sign(self) -> float:
+        return team_sign(self.team, self.second_half)
+
+    def snapshot(self) -> TeamSnapshot:
+        sign = self._sign()
+        now = self.clock()
+        latest = self.truth[-1] if self.truth else None
+        truth_pose: dict[tuple[str, int], PoseView] = {}
+        truth = None
+        if latest is not None:
+            truth_pose = {(r.team, r.number): PoseView(x=r.x, y=r.y, phi=r.phi) for r in latest.robots}
+            b = latest.ball
+            truth = TruthView(
+                ball=BallView(x=b[0], y=b[1], z=b[2], vx=b[3], vy=b[4], confidence=1.0, source="truth"),
+                robots=[PoseRobot(team=r.team, number=r.number, x=r.x, y=r.y, phi=r.phi) for r in latest.robots],
+            )
+        robots = []
+        for n in self.numbers:
+            r = self.robots[n]
+            s = r.state
+            if s is None:
+                continue
+            x, y, phi = to_team_frame(sign, s.x, s.y, s.phi)
+            vx, vy = (s.vx, s.vy) if sign > 0 else (-s.vx, -s.vy)
+            bb = None
+            if s.ball is not None:
+                bx, by = (s.ball.x, s.ball.y) if sign > 0 else (-s.ball.x, -s.ball.y)
+                bb = BallView(x=bx, y=by, z=s.ball.z, confidence=s.ball.confidence, source="own" if s.ball_seen else "team")
+            st = s.stats
+            robots.append(RobotView(
+                team=self.team, number=n, role=r.role or s.role, x=x, y=y, phi=phi, vx=vx, vy=vy,
+                behavior=s.behavior, captain=self.captain == n, ball_possession=s.ball_possession,
+                active=self.active(n), age_s=max(0.0, now - (r.heard or now)), pose_quality=s.pose_quality,
+                believed_ball=bb, truth=truth_pose.get((self.team, n)),
+                cycles=st.cycles if st else 0, deadline_misses=st.deadline_misses if st else 0,
+                compute_ms_p50=st.compute_ms_p50 if st else 0.0, compute_ms_p99=st.compute_ms_p99 if st else 0.0,
+            ))
+        ball = None
+        if self.ball is not None:
+            b = self.ball
+            bx, by = (b.x, b.y) if sign > 0 else (-b.x, -b.y)
+            ball = BallView(x=bx, y=by, z=b.z, vx=b.vx * sign, vy=b.vy * sign, confidence=b.confidence, source="team")
+        last = self.referee_log[-1] if self.referee_log else None
+        score = latest.score if latest is not None else self.score
+        return TeamSnapshot(
+            team=self.team,
+            time=latest.time if latest is not None else now,
+            mode=self.mode,
+            score=dict(score),
+            second_half=self.second_half,
+            referee=RefereeView(
+                last=last.command if last else "",
+                target=last.target if last else "",
+                phase=latest.phase if latest is not None else self.phase,
+                history=[RefereeEvent(time=m.time, command=m.command, target=m.target) for m in self.referee_log[-50:]],
+            ),
+            robots=robots,
+            ball=ball,
+            truth=truth,
+            links=self.link_stats(),
+        )
+
+    def link_stats(self) -> list[LinkStats]:
+        out = []
+        for n in self.numbers:
+            link = self.link.peers[n]
+            c = link.counters
+            rec = self.robots[n]
+            addr = f"{link.addr[0]}:{link.addr[1]}" if link.addr else None
+            rejected_up = rec.malformed + (self.link.rejected.by_sender.get(addr, 0) if addr else 0)
+            out.append(LinkStats(robot=n, direction="robot_to_coach", sent=0, delivered=c.delivered,
+                                 dropped_by_impairment=0, rejected=rejected_up, retransmitted=0))
+            out.append(LinkStats(robot=n, direction="coach_to_robot", sent=c.sent, delivered=0,
+                                 dropped_by_impairment=c.dropped_by_impairment, rejected=0, retransmitted=c.retransmitted))
+        return out
+
+    # -- running -----------------------------------------------------------------------------------
+    async def _serve_http(self) -> None:
+        import uvicorn
+
+        from dashboard.app import create_app
+
+        viser_url = f"http://{self.tc.http_host}:{self.viser_port}" if self.viser_port else None
+        app = create_app(self, title=f"tribots coach ({self.team})", ws_hz=self.cfg.coach.ws_hz, viser_url=viser_url)
+        config = uvicorn.Config(app, host=self.tc.http_host, port=self.tc.http_port, log_level="warning", lifespan="off")
+        server = uvicorn.Server(config)
+        server.install_signal_handlers = lambda: None  # type: ignore[method-assign]
+        self._http = server
+        await server.serve()
+
+    def _start_viser(self) -> None:
+        if not self.cfg.coach.viser:
+            return
+        try:
+            from dashboard.viser_view import ViserView
+
+            self.viser = ViserView(self.tc.http_host, self.tc.viser_port, team=self.team)
+            self.viser_port = self.viser.start()
+        except Exception:
+            log.exception("the Viser view could not start; the web dashboard goes on without it")
+            self.viser = None
+
+    async def run(self) -> dict[str, Any]:
+        transport, addr = await open_endpoint(self.link, self.tc.coach_host, self.tc.coach_port)
+        log.info("coach %s on udp %s:%d", self.team, *addr)
+        mon_transport = None
+        if self.monitor is not None:
+            mon_transport, _ = await open_endpoint(self.monitor, "127.0.0.1" if self.cfg.sim.host in ("127.0.0.1", "localhost") else "0.0.0.0", 0)
+        http_task = None
+        if self.dashboard:
+            self._start_viser()
+            http_task = asyncio.create_task(self._serve_http())
+        self.refbox.start()
+        period = 1.0 / self.cfg.coach.exchange_hz
+        last_exchange = -math.inf
+        last_sub = -math.inf
+        last_viser = 0.0
+        try:
+            while not self.stop_requested:
+                now = self.clock()
+                wall = time.monotonic()
+                if self.monitor is not None and wall - last_sub >= 1.0:
+                    last_sub = wall
+                    self.monitor.send_to(self.monitor.pack(Kind.MONITOR_SUBSCRIBE, {"team": self.team}), (self.cfg.sim.host, self.cfg.sim.port))
+                if now - last_exchange >= period:
+                    last_exchange = now
+                    self.exchange()
+                else:
+                    self._take_messages()
+                self.link.tick()
+                if self.viser is not None and wall - last_viser >= 0.1:
+                    last_viser = wall
+                    try:
+                        self.viser.update(self.snapshot())
+                    except Exception:
+                        log.exception("Viser update failed")
+                await asyncio.sleep(0.005)
+        finally:
+            summary = self.summary()
+            if self.stats_path:
+                Path(self.stats_path).write_text(json.dumps(summary, indent=1))
+            await self.refbox.stop()
+            if getattr(self, "_http", None) is not None:
+                self._http.should_exit = True
+            if http_task is not None:
+                try:
+                    await asyncio.wait_for(http_task, 3.0)
+                except (asyncio.TimeoutError, asyncio.CancelledError, Exception):
+                    http_task.cancel()
+            if self.viser is not None:
+                try:
+                    self.viser.stop()
+                except Exception:
+                    log.exception("stopping the Viser view")
+            transport.close()
+            if mon_transport is not None:
+                mon_transport.close()
+        return summary
+
+    def summary(self) -> dict[str, Any]:
+        robots = {}
+        stats = {(s.robot, s.direction): s for s in self.link_stats()}
+        for n in self.numbers:
+            r = self.robots[n]
+            pe = np.asarray(r.pose_errors)
+            be = np.asarray(r.ball_errors)
+            robots[n] = {
+                "pose_error_m_mean": round(float(pe.mean()), 4) if pe.size else None,
+                "pose_error_m_p95": round(float(np.percentile(pe, 95)), 4) if pe.size else None,
+                "pose_error_samples": int(pe.size),
+                "ball_error_m_mean": round(float(be.mean()), 4) if be.size else None,
+                "ball_error_m_p95": round(float(np.percentile(be, 95)), 4) if be.size else None,
+                "role": r.role,
+                "up": stats[(n, "robot_to_coach")].model_dump(),
+                "down": stats[(n, "coach_to_robot")].model_dump(),
+            }
+        return {
+            "team": self.team,
+            "referee_forwarded": [{"index": m.index, "command": m.command, "target": m.target} for m in self.referee_log],
+            "refbox": {"connections": self.refbox.connections, "rejected": self.refbox.rejected, "worldstates_sent": self.refbox.worldstates_sent},
+            "rejected": {"total": self.link.rejected.total, "by_reason": self.link.rejected.by_reason},
+            "role_epochs": self.roles.epoch,
+            "robots": robots,
+        }
+
+    def request_stop(self) -> None:
+        self.stop_requested = True
+
+
+async def main_async(cfg: TribotsConfig, team: str, stats_path: str | None, use_sim: bool = True, dashboard: bool = True) -> dict[str, Any]:
+    coach = CoachServer(cfg, team, stats_path, use_sim=use_sim, dashboard=dashboard)
+    loop = asyncio.get_running_loop()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        try:
+            loop.add_signal_handler(sig, coach.request_stop)
+        except (NotImplementedError, RuntimeError):  # pragma: no cover
+            pass
+    return await coach.run()

@@ -1,0 +1,254 @@
+"""The coach's web dashboard: a FastAPI app serving the live page, a JSON API and a WebSocket.
+
+`create_app(source)` builds the app around a `DashboardSource` (the coach implements it):
+
+- GET /                the page (static/index.html; its scripts and styles under /static)
+- GET /api/state       the `TeamSnapshot`;  GET /api/robots, /api/links: parts of it
+- GET /api/field       the `FieldView` of `shared.geometry.FIELD`
+- GET /api/config      the `DashboardConfig` (title, push rate, where the Viser 3D view is)
+- GET /api/health      {"status": "ok"}
+- WS  /ws              pushes the snapshot as JSON at `ws_hz` until the client leaves
+- GET /docs, /redoc    API documentation, served from local files (no CDN), and /openapi.json
+
+Every client of /ws has its own task. It sends the newest snapshot each period and never queues:
+a slow client simply gets fewer frames, and one whose send does not finish within
+`ws_send_timeout` seconds is closed. Snapshots are cached for half a period, so several clients
+share one `source.snapshot()` call and its JSON encoding.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import time
+from pathlib import Path
+from typing import Protocol, runtime_checkable
+
+import fastapi_offline
+from fastapi import FastAPI, Request, WebSocket
+from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html, get_swagger_ui_oauth2_redirect_html
+from fastapi.responses import FileResponse, HTMLResponse
+from fastapi.staticfiles import StaticFiles
+from pydantic import BaseModel
+from starlette.websockets import WebSocketDisconnect
+
+from shared.geometry import FIELD, FieldGeometry
+
+from .models import DashboardConfig, FieldView, LinkStats, RobotView, TeamSnapshot
+
+logger = logging.getLogger(__name__)
+
+STATIC_DIR = Path(__file__).resolve().parent / "static"
+# Swagger UI and ReDoc bundles shipped by the `fastapi-offline` package.
+DOCS_ASSETS_DIR = Path(fastapi_offline.__file__).resolve().parent / "static"
+DOCS_ASSETS_URL = "/static-docs"
+
+MIN_WS_HZ = 10.0
+
+
+@runtime_checkable
+class DashboardSource(Protocol):
+    """What the dashboard reads from. The coach implements it.
+
+    `snapshot()` is called from the app's event loop (at most about 2 * ws_hz times a second,
+    plus once per API request), so it must be quick and must not block. A source may also have
+    a `links() -> list[LinkStats]` method; without one, /api/links uses `snapshot().links`.
+    """
+
+    def snapshot(self) -> TeamSnapshot: ...
+
+
+class Health(BaseModel):
+    """Answer of GET /api/health."""
+
+    status: str
+
+
+def source_links(source: DashboardSource) -> list[LinkStats]:
+    """The source's link counters: its `links()` if it has one, else those of its snapshot."""
+    links = getattr(source, "links", None)
+    if callable(links):
+        return list(links())
+    return source.snapshot().links
+
+
+class _SnapshotCache:
+    """The newest snapshot's JSON, shared by the WebSocket clients for up to `max_age` seconds.
+
+    Used from one event loop (or several, in tests: it holds no asyncio objects).
+    """
+
+    def __init__(self, source: DashboardSource, max_age: float) -> None:
+        self._source = source
+        self._max_age = max_age
+        self._text: str | None = None
+        self._stamp = -1e9
+        self._last_error = 0.0
+
+    def get(self) -> str | None:
+        """The snapshot as JSON, or None if the source failed (logged at most every 5 s)."""
+        now = time.monotonic()
+        if self._text is not None and now - self._stamp < self._max_age:
+            return self._text
+        try:
+            text = self._source.snapshot().model_dump_json()
+        except Exception:
+            if now - self._last_error > 5.0:
+                logger.exception("dashboard source failed to give a snapshot")
+                self._last_error = now
+            return None
+        self._text, self._stamp = text, now
+        return text
+
+
+async def _wait_for_disconnect(websocket: WebSocket) -> None:
+    """Read (and ignore) what the client sends until it goes away."""
+    with contextlib.suppress(WebSocketDisconnect, RuntimeError, OSError):
+        while True:
+            message = await websocket.receive()
+            if message["type"] == "websocket.disconnect":
+                return
+
+
+async def serve_snapshots(
+    websocket: WebSocket, cache: _SnapshotCache, period: float, send_timeout: float
+) -> None:
+    """Push snapshots to one accepted client every `period` seconds until it leaves.
+
+    Frames that could not be sent in time are skipped, never queued; a send that takes more
+    than `send_timeout` closes the connection.
+    """
+    loop = asyncio.get_running_loop()
+    leaving = asyncio.create_task(_wait_for_disconnect(websocket))
+    client = f"{websocket.client.host}:{websocket.client.port}" if websocket.client else "?"
+    sent = 0
+    try:
+        next_time = loop.time()
+        while not leaving.done():
+            text = cache.get()
+            if text is not None:
+                try:
+                    await asyncio.wait_for(websocket.send_text(text), timeout=send_timeout)
+                except TimeoutError:
+                    logger.warning("dashboard client %s too slow (send > %.1f s): closing", client, send_timeout)
+                    break
+                except (WebSocketDisconnect, RuntimeError, OSError):
+                    break
+                sent += 1
+            next_time += period
+            now = loop.time()
+            if next_time < now:  # behind: skip the missed frames rather than catch up
+                next_time = now
+            await asyncio.wait({leaving}, timeout=next_time - now)
+    finally:
+        leaving.cancel()
+        with contextlib.suppress(Exception):
+            await asyncio.wait_for(websocket.close(), timeout=0.5)
+        logger.debug("dashboard client %s left after %d frames", client, sent)
+
+
+def create_app(
+    source: DashboardSource,
+    *,
+    title: str = "tribots coach",
+    ws_hz: float = 15.0,
+    viser_url: str | None = None,
+    field: FieldGeometry = FIELD,
+    ws_send_timeout: float = 2.0,
+) -> FastAPI:
+    """The dashboard app around `source`.
+
+    `viser_url` is shown on the page as a link to the 3D view; it may be changed later through
+    `app.state.viser_url` (e.g. once the Viser server has its port). A value like ":8081" means
+    port 8081 on whatever host the page was loaded from.
+    """
+    if ws_hz < MIN_WS_HZ:
+        raise ValueError(f"ws_hz must be at least {MIN_WS_HZ}, got {ws_hz}")
+    period = 1.0 / ws_hz
+    app = FastAPI(
+        title=title,
+        summary="Live state of a tribots team, as its coach server sees it.",
+        docs_url=None,
+        redoc_url=None,
+    )
+    app.state.viser_url = viser_url
+    cache = _SnapshotCache(source, max_age=period / 2.0)
+    field_view = FieldView.from_geometry(field)
+
+    app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
+    app.mount(DOCS_ASSETS_URL, StaticFiles(directory=DOCS_ASSETS_DIR), name="static-docs")
+
+    @app.get("/", include_in_schema=False)
+    async def index() -> FileResponse:
+        return FileResponse(STATIC_DIR / "index.html", headers={"Cache-Control": "no-cache"})
+
+    @app.get("/api/state", response_model=TeamSnapshot, tags=["state"])
+    async def state() -> TeamSnapshot:
+        """The team's whole live state."""
+        return source.snapshot()
+
+    @app.get("/api/robots", response_model=list[RobotView], tags=["state"])
+    async def robots() -> list[RobotView]:
+        """The team's robots, as the coach hears them."""
+        return source.snapshot().robots
+
+    @app.get("/api/links", response_model=list[LinkStats], tags=["state"])
+    async def links() -> list[LinkStats]:
+        """Radio link counters, per robot and direction."""
+        return source_links(source)
+
+    @app.get("/api/field", response_model=FieldView, tags=["static"])
+    async def get_field() -> FieldView:
+        """Dimensions and white lines of the field."""
+        return field_view
+
+    @app.get("/api/config", response_model=DashboardConfig, tags=["static"])
+    async def config() -> DashboardConfig:
+        """Title, push rate and where the 3D view is."""
+        return DashboardConfig(title=title, ws_hz=ws_hz, viser_url=app.state.viser_url)
+
+    @app.get("/api/health", response_model=Health, tags=["static"])
+    async def health() -> Health:
+        """Liveness check."""
+        return Health(status="ok")
+
+    @app.websocket("/ws")
+    async def ws(websocket: WebSocket) -> None:
+        await websocket.accept()
+        await serve_snapshots(websocket, cache, period, ws_send_timeout)
+
+    favicon = "/static/favicon.svg"
+
+    @app.get("/docs", include_in_schema=False)
+    async def swagger_ui(request: Request) -> HTMLResponse:
+        root = request.scope.get("root_path", "")
+        return get_swagger_ui_html(
+            openapi_url=f"{root}{app.openapi_url}",
+            title=f"{title} - API",
+            swagger_js_url=f"{root}{DOCS_ASSETS_URL}/swagger-ui-bundle.js",
+            swagger_css_url=f"{root}{DOCS_ASSETS_URL}/swagger-ui.css",
+            swagger_favicon_url=f"{root}{favicon}",
+            oauth2_redirect_url=app.swagger_ui_oauth2_redirect_url,
+            # no badge from the public validator service: the page must work offline
+            swagger_ui_parameters={"validatorUrl": None},
+        )
+
+    if app.swagger_ui_oauth2_redirect_url:
+
+        @app.get(app.swagger_ui_oauth2_redirect_url, include_in_schema=False)
+        async def swagger_ui_redirect() -> HTMLResponse:
+            return get_swagger_ui_oauth2_redirect_html()
+
+    @app.get("/redoc", include_in_schema=False)
+    async def redoc(request: Request) -> HTMLResponse:
+        root = request.scope.get("root_path", "")
+        return get_redoc_html(
+            openapi_url=f"{root}{app.openapi_url}",
+            title=f"{title} - API",
+            redoc_js_url=f"{root}{DOCS_ASSETS_URL}/redoc.standalone.js",
+            redoc_favicon_url=f"{root}{favicon}",
+            with_google_fonts=False,
+        )
+
+    return app

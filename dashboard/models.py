@@ -1,0 +1,188 @@
+"""The dashboard's API: pydantic models of what a coach server shows about its team.
+
+Everything here is in the *global* field frame of `shared.geometry` (origin at the centre spot,
+x along the length, counter-clockwise angles), in metres, seconds and radians, whatever the
+team's own frame is: the coach converts before it fills these in.
+
+`TeamSnapshot` is the whole live state (served by GET /api/state and pushed over /ws),
+`FieldView` the static field drawing (GET /api/field), `DashboardConfig` what the page needs to
+know about its server (GET /api/config). The response models of the routes are these classes,
+so the OpenAPI schema at /openapi.json is generated from them.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from shared.geometry import FieldGeometry
+
+Team = Literal["blue", "yellow"]
+BallSource = Literal["own", "team", "truth"]
+RefereeTarget = Literal["own", "opponent", "both", ""]
+LinkDirection = Literal["robot_to_coach", "coach_to_robot"]
+
+
+class _Model(BaseModel):
+    """Base of the API models: unknown fields are an error (they would be a typo)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+
+class PoseView(_Model):
+    """A pose in the global frame."""
+
+    x: float = Field(description="m")
+    y: float = Field(description="m")
+    phi: float = Field(description="heading, rad, counter-clockwise from +x")
+
+
+class BallView(_Model):
+    """A ball position, as somebody believes it (or as the simulator knows it)."""
+
+    x: float = Field(description="m")
+    y: float = Field(description="m")
+    z: float = Field(description="height of the ball's centre above the floor, m")
+    vx: float = Field(default=0.0, description="m/s")
+    vy: float = Field(default=0.0, description="m/s")
+    confidence: float = Field(description="0..1")
+    source: BallSource = Field(
+        description="'own': this robot's camera, 'team': fused from the team, 'truth': the simulator"
+    )
+
+
+class RobotView(_Model):
+    """One robot of the team, as the coach hears it."""
+
+    team: Team
+    number: int
+    role: str = Field(description="e.g. 'goalie', 'attacker'")
+    x: float = Field(description="believed position, m")
+    y: float = Field(description="believed position, m")
+    phi: float = Field(description="believed heading, rad")
+    vx: float = Field(description="believed velocity, m/s")
+    vy: float = Field(description="believed velocity, m/s")
+    behavior: str = Field(description="the active intention path, e.g. 'attacker/approach_ball'")
+    captain: bool
+    ball_possession: bool
+    active: bool = Field(description="heard from within the last second")
+    age_s: float = Field(description="age of the newest state heard from the robot, s")
+    pose_quality: float = Field(description="self-localization quality, 0..1")
+    believed_ball: BallView | None = Field(default=None, description="the ball as this robot believes it")
+    truth: PoseView | None = Field(default=None, description="the simulator's true pose, when one is attached")
+    cycles: int = Field(description="control cycles run")
+    deadline_misses: int = Field(description="cycles that overran their deadline")
+    compute_ms_p50: float = Field(description="median compute time of a cycle, ms")
+    compute_ms_p99: float = Field(description="99th percentile compute time of a cycle, ms")
+
+
+class RefereeEvent(_Model):
+    """One referee command as the coach received it."""
+
+    time: float = Field(description="game time, s")
+    command: str
+    target: RefereeTarget
+
+
+class RefereeView(_Model):
+    """The referee box as the coach sees it."""
+
+    last: str = Field(description="last command, e.g. 'START'")
+    target: RefereeTarget = Field(description="whom the last command is for")
+    phase: str = Field(description="game phase, e.g. 'first_half'")
+    history: list[RefereeEvent] = Field(default_factory=list, description="newest last, at most ~50")
+
+
+class LinkStats(_Model):
+    """Counters of one direction of the radio link between a robot and the coach."""
+
+    robot: int
+    direction: LinkDirection
+    sent: int
+    delivered: int
+    dropped_by_impairment: int = Field(description="lost on purpose by the link impairment model")
+    rejected: int = Field(description="arrived but refused by the receiver (malformed, stale, ...)")
+    retransmitted: int
+
+
+class PoseRobot(_Model):
+    """A robot of either team from the simulator's monitor stream."""
+
+    team: Team
+    number: int
+    x: float
+    y: float
+    phi: float
+
+
+class TruthView(_Model):
+    """The simulator's truth: the ball and all robots of both teams."""
+
+    ball: BallView | None = None
+    robots: list[PoseRobot] = Field(default_factory=list)
+
+
+class TeamSnapshot(_Model):
+    """Everything the dashboard shows, at one instant."""
+
+    team: Team
+    time: float = Field(description="game time, s")
+    mode: str = Field(description="the coach's game mode")
+    score: dict[str, int] = Field(description="{'blue': n, 'yellow': m}")
+    second_half: bool
+    referee: RefereeView
+    robots: list[RobotView] = Field(default_factory=list)
+    ball: BallView | None = Field(default=None, description="the team's fused ball belief")
+    truth: TruthView | None = Field(default=None, description="None when no simulator is attached")
+    links: list[LinkStats] = Field(default_factory=list)
+
+
+class FieldView(_Model):
+    """The field, for drawing: dimensions and white markings (line centres), in metres."""
+
+    length: float
+    width: float
+    line_width: float
+    goal_width: float = Field(description="inner width, between the posts")
+    goal_depth: float
+    goal_height: float
+    post_radius: float
+    border: float = Field(description="safety area beyond the outer lines")
+    centre_circle_radius: float
+    segments: list[tuple[float, float, float, float]] = Field(description="[x0, y0, x1, y1]")
+    arcs: list[tuple[float, float, float, float, float]] = Field(
+        description="[cx, cy, r, a0, a1], counter-clockwise from a0 to a1 (rad)"
+    )
+    posts: list[tuple[float, float]] = Field(description="centres of the goal posts, [x, y]")
+
+    @classmethod
+    def from_geometry(cls, geometry: FieldGeometry) -> FieldView:
+        """The drawing of `geometry` (normally `shared.geometry.FIELD`)."""
+        segments, arcs = geometry.lines()
+        return cls(
+            length=geometry.length,
+            width=geometry.width,
+            line_width=geometry.line_width,
+            goal_width=geometry.goal_width,
+            goal_depth=geometry.goal_depth,
+            goal_height=geometry.goal_height,
+            post_radius=geometry.post_radius,
+            border=geometry.border,
+            centre_circle_radius=geometry.centre_circle_radius,
+            segments=[(s.x0, s.y0, s.x1, s.y1) for s in segments],
+            arcs=[(a.cx, a.cy, a.r, a.a0, a.a1) for a in arcs],
+            posts=[(x, y) for x, y in geometry.posts()],
+        )
+
+
+class DashboardConfig(_Model):
+    """What the page needs to know about the server that serves it."""
+
+    title: str
+    ws_hz: float = Field(description="rate of the snapshots pushed over /ws, Hz")
+    viser_url: str | None = Field(
+        default=None,
+        description="where the Viser 3D view is; a value starting with ':' is a port on the page's own host",
+    )
+

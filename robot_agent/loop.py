@@ -1,0 +1,289 @@
+"""The control and communication component (paper 3.1): the perception-action loop of one
+robot, 30 times a second, with a fixed period and per-component time accounting.
+
+Each cycle:  drivers.read -> vision.process -> world_model.update/belief -> behavior.decide
+-> drivers.write; then the coach link's timers and, 5-7 times a second, the robot's state to
+the coach. Messages from the coach are taken from the link's inbox at the start of a cycle;
+nothing waits for the network.
+
+Real time: cycles start on a fixed 33 ms grid of the wall clock and use the newest sensor frame.
+Lock-step: a cycle runs for every sensor frame (the simulator waits for the answer), on
+simulation time. A cycle whose computation exceeds the period, or that starts a whole period
+late, is a deadline miss.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import logging
+import math
+import signal
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from robot_agent import components
+from robot_agent.coach_link import CoachClient, ball_msg
+from robot_agent.drivers.sim_driver import SimDrivers
+from robot_agent.interfaces import STOP, DriveCommand, GameContext, WorldBelief
+from robot_agent.referee_state import RefereeState
+from shared.clock import make_clock
+from shared.config import TribotsConfig
+from shared.formation import start_pose
+from shared.geometry import wrap_angle
+from shared.messages import LoopStatsMsg, RobotStateMsg
+
+log = logging.getLogger(__name__)
+
+COMPONENTS = ("drivers", "vision", "world_model", "behavior", "communication")
+
+
+def default_role(number: int) -> str:
+    """The role a robot plays before the coach has said anything."""
+    return {1: "goalkeeper", 2: "attacker", 3: "defender_left", 4: "defender_right"}.get(number, "supporter")
+
+
+class CycleStats:
+    """Compute time per cycle and per component, and deadline misses."""
+
+    def __init__(self, period: float) -> None:
+        self.period = period
+        self.cycles = 0
+        self.misses = 0
+        self.compute_ms: list[float] = []
+        self.component_ms: dict[str, list[float]] = {c: [] for c in COMPONENTS}
+
+    def record(self, total_s: float, parts: dict[str, float], late_s: float = 0.0) -> None:
+        self.cycles += 1
+        self.compute_ms.append(total_s * 1000.0)
+        for k, v in parts.items():
+            self.component_ms[k].append(v * 1000.0)
+        if total_s > self.period or late_s + total_s > self.period:
+            self.misses += 1
+
+    @staticmethod
+    def pct(xs: list[float], q: float) -> float:
+        return float(np.percentile(xs, q)) if xs else 0.0
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "cycles": self.cycles,
+            "deadline_misses": self.misses,
+            "compute_ms_p50": round(self.pct(self.compute_ms, 50), 4),
+            "compute_ms_p99": round(self.pct(self.compute_ms, 99), 4),
+            "components_ms": {
+                k: {"p50": round(self.pct(v, 50), 4), "p99": round(self.pct(v, 99), 4)} for k, v in self.component_ms.items()
+            },
+        }
+
+    def message(self) -> LoopStatsMsg:
+        recent = self.compute_ms[-300:]
+        return LoopStatsMsg(
+            cycles=self.cycles,
+            deadline_misses=self.misses,
+            compute_ms_p50=round(self.pct(recent, 50), 3),
+            compute_ms_p99=round(self.pct(recent, 99), 3),
+        )
+
+
+class RobotAgent:
+    def __init__(self, cfg: TribotsConfig, team: str, number: int, stats_path: str | None = None) -> None:
+        self.cfg, self.team, self.number = cfg, team, number
+        self.mode = cfg.game.mode
+        self.clock = make_clock(self.mode)
+        rc = cfg.robot
+        self.period = rc.period_s
+        seed = cfg.game.seed * 1000 + (0 if team == "blue" else 100) + number
+        rng = np.random.default_rng(seed)
+        kw = rc.components
+
+        def build(kind: str, name: str, **extra: Any) -> Any:
+            return components.create(kind, name, **{**extra, **kw.get(name, {})})
+
+        self.camera = build("camera", rc.camera, rng=rng)
+        self.vision = build("vision", rc.vision)
+        self.world_model = build("world_model", rc.world_model, rng=np.random.default_rng(seed + 7))
+        self.behavior = build("behavior", rc.behavior, team=team, number=number)
+        tc = cfg.team(team)
+        self.drivers = SimDrivers(team, number, (cfg.sim.host, cfg.sim.port), cfg.sim.key, self.camera, self.clock)
+        self.coach = CoachClient(
+            number, (tc.coach_host, tc.coach_port), tc.key, self.clock, cfg.link_impairment(team, number, "up"), seed=seed
+        )
+        self.referee = RefereeState()
+        self.context = GameContext(team=team, number=number, role=default_role(number), referee=self.referee)
+        self.stats = CycleStats(self.period)
+        self.stats_path = stats_path
+        self.stop_requested = False
+        self.last_state_sent = -math.inf
+        self.last_command: DriveCommand = STOP
+        self.last_belief: WorldBelief | None = None
+        self.reset_pose()
+
+    def reset_pose(self) -> None:
+        self.world_model.reset_pose(*start_pose(self.number))
+
+    # -- one cycle ---------------------------------------------------------------------------------
+    def _take_coach_messages(self) -> None:
+        refs, texts, role = self.coach.poll()
+        now = self.clock()
+        for r in refs:
+            self.referee.on_command(r.command, r.target, now)
+            if r.command == "SECOND_HALF":
+                self.reset_pose()  # people carried the robot to its start spot
+        if role is not None:
+            self.context.role = role.role
+        self.context.orders = [t.text for t in texts]
+        self.context.strategy = self.coach.strategy
+        team = self.coach.team
+        self.context.captain = team.captain if team is not None else None
+
+    def cycle(self, frame: Any, late_s: float = 0.0) -> None:
+        pc = time.perf_counter
+        t0 = pc()
+        self._take_coach_messages()
+        t1 = pc()
+        data = self.drivers.read(frame)
+        t2 = pc()
+        obs = self.vision.process(data.image) if data.image is not None else None
+        t3 = pc()
+        team_info = self.coach.team_info()
+        self.world_model.update(data.odometry, obs, team_info)
+        belief = self.world_model.belief(data.time + self.cfg.robot.prediction_s)
+        self.referee.update(data.time, belief.ball)
+        t4 = pc()
+        cmd = self.behavior.decide(belief, self.context)
+        t5 = pc()
+        self.drivers.write(cmd, data.step)
+        self.world_model.note_command(cmd, data.time)
+        t6 = pc()
+        self.last_command, self.last_belief = cmd, belief
+        now = self.clock()
+        if now - self.last_state_sent >= 1.0 / self.cfg.robot.exchange_hz:
+            self.last_state_sent = now
+            self._send_state(data.time, belief)
+        self.coach.tick()
+        t7 = pc()
+        self.stats.record(
+            t7 - t0,
+            {
+                "drivers": (t2 - t1) + (t6 - t5),
+                "vision": t3 - t2,
+                "world_model": t4 - t3,
+                "behavior": t5 - t4,
+                "communication": (t1 - t0) + (t7 - t6),
+            },
+            late_s,
+        )
+
+    def _send_state(self, t: float, b: WorldBelief) -> None:
+        pts: list[tuple[float, float]] = []
+        lp = b.line_points_world
+        if lp is not None and len(lp):
+            step = max(1, len(lp) // 40)
+            pts = [(round(float(x), 2), round(float(y), 2)) for x, y in lp[::step][:40]]
+        clip = lambda v, m: max(-m, min(m, float(v)))  # noqa: E731
+        msg = RobotStateMsg(
+            number=self.number,
+            time=t,
+            x=clip(b.x, 49.0),
+            y=clip(b.y, 49.0),
+            phi=wrap_angle(b.phi),
+            vx=clip(b.vx, 19.0),
+            vy=clip(b.vy, 19.0),
+            omega=clip(b.omega, 49.0),
+            pose_quality=min(1.0, max(0.0, b.pose_quality)),
+            lost=b.lost,
+            ball=ball_msg(b.ball),
+            ball_seen=b.ball.source == "own",
+            ball_possession=b.ball_possession,
+            role=self.context.role,
+            behavior="/".join(self.behavior.intention_path())[:160],
+            stuck=b.stuck,
+            referee_received=len(self.coach.referee),
+            stats=self.stats.message(),
+            line_points=pts,
+        )
+        self.coach.send_state(msg)
+
+    # -- running -----------------------------------------------------------------------------------
+    async def run(self) -> dict[str, Any]:
+        await self.drivers.start()
+        await self.coach.start()
+        self._send_state(0.0, self.world_model.belief(0.0))
+        try:
+            if self.mode == "lockstep":
+                await self._run_lockstep()
+            else:
+                await self._run_realtime()
+        finally:
+            summary = self.summary()
+            if self.stats_path:
+                Path(self.stats_path).write_text(json.dumps(summary, indent=1))
+            self.drivers.close()
+            self.coach.close()
+        return summary
+
+    async def _run_lockstep(self) -> None:
+        while not self.stop_requested:
+            frame = await self.drivers.next_frame(timeout=0.05)
+            if frame is None:
+                self.coach.tick()  # the simulator is paused or gone: keep the link's timers going
+                continue
+            self.cycle(frame)
+
+    async def _run_realtime(self) -> None:
+        next_t = time.monotonic()
+        while not self.stop_requested:
+            next_t += self.period
+            delay = next_t - time.monotonic()
+            if delay > 0:
+                await asyncio.sleep(delay)
+            late = max(0.0, -delay)
+            if late > self.period:  # skip the cycles we cannot make up for
+                next_t = time.monotonic()
+            frame = self.drivers.take()
+            if frame is None:
+                self.coach.tick()
+                continue
+            self.cycle(frame, late)
+
+    def summary(self) -> dict[str, Any]:
+        link = self.coach.link.peers[0].counters
+        return {
+            "team": self.team,
+            "number": self.number,
+            **self.stats.summary(),
+            "frames": self.drivers.frames,
+            "frames_skipped": self.drivers.frames_skipped,
+            "referee_received": [m.index for m in self.coach.referee],
+            "referee_commands": [m.command for m in self.coach.referee],
+            "role": self.context.role,
+            "link_up": {
+                "sent": link.sent,
+                "dropped_by_impairment": link.dropped_by_impairment,
+                "retransmitted": link.retransmitted,
+            },
+            "link_down": {
+                "delivered": link.delivered,
+                "rejected": self.coach.link.rejected.total + self.coach.malformed,
+                "rejected_by_reason": self.coach.link.rejected.by_reason,
+            },
+            "sim_link_rejected": self.drivers.endpoint.rejected.total,
+        }
+
+    def request_stop(self) -> None:
+        self.stop_requested = True
+
+
+async def main_async(cfg: TribotsConfig, team: str, number: int, stats_path: str | None) -> dict[str, Any]:
+    agent = RobotAgent(cfg, team, number, stats_path)
+    loop = asyncio.get_running_loop()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        try:
+            loop.add_signal_handler(sig, agent.request_stop)
+        except (NotImplementedError, RuntimeError):  # pragma: no cover
+            pass
+    return await agent.run()

@@ -1,0 +1,362 @@
+"""UDP endpoints with authentication, replay protection and the two delivery kinds of the
+coach link (paper 3.2):
+
+- *reliable* ("safe"): acknowledged, retransmitted, delivered exactly once and in order
+  (start/stop, referee commands, roles, untyped orders);
+- *latest-value* ("unsafe"): per channel the newest value wins; never retransmitted, an older
+  value arriving after a newer one is dropped (ball and robot positions).
+
+`SecureEndpoint` is the base: it decodes, authenticates and de-duplicates datagrams and counts
+every rejection by reason and sender, never raising past the receive callback. `LinkEndpoint`
+adds the coach-link envelope:
+
+    {"ab": boot being acked, "ack": highest in-order reliable id received,
+     "r": [[rid, type, payload], ...], "l": [[channel, seq, type, payload], ...]}
+
+Nothing here blocks: sends go through the link's `Impairment` straight to the socket, received
+messages are appended to `inbox`, timers run in `tick(now)`, which the owner calls periodically
+(the robot every cycle, the coach at its exchange rate). All times come from the owner's clock, so
+lock-step runs work in simulation time.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import os
+import socket
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from shared.impairment import Impairment, ImpairmentConfig
+from shared.wire import MAX_PAYLOAD, Datagram, Kind, ReplayWindow, WireError, decode, encode, payload_size
+
+log = logging.getLogger(__name__)
+
+Address = tuple[str, int]
+
+
+def new_boot_id() -> int:
+    return int.from_bytes(os.urandom(4), "big")
+
+
+def tune_socket(sock: socket.socket, size: int = 1 << 20) -> None:
+    """Loopback drops bursts with the default buffers: ask for 1 MiB each way."""
+    for opt in (socket.SO_RCVBUF, socket.SO_SNDBUF):
+        try:
+            sock.setsockopt(socket.SOL_SOCKET, opt, size)
+        except OSError:  # pragma: no cover - platform limits
+            pass
+
+
+@dataclass
+class RejectStats:
+    total: int = 0
+    by_reason: dict[str, int] = field(default_factory=dict)
+    by_sender: dict[str, int] = field(default_factory=dict)
+
+    def add(self, reason: str, sender: str) -> None:
+        self.total += 1
+        self.by_reason[reason] = self.by_reason.get(reason, 0) + 1
+        self.by_sender[sender] = self.by_sender.get(sender, 0) + 1
+
+
+class SecureEndpoint(asyncio.DatagramProtocol):
+    """An authenticated UDP endpoint. Subclasses implement `on_datagram`."""
+
+    def __init__(self, key: bytes, sender_id: int, clock: Callable[[], float], accepted_senders: range | None = None) -> None:
+        self.key = key
+        self.sender_id = sender_id
+        self.clock = clock
+        self.boot = new_boot_id()
+        self.seq = 0
+        self.accepted_senders = accepted_senders
+        self.windows: dict[int, ReplayWindow] = {}
+        self.rejected = RejectStats()
+        self.received = 0
+        self.transport: asyncio.DatagramTransport | None = None
+        self._log_budget = 20  # rejection log lines before going quiet (counts go on)
+
+    # -- asyncio protocol ------------------------------------------------------------------------
+    def connection_made(self, transport: asyncio.BaseTransport) -> None:
+        self.transport = transport  # type: ignore[assignment]
+        sock = transport.get_extra_info("socket")
+        if sock is not None:
+            tune_socket(sock)
+
+    def error_received(self, exc: Exception) -> None:  # e.g. ICMP port unreachable on loopback
+        log.debug("socket error: %s", exc)
+
+    def datagram_received(self, data: bytes, addr: Address) -> None:
+        try:
+            dg = decode(data, self.key)
+            if self.accepted_senders is not None and dg.sender not in self.accepted_senders:
+                raise WireError("unknown_sender", f"sender id {dg.sender}")
+            win = self.windows.get(dg.sender)
+            if win is None:
+                win = self.windows[dg.sender] = ReplayWindow()
+            why = win.check(dg.boot, dg.seq, dg.timestamp)
+            if why is not None:
+                raise WireError(why, f"seq {dg.seq}")
+            self.received += 1
+            self.on_datagram(dg, addr)
+        except WireError as e:
+            self.reject(e.reason, addr, str(e))
+        except (ValueError, TypeError, KeyError, IndexError) as e:
+            self.reject("malformed", addr, f"{type(e).__name__}: {e}")
+        except Exception:  # never let a datagram kill the process
+            log.exception("error handling a datagram from %s:%s", *addr[:2])
+            self.rejected.add("internal", f"{addr[0]}:{addr[1]}")
+
+    def reject(self, reason: str, addr: Address, detail: str) -> None:
+        self.rejected.add(reason, f"{addr[0]}:{addr[1]}")
+        if self._log_budget > 0:
+            self._log_budget -= 1
+            log.warning("dropped datagram from %s:%s: %s", addr[0], addr[1], detail)
+
+    def on_datagram(self, dg: Datagram, addr: Address) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    # -- sending ---------------------------------------------------------------------------------
+    def pack(self, kind: int, payload: Any) -> bytes:
+        self.seq += 1
+        return encode(kind, self.sender_id, self.boot, self.seq, self.clock(), payload, self.key)
+
+    def send_to(self, data: bytes, addr: Address) -> None:
+        if self.transport is not None and not self.transport.is_closing():
+            try:
+                self.transport.sendto(data, addr)
+            except OSError as e:  # pragma: no cover - e.g. unreachable network
+                log.debug("send to %s failed: %s", addr, e)
+
+
+# ----------------------------------------------------------------------------------------------
+# The coach link
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass
+class Message:
+    """A message delivered by a link, in order of arrival (reliable ones in sending order)."""
+
+    peer: int
+    type: str
+    payload: Any
+    reliable: bool
+    sent_time: float  # sender's clock when the datagram carrying it was sent
+
+
+@dataclass
+class LinkCounters:
+    """Per peer: datagrams this side sent and received on the link."""
+
+    sent: int = 0  # datagrams handed to the link (before impairment)
+    dropped_by_impairment: int = 0
+    retransmitted: int = 0  # reliable messages sent again
+    delivered: int = 0  # datagrams received and accepted from this peer
+    reliable_delivered: int = 0
+    latest_superseded: int = 0  # latest-value messages dropped because a newer one had arrived
+
+
+@dataclass
+class _Pending:
+    rid: int
+    type: str
+    payload: Any
+    last_sent: float = float("-inf")
+    tries: int = 0
+
+
+class PeerLink:
+    """State of the link with one peer (one robot, or the coach)."""
+
+    def __init__(self, peer: int, addr: Address | None, impairment: Impairment) -> None:
+        self.peer = peer
+        self.addr = addr
+        self.impairment = impairment
+        self.counters = LinkCounters()
+        self.next_rid = 0
+        self.unacked: dict[int, _Pending] = {}
+        self.latest_out: dict[str, tuple[str, Any]] = {}
+        self.latest_seq = 0
+        # receive side
+        self.rx_boot: int | None = None
+        self.rx_next = 0
+        self.rx_buffer: dict[int, tuple[str, Any]] = {}
+        self.rx_latest: dict[str, int] = {}
+        self.ack_due = False
+        self.last_heard: float | None = None  # clock time of the last accepted datagram
+
+
+class LinkEndpoint(SecureEndpoint):
+    """One side of the star: the coach (many peers) or a robot (one peer, the coach, id 0)."""
+
+    RTO = 0.08  # first retransmission after 80 ms of the owner's clock
+    RTO_MAX = 0.32
+
+    def __init__(
+        self,
+        key: bytes,
+        sender_id: int,
+        clock: Callable[[], float],
+        accepted_senders: range | None = None,
+        seed: int = 0,
+        max_inbox: int = 10_000,
+    ) -> None:
+        super().__init__(key, sender_id, clock, accepted_senders)
+        self.peers: dict[int, PeerLink] = {}
+        self.inbox: deque[Message] = deque(maxlen=max_inbox)
+        self.seed = seed
+        self.on_new_address: Callable[[int, Address], None] | None = None
+
+    def add_peer(self, peer: int, addr: Address | None = None, impairment: ImpairmentConfig | None = None) -> PeerLink:
+        link = self.peers.get(peer)
+        if link is None:
+            link = self.peers[peer] = PeerLink(peer, addr, Impairment(impairment, seed=self.seed * 1009 + peer))
+        else:
+            if addr is not None:
+                link.addr = addr
+            if impairment is not None:
+                link.impairment.configure(impairment)
+        return link
+
+    # -- receiving -------------------------------------------------------------------------------
+    def on_datagram(self, dg: Datagram, addr: Address) -> None:
+        if dg.kind != Kind.COACH_LINK:
+            raise WireError("wrong_kind", f"kind {dg.kind}")
+        env = dg.payload
+        if not isinstance(env, dict):
+            raise WireError("malformed", "envelope is not an object")
+        rel = env.get("r", [])
+        lat = env.get("l", [])
+        if not isinstance(rel, list) or not isinstance(lat, list):
+            raise WireError("malformed", "r/l are not lists")
+        for item in rel:
+            if not (isinstance(item, list) and len(item) == 3 and type(item[0]) is int and isinstance(item[1], str)):
+                raise WireError("malformed", "reliable item")
+        for item in lat:
+            if not (isinstance(item, list) and len(item) == 4 and isinstance(item[0], str) and type(item[1]) is int):
+                raise WireError("malformed", "latest item")
+        link = self.peers.get(dg.sender)
+        if link is None:
+            link = self.add_peer(dg.sender)
+        if link.addr != addr:
+            link.addr = addr
+            if self.on_new_address is not None:
+                self.on_new_address(dg.sender, addr)
+        link.counters.delivered += 1
+        link.last_heard = self.clock()
+        if link.rx_boot != dg.boot:  # the peer (re)started: its reliable ids start afresh
+            link.rx_boot, link.rx_next, link.rx_buffer, link.rx_latest = dg.boot, 0, {}, {}
+        # acknowledgements of what we sent
+        ack, ab = env.get("ack"), env.get("ab")
+        if isinstance(ack, int) and ab == self.boot:
+            for rid in [r for r in link.unacked if r <= ack]:
+                del link.unacked[rid]
+        # reliable messages: in order, once
+        for rid, typ, payload in rel:
+            link.ack_due = True
+            if link.rx_next <= rid < link.rx_next + 4096 and rid not in link.rx_buffer:
+                link.rx_buffer[rid] = (typ, payload)
+        while link.rx_next in link.rx_buffer:
+            typ, payload = link.rx_buffer.pop(link.rx_next)
+            link.rx_next += 1
+            link.counters.reliable_delivered += 1
+            self.inbox.append(Message(dg.sender, typ, payload, True, dg.timestamp))
+        # latest-value messages: newer than what this channel delivered
+        for ch, lseq, typ, payload in lat:
+            if lseq <= link.rx_latest.get(ch, -1):
+                link.counters.latest_superseded += 1
+                continue
+            link.rx_latest[ch] = lseq
+            self.inbox.append(Message(dg.sender, str(typ), payload, False, dg.timestamp))
+        if link.ack_due and rel:
+            self._flush_link(link)  # acknowledge at once: the sender's timer is short
+
+    # -- sending ---------------------------------------------------------------------------------
+    def send_reliable(self, peer: int, typ: str, payload: Any, flush: bool = True) -> None:
+        link = self.peers.get(peer) or self.add_peer(peer)
+        if payload_size([0, typ, payload]) > MAX_PAYLOAD - 64:
+            raise ValueError(f"reliable message {typ} too large for one datagram")
+        link.unacked[link.next_rid] = _Pending(link.next_rid, typ, payload)
+        link.next_rid += 1
+        if flush:
+            self._flush_link(link)
+
+    def send_latest(self, peer: int, channel: str, typ: str, payload: Any, flush: bool = True) -> None:
+        link = self.peers.get(peer) or self.add_peer(peer)
+        link.latest_out[channel] = (typ, payload)
+        if flush:
+            self._flush_link(link)
+
+    def flush(self, peer: int) -> None:
+        link = self.peers.get(peer)
+        if link is not None:
+            self._flush_link(link)
+
+    def _flush_link(self, link: PeerLink, retransmit_only_due: bool = True) -> None:
+        if link.addr is None:
+            return  # no address yet: keep everything until the peer is heard from
+        now = self.clock()
+        rel: list[list[Any]] = []
+        for p in link.unacked.values():
+            rto = min(self.RTO * (1.5 ** max(0, p.tries - 1)), self.RTO_MAX)
+            if p.tries == 0 or now - p.last_sent >= rto:
+                if p.tries > 0:
+                    link.counters.retransmitted += 1
+                p.tries += 1
+                p.last_sent = now
+                rel.append([p.rid, p.type, p.payload])
+        lat: list[list[Any]] = []
+        for ch, (typ, payload) in link.latest_out.items():
+            link.latest_seq += 1
+            lat.append([ch, link.latest_seq, typ, payload])
+        link.latest_out.clear()
+        if not rel and not lat and not link.ack_due:
+            return
+        link.ack_due = False
+        base = {"ab": link.rx_boot, "ack": link.rx_next - 1}
+        # pack greedily into datagrams of at most MAX_PAYLOAD bytes
+        items = [("r", x) for x in rel] + [("l", x) for x in lat]
+        env: dict[str, Any] = {**base, "r": [], "l": []}
+        size = payload_size(env)
+        for kind, x in items:
+            s = payload_size(x) + 1
+            if size + s > MAX_PAYLOAD and (env["r"] or env["l"]):
+                self._emit(link, env, now)
+                env = {**base, "r": [], "l": []}
+                size = payload_size(env)
+            env[kind].append(x)
+            size += s
+        self._emit(link, env, now)
+
+    def _emit(self, link: PeerLink, env: dict[str, Any], now: float) -> None:
+        data = self.pack(Kind.COACH_LINK, env)
+        link.counters.sent += 1
+        before = link.impairment.stats.dropped
+        for d in link.impairment.submit(now, data):
+            self.send_to(d, link.addr)  # type: ignore[arg-type]
+        link.counters.dropped_by_impairment += link.impairment.stats.dropped - before
+
+    def tick(self) -> None:
+        """Timers: release delayed datagrams, retransmit what is unacknowledged, send due acks."""
+        now = self.clock()
+        for link in self.peers.values():
+            if link.addr is None:
+                continue
+            for d in link.impairment.due(now):
+                self.send_to(d, link.addr)
+            if link.unacked or link.ack_due:
+                self._flush_link(link)
+
+    def counters(self) -> dict[int, LinkCounters]:
+        return {p: link.counters for p, link in self.peers.items()}
+
+
+async def open_endpoint(endpoint: SecureEndpoint, host: str, port: int) -> tuple[asyncio.DatagramTransport, Address]:
+    """Bind `endpoint` to (host, port) (port 0: a free one); returns the transport and the address."""
+    loop = asyncio.get_running_loop()
+    transport, _ = await loop.create_datagram_endpoint(lambda: endpoint, local_addr=(host, port))
+    sockname = transport.get_extra_info("sockname")
+    return transport, (sockname[0], sockname[1])  # type: ignore[return-value]

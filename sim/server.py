@@ -1,0 +1,345 @@
+"""The simulator process (`tribots sim`): owns the field's truth and stands in for every robot's
+hardware (motor board, wheel encoders, camera) and for the referee.
+
+Per step of 1/30 s:
+1. apply the motor commands whose actuator latency has elapsed;
+2. advance the physics, let the automatic referee look at it, send its commands over the RefBox
+   server;
+3. send every robot its sensor frame: encoder readings and camera truth from `latency` ago, in
+   the robot's team frame;
+4. send the truth of the whole field to the coaches that subscribed (the monitor stream).
+
+Real time: steps follow the wall clock. Lock-step: the next step starts as soon as every robot
+has answered the last frame, or after `step_timeout_s`, so a lost datagram cannot stall the game.
+At the end (duration reached) the referee ends the game and the simulator runs on for a second of
+grace, so that the last commands reach everyone, then writes its result file and exits.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import logging
+import signal
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from shared.config import TribotsConfig
+from shared.formation import start_pose
+from shared.geometry import TEAMS, team_sign, to_team_frame
+from shared.simlink import CameraTruth, MonitorFrame, MotorCommand, RobotTruth, SensorFrame
+from shared.transport import Address, SecureEndpoint, open_endpoint
+from shared.wire import Datagram, Kind, key_bytes
+from sim.physics import Physics, RobotCommand
+from sim.referee import Referee, RefereeView, RobotPos
+from sim.refbox import RefBoxServer
+
+log = logging.getLogger(__name__)
+
+GRACE_S = 1.5  # simulated seconds after the end for the last messages to arrive
+
+
+@dataclass
+class RobotSlot:
+    team: str
+    number: int
+    index: int
+    addr: Address | None = None
+    answered_step: int = -2
+    commands: deque = field(default_factory=deque)  # (apply_time, RobotCommand)
+    commands_received: int = 0
+
+
+class SimEndpoint(SecureEndpoint):
+    def __init__(self, server: "SimServer", key: bytes) -> None:
+        super().__init__(key, sender_id=0, clock=server.clock_now)
+        self.server = server
+
+    def on_datagram(self, dg: Datagram, addr: Address) -> None:
+        if dg.kind == Kind.MOTOR_COMMAND:
+            cmd = MotorCommand.from_dict(dg.payload)
+            if dg.sender != (0 if cmd.team == "blue" else 16) + cmd.number:
+                raise ValueError(f"sender id {dg.sender} does not drive {cmd.team} {cmd.number}")
+            self.server.on_motor_command(cmd, addr)
+        elif dg.kind == Kind.MONITOR_SUBSCRIBE:
+            self.server.on_subscribe(dg.payload, addr)
+        else:
+            raise ValueError(f"unexpected datagram kind {dg.kind}")
+
+
+class SimServer:
+    def __init__(self, cfg: TribotsConfig, result_path: str | None = None) -> None:
+        self.cfg = cfg
+        g = cfg.game
+        self.mode = g.mode
+        self.dt = cfg.sim.step_s
+        self.rng = np.random.default_rng(g.seed)
+        self.slots: list[RobotSlot] = []
+        for team in TEAMS:
+            for n in range(1, g.team_size + 1):
+                self.slots.append(RobotSlot(team, n, len(self.slots)))
+        self.by_id = {(s.team, s.number): s for s in self.slots}
+        self.physics = Physics(len(self.slots), rng=self.rng)
+        half = g.half_length_s
+        if g.duration_s > 0:
+            half = min(half, g.duration_s / 2.0)
+        self.referee = Referee(half_length=half, duration=g.duration_s, delay=cfg.sim.set_piece_delay_s)
+        self.refbox = RefBoxServer(cfg.sim.host, cfg.sim.refbox_port)
+        self.endpoint = SimEndpoint(self, key_bytes(cfg.sim.key))
+        self.subscribers: dict[Address, float] = {}
+        self.step = 0
+        self.t = 0.0
+        self.result_path = result_path
+        self.stop_requested = False
+        self.history: deque = deque(maxlen=64)  # per step: snapshot of truth for latencies
+        self.answers = asyncio.Event()
+        self.timeouts = 0
+        self.ball_path = 0.0
+        self.robot_path = np.zeros(len(self.slots))
+        self.wall_start = 0.0
+        self.wall_elapsed = 0.0
+        self.started = False
+        self._place_all_at_start()
+
+    def clock_now(self) -> float:
+        return self.t
+
+    # -- set-up ------------------------------------------------------------------------------------
+    def _place_all_at_start(self) -> None:
+        second = self.referee.second_half
+        for s in self.slots:
+            x, y, phi = start_pose(s.number)
+            gx, gy, gphi = to_team_frame(team_sign(s.team, second), x, y, phi)
+            self.physics.place_robot(s.index, gx, gy, gphi)
+        self.physics.place_ball(0.0, 0.0)
+
+    def on_motor_command(self, cmd: MotorCommand, addr: Address) -> None:
+        slot = self.by_id.get((cmd.team, cmd.number))
+        if slot is None:
+            raise ValueError(f"no robot {cmd.team} {cmd.number} in this game")
+        slot.addr = addr
+        if cmd.step < 0:
+            return  # hello
+        slot.commands_received += 1
+        rc = RobotCommand(mode=cmd.mode, wheels=cmd.wheels, kick=cmd.kick, kick_speed=cmd.kick_speed, dribbler=cmd.dribbler)
+        slot.commands.append((self.t + self.cfg.sim.actuator_latency_s, rc))
+        if cmd.step > slot.answered_step:
+            slot.answered_step = cmd.step
+        if self.mode == "lockstep" and all(s.answered_step >= self.step for s in self.slots if s.addr is not None):
+            self.answers.set()
+
+    def on_subscribe(self, payload: object, addr: Address) -> None:
+        self.subscribers[addr] = time.monotonic()
+
+    # -- the step ----------------------------------------------------------------------------------
+    def _apply_commands(self) -> None:
+        for s in self.slots:
+            cmd = None
+            while s.commands and s.commands[0][0] <= self.t + 1e-9:
+                cmd = s.commands.popleft()[1]
+            if cmd is not None:
+                self.physics.set_command(s.index, cmd)
+
+    def _snapshot(self) -> dict:
+        p = self.physics
+        return {
+            "t": self.t,
+            "pose": p.pose.copy(),
+            "vel": p.vel.copy(),
+            "ball": p.ball_pos.copy(),
+            "ball_vel": p.ball_vel.copy(),
+            "angle": p.wheel_angle.copy(),
+            "speed": p.mean_wheel_speed.copy(),
+            "current": p.current.copy(),
+            "voltage": p.voltage.copy(),
+        }
+
+    def _past(self, latency: float) -> dict:
+        k = int(round(latency / self.dt))
+        k = min(k, len(self.history) - 1)
+        return self.history[-1 - k]
+
+    def _referee_view(self) -> RefereeView:
+        p = self.physics
+        lt = p.last_touch
+        return RefereeView(
+            time=self.t,
+            ball=(float(p.ball_pos[0]), float(p.ball_pos[1]), float(p.ball_pos[2])),
+            ball_speed=float(np.hypot(p.ball_vel[0], p.ball_vel[1])),
+            robots=[RobotPos(s.team, float(p.pose[s.index, 0]), float(p.pose[s.index, 1])) for s in self.slots],
+            last_touch_team=None if lt is None else self.slots[lt].team,
+        )
+
+    def _referee(self, events: list) -> None:
+        acts = self.referee.step(self._referee_view(), events)
+        if acts.place_robots_at_start:
+            self._place_all_at_start()
+        if acts.place_ball is not None:
+            self.physics.place_ball(*acts.place_ball)
+            self._ball_spot = acts.place_ball
+        if acts.freeze_ball and getattr(self, "_ball_spot", None) is not None:
+            self.physics.place_ball(*self._ball_spot)
+        for c in acts.commands:
+            self.refbox.broadcast(c.command, c.team)
+
+    def _send_frames(self) -> None:
+        cam = self._past(self.cfg.sim.camera_latency_s)
+        enc = self._past(self.cfg.sim.encoder_latency_s)
+        second = self.referee.second_half
+        for s in self.slots:
+            if s.addr is None:
+                continue
+            sign = team_sign(s.team, second)
+            i = s.index
+            pose = to_team_frame(sign, *map(float, cam["pose"][i]))
+            b = cam["ball"]
+            bx, by = (float(b[0]), float(b[1])) if sign > 0 else (-float(b[0]), -float(b[1]))
+            others = tuple(
+                to_team_frame(sign, *map(float, cam["pose"][j])) for j in range(len(self.slots)) if j != i and self.physics.enabled[j]
+            )
+            frame = SensorFrame(
+                step=self.step,
+                time=self.t,
+                encoder_time=float(enc["t"]),
+                wheel_angle=tuple(float(v) for v in enc["angle"][i]),  # type: ignore[arg-type]
+                wheel_speed=tuple(float(v) for v in enc["speed"][i]),  # type: ignore[arg-type]
+                current=tuple(float(v) for v in enc["current"][i]),  # type: ignore[arg-type]
+                voltage=tuple(float(v) for v in enc["voltage"][i]),  # type: ignore[arg-type]
+                camera=CameraTruth(float(cam["t"]), pose, (bx, by, float(b[2])), others),  # type: ignore[arg-type]
+            )
+            self.endpoint.send_to(self.endpoint.pack(Kind.SENSOR_FRAME, frame.to_dict()), s.addr)
+
+    def monitor_frame(self) -> MonitorFrame:
+        p = self.physics
+        robots = tuple(
+            RobotTruth(s.team, s.number, *(float(v) for v in p.pose[s.index]), *(float(v) for v in p.vel[s.index]))
+            for s in self.slots
+        )
+        return MonitorFrame(
+            step=self.step,
+            time=self.t,
+            ball=tuple(float(v) for v in (*p.ball_pos, *p.ball_vel)),  # type: ignore[arg-type]
+            robots=robots,
+            score=dict(self.referee.score),
+            second_half=self.referee.second_half,
+            referee=self.referee.last_command,
+            phase=self.referee.phase,
+        )
+
+    def _send_monitor(self) -> None:
+        if not self.subscribers:
+            return
+        data = self.endpoint.pack(Kind.MONITOR_FRAME, self.monitor_frame().to_dict())
+        for addr in list(self.subscribers):
+            self.endpoint.send_to(data, addr)
+
+    def advance(self) -> None:
+        """One step of the whole simulation (also used directly by tests and benchmarks)."""
+        self._apply_commands()
+        prev_ball = self.physics.ball_pos[:2].copy()
+        prev_pose = self.physics.pose[:, :2].copy()
+        events = self.physics.step(self.dt)
+        self.step += 1
+        self.t = self.step * self.dt
+        self.ball_path += float(np.hypot(*(self.physics.ball_pos[:2] - prev_ball)))
+        self.robot_path += np.hypot(*(self.physics.pose[:, :2] - prev_pose).T)
+        if self.cfg.sim.auto_referee:
+            self._referee(events)
+        self.history.append(self._snapshot())
+
+    # -- running -----------------------------------------------------------------------------------
+    async def _wait_for_players(self) -> None:
+        deadline = time.monotonic() + self.cfg.sim.start_timeout_s
+        while time.monotonic() < deadline and not self.stop_requested:
+            robots_ok = all(s.addr is not None for s in self.slots)
+            coaches_ok = not self.cfg.sim.auto_referee or self.refbox.teams_connected() >= set(TEAMS)
+            if robots_ok and coaches_ok:
+                return
+            await asyncio.sleep(0.05)
+        missing = [f"{s.team}{s.number}" for s in self.slots if s.addr is None]
+        log.warning("starting without %s; coaches: %s", missing or "nobody", sorted(self.refbox.teams_connected()))
+
+    async def run(self) -> dict:
+        await self.refbox.start()
+        transport, addr = await open_endpoint(self.endpoint, self.cfg.sim.host, self.cfg.sim.port)
+        log.info("simulator on udp %s:%d, mode %s", addr[0], addr[1], self.mode)
+        self.history.append(self._snapshot())
+        await self._wait_for_players()
+        self.started = True
+        self.wall_start = time.monotonic()
+        duration = self.cfg.game.duration_s
+        end_t = None
+        next_wall = time.monotonic()
+        monitor_every = 1 if self.mode == "lockstep" else max(1, int(round(1.0 / (self.cfg.sim.monitor_hz * self.dt))))
+        try:
+            while not self.stop_requested:
+                self.advance()
+                self._send_frames()
+                if self.step % monitor_every == 0:
+                    self._send_monitor()
+                if duration > 0 and end_t is None and self.referee.phase == "ended":
+                    end_t = self.t
+                if end_t is not None and self.t >= end_t + GRACE_S:
+                    break
+                if self.mode == "lockstep":
+                    self.answers.clear()
+                    if not all(s.answered_step >= self.step for s in self.slots if s.addr is not None):
+                        try:
+                            await asyncio.wait_for(self.answers.wait(), self.cfg.sim.step_timeout_s)
+                        except asyncio.TimeoutError:
+                            self.timeouts += 1
+                    else:
+                        await asyncio.sleep(0)
+                else:
+                    next_wall += self.dt
+                    delay = next_wall - time.monotonic()
+                    if delay > 0:
+                        await asyncio.sleep(delay)
+                    elif delay < -1.0:
+                        next_wall = time.monotonic()  # fell far behind: do not try to catch up
+        finally:
+            self.wall_elapsed = time.monotonic() - self.wall_start
+            result = self.result()
+            if self.result_path:
+                Path(self.result_path).write_text(json.dumps(result, indent=1))
+            transport.close()
+            await self.refbox.close()
+        return result
+
+    def result(self) -> dict:
+        return {
+            "score": dict(self.referee.score),
+            "duration_s": round(min(self.t, self.cfg.game.duration_s) if self.cfg.game.duration_s > 0 else self.t, 3),
+            "simulated_s": round(self.t, 3),
+            "wall_s": round(self.wall_elapsed, 3),
+            "speedup": round(self.t / self.wall_elapsed, 2) if self.wall_elapsed > 0 else None,
+            "mode": self.mode,
+            "seed": self.cfg.game.seed,
+            "steps": self.step,
+            "step_timeouts": self.timeouts,
+            "referee_commands": [c.as_dict() for c in self.referee.log],
+            "ball_path_m": round(self.ball_path, 3),
+            "robot_path_m": {f"{s.team}.{s.number}": round(float(self.robot_path[s.index]), 3) for s in self.slots},
+            "robot_commands_received": {f"{s.team}.{s.number}": s.commands_received for s in self.slots},
+            "rejected": {"total": self.endpoint.rejected.total, "by_reason": self.endpoint.rejected.by_reason},
+        }
+
+    def request_stop(self) -> None:
+        self.stop_requested = True
+        self.answers.set()
+
+
+async def main_async(cfg: TribotsConfig, result_path: str | None) -> dict:
+    server = SimServer(cfg, result_path)
+    loop = asyncio.get_running_loop()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        try:
+            loop.add_signal_handler(sig, server.request_stop)
+        except (NotImplementedError, RuntimeError):  # pragma: no cover
+            pass
+    return await server.run()
+

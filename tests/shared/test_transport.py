@@ -1,0 +1,130 @@
+"""Reliable and latest-value delivery over loopback UDP, with the impairment layer in between."""
+
+import asyncio
+import socket
+
+from shared.impairment import ImpairmentConfig
+from shared.transport import LinkEndpoint, open_endpoint
+from shared.wire import Kind, encode
+
+KEY = b"team-key"
+
+
+class FakeClock:
+    def __init__(self):
+        self.t = 0.0
+
+    def __call__(self):
+        return self.t
+
+
+async def pair(imp_up=None, imp_down=None):
+    clock = FakeClock()
+    coach = LinkEndpoint(KEY, 0, clock, accepted_senders=range(1, 16), seed=1)
+    robot = LinkEndpoint(KEY, 3, clock, accepted_senders=range(0, 1), seed=2)
+    ct, caddr = await open_endpoint(coach, "127.0.0.1", 0)
+    rt, raddr = await open_endpoint(robot, "127.0.0.1", 0)
+    robot.add_peer(0, caddr, imp_up)
+    coach.add_peer(3, None, imp_down)
+    return clock, coach, robot, (ct, rt), raddr
+
+
+async def run_for(clock, eps, seconds, dt=0.01):
+    for _ in range(int(seconds / dt)):
+        clock.t += dt
+        for e in eps:
+            e.tick()
+        await asyncio.sleep(0.001)
+
+
+async def test_reliable_exactly_once_in_order_under_loss_duplication_reordering():
+    bad = ImpairmentConfig(loss=0.3, duplicate=0.2, delay_ms=40, jitter_ms=30)
+    clock, coach, robot, ts, _ = await pair(bad, bad)
+    try:
+        robot.send_latest(0, "state", "robot_state", {"hello": 1})  # the coach learns the address
+        await run_for(clock, [coach, robot], 0.3)
+        for i in range(60):
+            coach.send_reliable(3, "referee", {"i": i})
+            await run_for(clock, [coach, robot], 0.02)
+        await run_for(clock, [coach, robot], 3.0)
+        got = [m.payload["i"] for m in robot.inbox if m.type == "referee"]
+        assert got == list(range(60))
+        c = coach.peers[3].counters
+        assert c.retransmitted > 0 and c.dropped_by_impairment > 0
+        assert not coach.peers[3].unacked
+    finally:
+        for t in ts:
+            t.close()
+
+
+async def test_reliable_queued_until_peer_is_heard():
+    clock, coach, robot, ts, _ = await pair()
+    try:
+        coach.send_reliable(3, "referee", {"i": 0})
+        await run_for(clock, [coach, robot], 0.2)
+        assert not robot.inbox
+        robot.send_latest(0, "state", "robot_state", {})
+        await run_for(clock, [coach, robot], 0.3)
+        assert [m.payload for m in robot.inbox] == [{"i": 0}]
+    finally:
+        for t in ts:
+            t.close()
+
+
+async def test_latest_value_never_goes_back():
+    clock, coach, robot, ts, _ = await pair(ImpairmentConfig(delay_ms=50, jitter_ms=40))
+    try:
+        for i in range(100):
+            robot.send_latest(0, "state", "robot_state", {"i": i})
+            await run_for(clock, [coach, robot], 0.01)
+        await run_for(clock, [coach, robot], 1.0)
+        got = [m.payload["i"] for m in coach.inbox]
+        assert got == sorted(got) and len(set(got)) == len(got)
+        assert coach.peers[3].counters.latest_superseded > 0
+        assert robot.peers[0].counters.retransmitted == 0
+    finally:
+        for t in ts:
+            t.close()
+
+
+async def test_forged_replayed_malformed_are_counted_not_raised():
+    clock, coach, robot, ts, raddr = await pair()
+    try:
+        robot.send_latest(0, "state", "robot_state", {"i": 1})
+        await run_for(clock, [coach, robot], 0.1)
+        caddr = robot.peers[0].addr
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        good = encode(Kind.COACH_LINK, 3, 5, 1, 0.0, {"l": [["state", 1, "robot_state", {}]]}, KEY)
+        s.sendto(good, caddr)
+        s.sendto(good, caddr)  # replay
+        s.sendto(encode(Kind.COACH_LINK, 3, 5, 2, 0.0, {}, b"wrong-key"), caddr)  # forged
+        s.sendto(b"\x00" * 30, caddr)  # garbage
+        s.sendto(encode(Kind.COACH_LINK, 3, 5, 3, 0.0, {"r": "nonsense"}, KEY), caddr)  # bad envelope
+        s.sendto(encode(Kind.COACH_LINK, 99, 5, 1, 0.0, {}, KEY), caddr)  # not a robot of the team
+        s.close()
+        await run_for(clock, [coach, robot], 0.2)
+        r = coach.rejected.by_reason
+        assert r.get("replayed") == 1 and r.get("forged") == 1 and r.get("malformed") == 2 and r.get("unknown_sender") == 1
+        # and the link still works
+        robot.send_latest(0, "state", "robot_state", {"i": 2})
+        await run_for(clock, [coach, robot], 0.1)
+        assert coach.inbox[-1].payload == {"i": 2}
+    finally:
+        for t in ts:
+            t.close()
+
+
+async def test_large_batches_are_split_into_datagrams():
+    clock, coach, robot, ts, _ = await pair()
+    try:
+        robot.send_latest(0, "state", "robot_state", {})
+        await run_for(clock, [coach, robot], 0.1)
+        for i in range(40):
+            coach.send_reliable(3, "text", {"text": "x" * 100, "i": i}, flush=False)
+        coach.flush(3)
+        await run_for(clock, [coach, robot], 0.5)
+        assert [m.payload["i"] for m in robot.inbox] == list(range(40))
+        assert coach.peers[3].counters.sent >= 4
+    finally:
+        for t in ts:
+            t.close()

@@ -1,0 +1,108 @@
+"""The automatic referee as a table of (situation, event) -> commands."""
+
+from dataclasses import dataclass
+
+import pytest
+
+from sim.referee import Referee, RefereeView, RobotPos
+
+
+@dataclass
+class Ev:
+    kind: str
+    side: int = 0
+    x: float = 0.0
+    y: float = 0.0
+
+
+def view(t, ball=(0.0, 0.0), robots=None, last=None):
+    robots = robots if robots is not None else [RobotPos("blue", -3, 0), RobotPos("yellow", 3, 0)]
+    return RefereeView(t, (ball[0], ball[1], 0.0), 0.0, robots, last)
+
+
+def running(duration=0.0):
+    r = Referee(half_length=100.0, duration=duration, delay=1.0)
+    r.step(view(0.0), [])
+    r.step(view(1.5), [])  # START after the kick-off
+    assert r.phase == "running"
+    return r
+
+
+def cmds(acts):
+    return [(c.command, c.team) for c in acts.commands]
+
+
+def test_game_starts_with_first_half_and_kickoff_then_start():
+    r = Referee(half_length=100.0, duration=0.0, delay=1.0)
+    assert cmds(r.step(view(0.0), [])) == [("FIRST_HALF", None), ("KICKOFF", "blue")]
+    assert cmds(r.step(view(0.5), [])) == []  # the delay has not passed
+    assert cmds(r.step(view(1.1), [])) == [("START", None)]
+
+
+def test_start_waits_until_robots_stand_legally_at_kickoff():
+    r = Referee(half_length=100.0, duration=0.0, delay=1.0, max_wait=5.0)
+    r.step(view(0.0), [])
+    intruder = [RobotPos("blue", -3, 0), RobotPos("yellow", 0.5, 0.3)]  # yellow in the centre circle
+    assert cmds(r.step(view(1.5, robots=intruder), [])) == []
+    assert cmds(r.step(view(5.1, robots=intruder), [])) == [("START", None)]  # waited long enough
+
+
+@pytest.mark.parametrize(
+    "event,last,expected,ball",
+    [
+        (Ev("goal", side=1), "blue", [("STOP", None), ("GOAL", "blue"), ("KICKOFF", "yellow")], (0.0, 0.0)),
+        (Ev("goal", side=-1), "yellow", [("STOP", None), ("GOAL", "yellow"), ("KICKOFF", "blue")], (0.0, 0.0)),
+        (Ev("out", side=0, x=2.0, y=6.2), "blue", [("STOP", None), ("THROWIN", "yellow")], (2.0, 5.75)),
+        (Ev("out", side=0, x=-8.9, y=-6.2), "yellow", [("STOP", None), ("THROWIN", "blue")], (-8.5, -5.75)),
+        # over yellow's goal line (x = +9): touched last by yellow -> corner for blue
+        (Ev("out", side=1, x=9.2, y=3.0), "yellow", [("STOP", None), ("CORNER", "blue")], (8.75, 5.75)),
+        # touched last by blue -> goal kick for yellow
+        (Ev("out", side=1, x=9.2, y=-3.0), "blue", [("STOP", None), ("GOALKICK", "yellow")], (8.0, -1.0)),
+    ],
+)
+def test_running_play(event, last, expected, ball):
+    r = running()
+    acts = r.step(view(5.0, last=last), [event])
+    assert cmds(acts) == expected
+    assert acts.place_ball == pytest.approx(ball)
+    assert r.phase == "set_piece"
+
+
+def test_score_counts_goals():
+    r = running()
+    r.step(view(5.0), [Ev("goal", side=1)])
+    assert r.score == {"blue": 1, "yellow": 0}
+
+
+def test_stuck_ball_is_dropped():
+    r = running()
+    seen = []
+    for t in range(2, 19):
+        seen += cmds(r.step(view(float(t), ball=(1.0, 1.0)), []))
+    assert seen == [("STOP", None), ("DROP_BALL", None)]
+
+
+def test_half_time_changes_ends():
+    r = Referee(half_length=10.0, duration=20.0, delay=1.0)
+    r.step(view(0.0), [])
+    r.step(view(1.5), [])
+    acts = r.step(view(10.0), [])
+    assert cmds(acts) == [("STOP", None), ("HALF_TIME", None), ("SECOND_HALF", None), ("KICKOFF", "yellow")]
+    assert acts.place_robots_at_start and r.second_half
+    # after the change of ends blue defends the +x goal: a ball into it is yellow's goal
+    ends_changed = [RobotPos("blue", 3, 0), RobotPos("yellow", -3, 0)]
+    assert cmds(r.step(view(11.5, robots=ends_changed), [])) == [("START", None)]
+    r.step(view(12.0, robots=ends_changed), [Ev("goal", side=1)])
+    assert r.score == {"blue": 0, "yellow": 1}
+
+
+def test_end_of_game():
+    r = running(duration=3.0)
+    assert cmds(r.step(view(3.0), [])) == [("STOP", None), ("END_GAME", None)]
+    assert r.phase == "ended" and cmds(r.step(view(4.0), [])) == []
+
+
+def test_log_records_every_command_with_time():
+    r = running()
+    assert [c.command for c in r.log] == ["FIRST_HALF", "KICKOFF", "START"]
+    assert r.log[-1].time == 1.5

@@ -1,0 +1,232 @@
+"""The `tribots` command line: one sub-command per process kind, plus whole games and benchmarks.
+
+    tribots game   [--team-size N] [--seed N] [--mode realtime|lockstep] [--headless]
+                   [--duration S] [--report PATH] [--config FILE] [--loss P] [--delay-ms D] ...
+    tribots sim    [--config FILE] [--host H] [--port P] [--refbox-port P] [--mode ...] ...
+    tribots coach  --team blue|yellow [--config FILE] [--port P] [--http-port P] [--viser-port P]
+                   [--refbox HOST:PORT] [--no-sim] [--no-dashboard]
+    tribots robot  --team blue|yellow --number K [--config FILE] [--coach HOST:PORT] [--sim HOST:PORT]
+    tribots bench loop [--duration S] [--json]
+    tribots config       (print the default configuration as TOML)
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import logging
+import os
+import signal
+import sys
+from typing import Any
+
+from shared.config import TribotsConfig, dump_toml, load
+
+
+def _hostport(s: str) -> tuple[str, int]:
+    host, sep, port = s.rpartition(":")
+    if not sep or not port.isdigit():
+        raise argparse.ArgumentTypeError(f"{s!r} is not HOST:PORT")
+    return host or "127.0.0.1", int(port)
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", help="TOML configuration file (see `tribots config`)")
+    p.add_argument("--log-level", default=os.environ.get("TRIBOTS_LOG", "INFO"))
+
+
+def _game_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--team-size", type=int)
+    p.add_argument("--seed", type=int)
+    p.add_argument("--mode", choices=("realtime", "lockstep"))
+    p.add_argument("--duration", type=float, help="simulated seconds of play (0: until Ctrl-C)")
+    p.add_argument("--half-length", type=float, help="seconds per half (default: 15 min, or half the duration)")
+
+
+def _impairment_flags(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("impairment of every coach-robot link")
+    g.add_argument("--loss", type=float, help="loss probability 0..1")
+    g.add_argument("--delay-ms", type=float)
+    g.add_argument("--jitter-ms", type=float)
+    g.add_argument("--duplicate", type=float)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="tribots", description="Brainstormers Tribots: robots, coach, simulator, dashboard")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+
+    g = sub.add_parser("game", help="a whole game: simulator, two coaches, 2 x N robots")
+    _common(g)
+    _game_flags(g)
+    _impairment_flags(g)
+    g.add_argument("--headless", action="store_true", help="no dashboards")
+    g.add_argument("--report", help="write the JSON report here")
+    g.add_argument("--run-dir", help="where the processes' configuration, logs and statistics go")
+    g.add_argument("--http-port", type=int, default=8001, help="blue's dashboard port (yellow: +1); 0: free ports")
+
+    s = sub.add_parser("sim", help="the simulator and automatic referee")
+    _common(s)
+    _game_flags(s)
+    s.add_argument("--host")
+    s.add_argument("--port", type=int, help="UDP port for drivers and monitor subscriptions")
+    s.add_argument("--refbox-port", type=int)
+    s.add_argument("--no-referee", action="store_true", help="no automatic referee (use an external RefBox)")
+    s.add_argument("--result", help="write the game's result JSON here at the end")
+
+    c = sub.add_parser("coach", help="the coach server of one team")
+    _common(c)
+    _impairment_flags(c)
+    c.add_argument("--team", required=True, choices=("blue", "yellow"))
+    c.add_argument("--team-size", type=int)
+    c.add_argument("--mode", choices=("realtime", "lockstep"))
+    c.add_argument("--host", help="address to listen on for robots")
+    c.add_argument("--port", type=int, help="UDP port for the robots")
+    c.add_argument("--http-port", type=int)
+    c.add_argument("--viser-port", type=int)
+    c.add_argument("--refbox", help="HOST:PORT of the RefBox (default: the simulator's)")
+    c.add_argument("--sim", type=_hostport, help="HOST:PORT of the simulator (for the truth stream)")
+    c.add_argument("--no-sim", action="store_true", help="real robots: no simulator truth")
+    c.add_argument("--no-dashboard", action="store_true")
+    c.add_argument("--stats", help="write statistics JSON here at exit")
+
+    r = sub.add_parser("robot", help="one robot's perception-action loop")
+    _common(r)
+    _impairment_flags(r)
+    r.add_argument("--team", required=True, choices=("blue", "yellow"))
+    r.add_argument("--number", required=True, type=int)
+    r.add_argument("--mode", choices=("realtime", "lockstep"))
+    r.add_argument("--seed", type=int)
+    r.add_argument("--coach", type=_hostport, help="HOST:PORT of the team's coach")
+    r.add_argument("--sim", type=_hostport, help="HOST:PORT of the simulator")
+    r.add_argument("--stats", help="write statistics JSON here at exit")
+
+    b = sub.add_parser("bench", help="benchmarks (JSON)")
+    bsub = b.add_subparsers(dest="bench", required=True)
+    bl = bsub.add_parser("loop", help="a 5-vs-5 game: loop timing, deadline misses, CPU and memory")
+    bl.add_argument("--duration", type=float, default=60.0)
+    bl.add_argument("--team-size", type=int, default=5)
+    bl.add_argument("--seed", type=int, default=1)
+    bl.add_argument("--json", action="store_true", help="print only the JSON")
+    bl.add_argument("--lockstep-duration", type=float, default=None, help="simulated seconds of the lock-step run (default: --duration)")
+    bl.add_argument("--no-lockstep", action="store_true", help="skip the lock-step speed measurement")
+
+    sub.add_parser("config", help="print the default configuration as TOML")
+    return ap
+
+
+def apply_flags(cfg: TribotsConfig, a: argparse.Namespace) -> TribotsConfig:
+    """Command-line flags override the configuration file."""
+    d = cfg.model_dump()
+    g = d["game"]
+    for flag, key in (("team_size", "team_size"), ("seed", "seed"), ("mode", "mode"), ("duration", "duration_s"), ("half_length", "half_length_s")):
+        v = getattr(a, flag, None)
+        if v is not None:
+            g[key] = v
+    imp = d["impairment"]
+    for flag, key in (("loss", "loss"), ("delay_ms", "delay_ms"), ("jitter_ms", "jitter_ms"), ("duplicate", "duplicate")):
+        v = getattr(a, flag, None)
+        if v is not None:
+            imp[key] = v
+    return TribotsConfig.model_validate(d)
+
+
+def _setup_logging(level: str, name: str) -> None:
+    logging.basicConfig(
+        level=getattr(logging, str(level).upper(), logging.INFO),
+        format=f"%(asctime)s {name} %(levelname)s %(name)s: %(message)s",
+        stream=sys.stderr,
+    )
+
+
+def _die_with_parent() -> None:
+    """Processes started by `tribots game` end when it ends, even if it is killed (Linux)."""
+    if os.environ.get("TRIBOTS_PDEATHSIG") != "1" or not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+        if os.getppid() == 1:
+            os.kill(os.getpid(), signal.SIGTERM)
+    except OSError:  # pragma: no cover
+        pass
+
+
+def main(argv: list[str] | None = None) -> int:
+    a = build_parser().parse_args(argv)
+    if a.cmd == "config":
+        print(dump_toml(TribotsConfig()))
+        return 0
+    if a.cmd == "bench":
+        from bench.loop import run_loop_bench
+
+        result = run_loop_bench(a)
+        print(json.dumps(result, indent=None if a.json else 1))
+        return 0
+    try:
+        cfg = apply_flags(load(a.config), a)
+    except (OSError, ValueError) as e:
+        print(f"tribots: bad configuration: {e}", file=sys.stderr)
+        return 2
+    if a.cmd == "game":
+        _setup_logging(a.log_level, "game")
+        from tribots.game import run_game
+
+        return run_game(cfg, a)
+    _die_with_parent()
+    if a.cmd == "sim":
+        _setup_logging(a.log_level, "sim")
+        d = cfg.model_dump()
+        for flag, key in (("host", "host"), ("port", "port"), ("refbox_port", "refbox_port")):
+            if getattr(a, flag) is not None:
+                d["sim"][key] = getattr(a, flag)
+        if a.no_referee:
+            d["sim"]["auto_referee"] = False
+        cfg = TribotsConfig.model_validate(d)
+        from sim.server import main_async
+
+        result = asyncio.run(main_async(cfg, a.result))
+        logging.getLogger("tribots").info("game over: %s", result["score"])
+        return 0
+    if a.cmd == "coach":
+        _setup_logging(a.log_level, f"coach-{a.team}")
+        d = cfg.model_dump()
+        t = d["teams"][a.team]
+        for flag, key in (("host", "coach_host"), ("port", "coach_port"), ("http_port", "http_port"), ("viser_port", "viser_port"), ("refbox", "refbox")):
+            if getattr(a, flag) is not None:
+                t[key] = getattr(a, flag)
+        if a.team_size is not None:
+            d["game"]["team_size"] = a.team_size
+        if a.mode is not None:
+            d["game"]["mode"] = a.mode
+        if a.sim is not None:
+            d["sim"]["host"], d["sim"]["port"] = a.sim
+        if a.no_dashboard:
+            d["coach"]["viser"] = False
+        cfg = TribotsConfig.model_validate(d)
+        from coach_server.server import main_async as coach_main
+
+        coach_main_kw: dict[str, Any] = {"use_sim": not a.no_sim, "dashboard": not a.no_dashboard}
+        asyncio.run(coach_main(cfg, a.team, a.stats, **coach_main_kw))
+        return 0
+    if a.cmd == "robot":
+        _setup_logging(a.log_level, f"robot-{a.team}-{a.number}")
+        d = cfg.model_dump()
+        if a.coach is not None:
+            d["teams"][a.team]["coach_host"], d["teams"][a.team]["coach_port"] = a.coach
+        if a.sim is not None:
+            d["sim"]["host"], d["sim"]["port"] = a.sim
+        if a.mode is not None:
+            d["game"]["mode"] = a.mode
+        cfg = TribotsConfig.model_validate(d)
+        from robot_agent.loop import main_async as robot_main
+
+        asyncio.run(robot_main(cfg, a.team, a.number, a.stats))
+        return 0
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,236 @@
+"""`tribots game`: a whole game in one command. Starts the simulator, a coach per team and
+2 x N robots as separate OS processes on loopback, prints where the dashboards are, and on
+Ctrl-C or at the end of the duration stops every process it started (SIGTERM, then SIGKILL
+after a grace period; children also die with the launcher through PR_SET_PDEATHSIG).
+
+Every process gets the same generated configuration file in the run directory and writes its
+log and, at exit, its statistics there; `--report` merges them into one JSON report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from shared.config import TribotsConfig, dump_toml
+from shared.geometry import TEAMS
+
+log = logging.getLogger("tribots.game")
+
+
+def free_port(kind: int = socket.SOCK_STREAM) -> int:
+    with socket.socket(socket.AF_INET, kind) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def port_free(port: int, kind: int = socket.SOCK_STREAM) -> bool:
+    with socket.socket(socket.AF_INET, kind) as s:
+        try:
+            s.bind(("127.0.0.1", port))
+            return True
+        except OSError:
+            return False
+
+
+def prepare(cfg: TribotsConfig, http_port: int = 8001, headless: bool = False) -> TribotsConfig:
+    """Give every process of a local game its own free ports."""
+    d = cfg.model_dump()
+    d["sim"]["host"] = "127.0.0.1"
+    d["sim"]["port"] = free_port(socket.SOCK_DGRAM)
+    d["sim"]["refbox_port"] = free_port()
+    for i, team in enumerate(TEAMS):
+        t = d["teams"][team]
+        t["coach_host"] = "127.0.0.1"
+        t["coach_port"] = free_port(socket.SOCK_DGRAM)
+        t["refbox"] = None
+        want = http_port + i if http_port else 0
+        t["http_port"] = want if want and port_free(want) else free_port()
+        t["viser_port"] = free_port()
+    if headless:
+        d["coach"]["viser"] = False
+    return TribotsConfig.model_validate(d)
+
+
+class Game:
+    def __init__(self, cfg: TribotsConfig, run_dir: Path, headless: bool) -> None:
+        self.cfg = cfg
+        self.run_dir = run_dir
+        self.headless = headless
+        self.procs: list[tuple[str, subprocess.Popen]] = []
+        self.config_path = run_dir / "config.toml"
+        self.config_path.write_text(dump_toml(cfg))
+
+    def _spawn(self, name: str, args: list[str]) -> subprocess.Popen:
+        env = {**os.environ, "TRIBOTS_PDEATHSIG": "1", "PYTHONUNBUFFERED": "1"}
+        logf = open(self.run_dir / f"{name}.log", "wb")
+        p = subprocess.Popen(
+            [sys.executable, "-m", "tribots.cli", *args, "--config", str(self.config_path)],
+            stdout=logf, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
+        )
+        logf.close()
+        self.procs.append((name, p))
+        return p
+
+    def start(self) -> subprocess.Popen:
+        sim = self._spawn("sim", ["sim", "--result", str(self.run_dir / "sim.json")])
+        for team in TEAMS:
+            extra = ["--no-dashboard"] if self.headless else []
+            self._spawn(f"coach-{team}", ["coach", "--team", team, "--stats", str(self.run_dir / f"coach-{team}.json"), *extra])
+        for team in TEAMS:
+            for n in range(1, self.cfg.game.team_size + 1):
+                self._spawn(f"robot-{team}-{n}", ["robot", "--team", team, "--number", str(n), "--stats", str(self.run_dir / f"robot-{team}-{n}.json")])
+        return sim
+
+    def pids(self) -> dict[str, int]:
+        return {name: p.pid for name, p in self.procs}
+
+    def stop(self, names: list[str] | None = None, grace: float = 8.0) -> None:
+        targets = [(n, p) for n, p in self.procs if names is None or n in names]
+        for _, p in targets:
+            if p.poll() is None:
+                try:
+                    p.send_signal(signal.SIGTERM)
+                except ProcessLookupError:
+                    pass
+        deadline = time.monotonic() + grace
+        for name, p in targets:
+            try:
+                p.wait(max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                log.warning("%s did not stop in time; killing it", name)
+                p.kill()
+                p.wait()
+
+    def failed(self) -> list[str]:
+        return [n for n, p in self.procs if p.poll() not in (None, 0, -signal.SIGTERM)]
+
+
+def _read(path: Path) -> dict[str, Any] | None:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
+    """Merge the processes' statistics into the game report."""
+    sim = _read(run_dir / "sim.json") or {}
+    coaches = {t: _read(run_dir / f"coach-{t}.json") or {} for t in TEAMS}
+    n_cmds = len(sim.get("referee_commands", []))
+    robots, links = [], []
+    for team in TEAMS:
+        coach_robots = coaches[team].get("robots", {})
+        for n in range(1, cfg.game.team_size + 1):
+            r = _read(run_dir / f"robot-{team}-{n}.json") or {}
+            c = coach_robots.get(str(n), {})
+            received = r.get("referee_received", [])
+            robots.append({
+                "team": team,
+                "number": n,
+                "cycles": r.get("cycles", 0),
+                "deadline_misses": r.get("deadline_misses", 0),
+                "compute_ms_p50": r.get("compute_ms_p50"),
+                "compute_ms_p99": r.get("compute_ms_p99"),
+                "components_ms": r.get("components_ms"),
+                "pose_error_m_mean": c.get("pose_error_m_mean"),
+                "pose_error_m_p95": c.get("pose_error_m_p95"),
+                "ball_error_m_mean": c.get("ball_error_m_mean"),
+                "ball_error_m_p95": c.get("ball_error_m_p95"),
+                "path_m": sim.get("robot_path_m", {}).get(f"{team}.{n}"),
+                "referee_commands_received": len(received),
+                "referee_commands_missing": sorted(set(range(n_cmds)) - set(received)),
+                "frames_skipped": r.get("frames_skipped"),
+                "role": c.get("role") or r.get("role"),
+            })
+            up, down = c.get("up", {}), c.get("down", {})
+            ru, rd = r.get("link_up", {}), r.get("link_down", {})
+            links.append({
+                "team": team, "robot": n, "direction": "robot_to_coach",
+                "sent": ru.get("sent", 0), "delivered": up.get("delivered", 0),
+                "dropped_by_impairment": ru.get("dropped_by_impairment", 0),
+                "rejected": up.get("rejected", 0), "retransmitted": ru.get("retransmitted", 0),
+            })
+            links.append({
+                "team": team, "robot": n, "direction": "coach_to_robot",
+                "sent": down.get("sent", 0), "delivered": rd.get("delivered", 0),
+                "dropped_by_impairment": down.get("dropped_by_impairment", 0),
+                "rejected": rd.get("rejected", 0), "retransmitted": down.get("retransmitted", 0),
+            })
+    return {
+        "score": sim.get("score", {"blue": 0, "yellow": 0}),
+        "duration_s": sim.get("duration_s", 0.0),
+        "mode": cfg.game.mode,
+        "seed": cfg.game.seed,
+        "team_size": cfg.game.team_size,
+        "wall_s": sim.get("wall_s"),
+        "speedup": sim.get("speedup"),
+        "step_timeouts": sim.get("step_timeouts"),
+        "ball_path_m": sim.get("ball_path_m"),
+        "referee_commands": sim.get("referee_commands", []),
+        "robots": robots,
+        "links": links,
+        "coaches": {t: {k: v for k, v in coaches[t].items() if k != "robots"} for t in TEAMS},
+        "sim_rejected": sim.get("rejected"),
+        "impairment": cfg.impairment.model_dump(),
+    }
+
+
+def run_game(cfg: TribotsConfig, a: argparse.Namespace) -> int:
+    cfg = prepare(cfg, a.http_port, a.headless)
+    run_dir = Path(a.run_dir) if a.run_dir else Path(tempfile.mkdtemp(prefix="tribots-game-"))
+    run_dir.mkdir(parents=True, exist_ok=True)
+    game = Game(cfg, run_dir, a.headless)
+    interrupted = False
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        nonlocal interrupted
+        interrupted = True
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    sim = game.start()
+    g = cfg.game
+    print(f"tribots game: {g.team_size} vs {g.team_size}, {g.mode}, seed {g.seed}, "
+          f"{'%.0f s' % g.duration_s if g.duration_s else 'until Ctrl-C'}; logs in {run_dir}", flush=True)
+    if not a.headless:
+        for team in TEAMS:
+            t = cfg.team(team)
+            print(f"  {team:6s} dashboard: http://127.0.0.1:{t.http_port}/   3D view: http://127.0.0.1:{t.viser_port}/"
+                  f"   API docs: http://127.0.0.1:{t.http_port}/docs", flush=True)
+    rc = 0
+    try:
+        while not interrupted:
+            if sim.poll() is not None:
+                break
+            bad = [n for n in game.failed() if n != "sim"]
+            if bad:
+                log.error("%s exited with an error; see %s", ", ".join(bad), run_dir)
+                rc = 1
+                break
+            time.sleep(0.2)
+        if sim.poll() is not None and sim.returncode not in (0, -signal.SIGTERM):
+            log.error("the simulator failed (exit %s); see %s", sim.returncode, run_dir / "sim.log")
+            rc = 1
+        # the simulator has ended the game (or we were interrupted): stop it, then everyone else
+        game.stop(["sim"])
+        game.stop()
+    finally:
+        game.stop(grace=2.0)
+        for s, h in old.items():
+            signal.signal(s, h)
+    report = build_report(cfg, run_dir)
+    if a.report:
+        Path(a.report).write_text(json.dumps(report, indent=1))
+    print(f"final score: blue {report['score']['blue']} : {report['score']['yellow']} yellow "
+          f"({report['duration_s']} s simulated, {report.get('wall_s')} s wall)", flush=True)
+    return rc
