@@ -202,7 +202,7 @@ class MonitorFrame:
 
     step: int
     time: float
-    ball: tuple[float, float, float, float, float, float]  # x, y, z, vx, vy, vz
+    ball: tuple[float, float, float, float, float, float]  # centre x, y, z (z = radius on the floor), vx, vy, vz
     robots: tuple[RobotTruth, ...]
     score: dict[str, int]
     second_half: bool

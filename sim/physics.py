@@ -80,8 +80,8 @@ class MotorParams:
     coulomb_friction: float = 0.03  # at the wheel, Nm
     coulomb_smoothing: float = 1.0  # rad/s over which coulomb friction ramps in (no chatter at 0)
     # motor board PID for "speed" mode: V = kp e + ki int(e) - kd dw/dt, e = set point - w (rad/s)
-    kp: float = 0.3  # V per rad/s
-    ki: float = 6.0  # V per rad
+    kp: float = 0.6  # V per rad/s
+    ki: float = 8.0  # V per rad
     kd: float = 0.0  # V s^2/rad (derivative on the measurement)
 
     @property
@@ -103,7 +103,7 @@ class PhysicsParams:
     gravity: float = 9.81
     # --- robots
     traction_mu: float = 0.6  # wheel-carpet friction coefficient
-    slip_stiffness: float = 1000.0  # N per m/s of slip: full traction at ~6 cm/s of slip
+    slip_stiffness: float = 2000.0  # N per m/s of slip: full traction at ~3 cm/s of slip
     robot_inertia_factor: float = 0.5  # body moment of inertia = factor * m * R^2
     robot_restitution: float = 0.2  # robot-robot bumps
     robot_wall_restitution: float = 0.1  # robot vs posts, goal boxes, border wall
@@ -151,7 +151,7 @@ class RobotCommand:
 class PhysicsEvent:
     kind: str  # "touch", "kick", "goal", "out", "post"
     time: float
-    robot: int | None = None  # robot index for touch/kick
+    robot: int | None = None  # robot index for touch/kick; for goal/out: last_touch at the crossing
     side: int = 0  # goal/out over a goal line: -1 = the x=-9 line, +1 = the x=+9 line; touch line: 0
     x: float = 0.0  # where the ball crossed the line (ball centre), or where it was
     y: float = 0.0
@@ -203,6 +203,7 @@ class Physics:
         # motor board state
         self._integ = np.zeros((n, 3))
         self._w_prev = np.zeros((n, 3))
+        self._sat = np.zeros((n, 3), dtype=bool)  # current limited in the last substep
         # contact / event state
         self._touching = [False] * n
         self._post_contact = False
@@ -262,6 +263,7 @@ class Physics:
         self.current[i] = 0.0
         self._integ[i] = 0.0
         self._w_prev[i] = 0.0
+        self._sat[i] = False
         self._touching[i] = False
 
     def place_ball(
@@ -318,6 +320,10 @@ class Physics:
             jp = np.array([jp_sat if pattern >> k & 1 else jp_free for k in range(3)])
             kk = np.diag(r * r / jp) + self._k_body
             mats[pattern] = np.linalg.inv(np.eye(3) + h * ps.slip_stiffness * kk) * ps.slip_stiffness
+        # the motor board's PID is explicit: check that it is stable on a freely spinning wheel
+        growth = abs(1.0 - h * mp.kg / mp.resistance * mp.kp / mp.inertia) / (jp_free / mp.inertia)
+        if growth >= 1.0:
+            log.warning("substep %.4f s too long for the motor board's PID (kp %.2f): use more substeps", h, mp.kp)
         got = (mats, np.full(3, jp_free), np.full(3, jp_sat))
         self._mats[h] = got
         return got
@@ -347,17 +353,16 @@ class Physics:
         bvx, bvy, bvz = (float(v) for v in self.ball_vel)
         armed = [i for i in active if self._kick[i] is not None]
         r_rob, r_ball = rs.radius, self.ball.radius
-        if n:
+        vmax = 0.0
+        if active:
             sp = np.hypot(vel[:, 0], vel[:, 1]) + np.abs(vel[:, 2]) * r_rob
-            vmax = float(sp[enabled].max()) if active else 0.0
-        else:
-            sp = np.zeros(0)
-            vmax = 0.0
+            vmax = float(sp[enabled].max())
         grow = frame_dt * (3.0 * vmax + 1.0) + 0.05  # motion bound within the frame (+ bumps)
         vball = math.sqrt(bvx * bvx + bvy * bvy + bvz * bvz) + (rs.max_kick_speed + vmax if armed else 0.0)
         if active:
             act = np.asarray(active)
             d_ball = np.hypot(pose[act, 0] - bx, pose[act, 1] - by)
+            # robots the ball may reach within the frame (+0.3 m: the dribbler's and kicker's reach, slack)
             near = d_ball < r_rob + r_ball + grow + frame_dt * (vball + 2.0 * vmax) + 0.3
             ball_cands = act[near].tolist()
             fx_lim = self.field.half_length + self.field.border - r_rob - grow
@@ -394,13 +399,13 @@ class Physics:
         hm, hi = h / rs.mass, h / self._iz
         bits = self._bits
         w = self.wheel_speed
-        acc_w = np.zeros((n, 3))
         acc_i = np.zeros((n, 3))
         acc_v = np.zeros((n, 3))
         angle0 = self.wheel_angle.copy()
         v_lim = vm / ki if ki > 0 else np.inf
 
         ball_state = [bx, by, bz, bvx, bvy, bvz]
+        sat = self._sat
         for k in range(nsub):
             t = self.time + (k + 1) * h
             if n:
@@ -412,7 +417,8 @@ class Physics:
                     if kd:
                         vu = vu - kd * (w - self._w_prev) / h
                     v_pid = np.minimum(np.maximum(vu, -vm), vm)
-                    ok = (v_pid == vu) | (np.abs(integ_new) < np.abs(self._integ))
+                    # conditional integration: not while the voltage or the current is at its limit
+                    ok = ((v_pid == vu) & ~sat) | (np.abs(integ_new) < np.abs(self._integ))
                     self._integ = np.minimum(np.maximum(np.where(ok, integ_new, self._integ), -v_lim), v_lim)
                     volt = np.where(speed_mode, v_pid, vcmd)
                 else:
@@ -444,7 +450,6 @@ class Physics:
                 vel[:, 2] += hi * fr[:, 2]
                 pose += h * vel
                 self.wheel_angle += h * w
-                acc_w += w
                 acc_i += cur
                 acc_v += volt
                 # robot collisions
@@ -456,6 +461,7 @@ class Physics:
             self._ball_substep(h, t, ball_state, ball_cands, armed, events)
 
         self.wheel_speed = w
+        self._sat = sat
         self.mean_wheel_speed = (self.wheel_angle - angle0) / frame_dt
         self.current = acc_i / nsub
         self.voltage = acc_v / nsub
@@ -875,7 +881,7 @@ class Physics:
             cy, cz = y0 + f * (y1 - y0), z0 + f * (z1 - z0)
             side = 1 if x1 > 0.0 else -1
             cx = side * xc
-            if abs(cy) < fd.goal_width / 2.0 and cz + 2.0 * self.ball.radius <= fd.goal_height + 1e-6:
+            if abs(cy) < fd.goal_width / 2.0 and cz + 2.0 * self.ball.radius <= fd.goal_height + 0.02:
                 events.append(PhysicsEvent("goal", t, robot=self.last_touch, side=side, x=cx, y=cy))
                 log.info("goal on side %+d at y=%.2f", side, cy)
             else:

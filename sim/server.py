@@ -30,7 +30,7 @@ import numpy as np
 
 from shared.config import TribotsConfig
 from shared.formation import start_pose
-from shared.geometry import TEAMS, team_sign, to_team_frame
+from shared.geometry import BALL, TEAMS, team_sign, to_team_frame
 from shared.simlink import CameraTruth, MonitorFrame, MotorCommand, RobotTruth, SensorFrame
 from shared.transport import Address, SecureEndpoint, open_endpoint
 from shared.wire import Datagram, Kind, key_bytes
@@ -209,7 +209,7 @@ class SimServer:
                 wheel_speed=tuple(float(v) for v in enc["speed"][i]),  # type: ignore[arg-type]
                 current=tuple(float(v) for v in enc["current"][i]),  # type: ignore[arg-type]
                 voltage=tuple(float(v) for v in enc["voltage"][i]),  # type: ignore[arg-type]
-                camera=CameraTruth(float(cam["t"]), pose, (bx, by, float(b[2])), others),  # type: ignore[arg-type]
+                camera=CameraTruth(float(cam["t"]), pose, (bx, by, float(b[2]) + BALL.radius), others),  # type: ignore[arg-type]
             )
             self.endpoint.send_to(self.endpoint.pack(Kind.SENSOR_FRAME, frame.to_dict()), s.addr)
 
@@ -222,7 +222,7 @@ class SimServer:
         return MonitorFrame(
             step=self.step,
             time=self.t,
-            ball=tuple(float(v) for v in (*p.ball_pos, *p.ball_vel)),  # type: ignore[arg-type]
+            ball=(float(p.ball_pos[0]), float(p.ball_pos[1]), float(p.ball_pos[2]) + BALL.radius, *(float(v) for v in p.ball_vel)),  # type: ignore[arg-type]
             robots=robots,
             score=dict(self.referee.score),
             second_half=self.referee.second_half,
@@ -281,7 +281,8 @@ class SimServer:
                 self._send_frames()
                 if self.step % monitor_every == 0:
                     self._send_monitor()
-                if duration > 0 and end_t is None and self.referee.phase == "ended":
+                ended = self.referee.phase == "ended" if self.cfg.sim.auto_referee else self.t >= duration
+                if duration > 0 and end_t is None and ended:
                     end_t = self.t
                 if end_t is not None and self.t >= end_t + GRACE_S:
                     break

@@ -1,22 +1,26 @@
-"""Tests of the dashboard app over HTTP and WebSocket (FastAPI's TestClient, no real sockets)."""
+"""Tests of the dashboard app over HTTP and WebSocket (FastAPI's TestClient, no real sockets),
+of the per-client WebSocket pump with stub sockets, and of the Viser view on 127.0.0.1 (no browser)."""
 
 from __future__ import annotations
 
 import asyncio
 import re
 import time
+from collections.abc import Iterator
 from urllib.parse import urlparse
 
+import httpx
 import pytest
 from fastapi.testclient import TestClient
 
 from dashboard.app import DashboardSource, _SnapshotCache, create_app, serve_snapshots
 from dashboard.models import DashboardConfig, FieldView, LinkStats, RobotView, TeamSnapshot
+from dashboard.viser_view import ViserView
 from shared.geometry import FIELD
 
 
 @pytest.fixture
-def client(fake_source: DashboardSource) -> TestClient:
+def client(fake_source: DashboardSource) -> Iterator[TestClient]:
     with TestClient(create_app(fake_source, viser_url=":8081")) as c:
         yield c
 
@@ -188,3 +192,28 @@ async def test_failing_source_skips_frames_but_keeps_connection(fake_source_clas
     sock.leave()
     await asyncio.wait_for(task, timeout=1.0)
     assert len(sock.sent) >= 3
+
+
+def test_viser_view_serves_its_client_and_updates_cheaply(fake_source: DashboardSource) -> None:
+    view = ViserView(team="blue")
+    try:
+        port = view.start()
+        assert port > 0
+        page = httpx.get(view.url, timeout=5.0)
+        assert page.status_code == 200 and "<html" in page.text[:200].lower()
+        snapshots = [fake_source.snapshot() for _ in range(20)]
+        t0 = time.perf_counter()
+        for snapshot in snapshots:
+            view.update(snapshot)
+        per_call_ms = (time.perf_counter() - t0) * 1000.0 / len(snapshots)
+        assert per_call_ms < 2.0
+        deadline = time.monotonic() + 5.0
+        while view.updates_applied < 1 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert view.updates_applied >= 1
+        # only the newest snapshot is kept: far fewer applications than updates
+        time.sleep(0.2)
+        assert view.updates_applied < len(snapshots)
+    finally:
+        view.stop()
+    view.stop()  # idempotent

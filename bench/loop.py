@@ -1,0 +1,123 @@
+"""`tribots bench loop`: the perception-action loop under a full game on this machine.
+
+1. A game of 2 x N robots in real time for `--duration` seconds with everything running: the
+   simulator, both coaches with their dashboards, every robot. Measured: per-robot cycle compute
+   p50/p99, the share of cycles that missed the 33 ms deadline, and for each kind of process its
+   CPU share (CPU seconds per wall second, summed over processes of that kind) and peak resident
+   memory, and the peak of all processes together.
+2. The same game in lock-step mode: simulated seconds per wall second (the speed-up).
+
+Goals (issue 2): < 1 % deadline misses, < 1.5 GiB resident for all processes, >= 10x in
+lock-step.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import psutil
+
+from shared.config import TribotsConfig
+from tribots.game import Game, build_report, prepare
+
+
+def _kind(name: str) -> str:
+    return name.split("-")[0]  # sim, coach, robot
+
+
+def _run(cfg: TribotsConfig, headless: bool, sample: bool) -> tuple[dict[str, Any], dict[str, Any]]:
+    run_dir = Path(tempfile.mkdtemp(prefix="tribots-bench-"))
+    cfg = prepare(cfg, http_port=0, headless=headless)
+    game = Game(cfg, run_dir, headless)
+    t0 = time.monotonic()
+    sim = game.start()
+    handles = {name: psutil.Process(p.pid) for name, p in game.procs}
+    cpu: dict[str, float] = {}
+    peak_rss: dict[str, int] = {}
+    total_peak = 0
+    try:
+        while sim.poll() is None:
+            total = 0
+            for name, h in handles.items():
+                try:
+                    with h.oneshot():
+                        ct = h.cpu_times()
+                        rss = h.memory_info().rss
+                except psutil.Error:
+                    continue
+                cpu[name] = ct.user + ct.system
+                peak_rss[name] = max(peak_rss.get(name, 0), rss)
+                total += rss
+            total_peak = max(total_peak, total)
+            time.sleep(0.5 if sample else 0.2)
+        wall = time.monotonic() - t0
+        game.stop(["sim"])
+        game.stop()
+    finally:
+        game.stop(grace=2.0)
+    report = build_report(cfg, run_dir)
+    kinds: dict[str, dict[str, float]] = {}
+    for name in handles:
+        k = _kind(name)
+        e = kinds.setdefault(k, {"processes": 0, "cpu_share": 0.0, "peak_rss_mib": 0.0})
+        e["processes"] += 1
+        e["cpu_share"] += cpu.get(name, 0.0) / wall
+        e["peak_rss_mib"] = max(e["peak_rss_mib"], peak_rss.get(name, 0) / 2**20)
+    for e in kinds.values():
+        e["cpu_share"] = round(e["cpu_share"], 3)
+        e["peak_rss_mib"] = round(e["peak_rss_mib"], 1)
+    proc = {"kinds": kinds, "total_peak_rss_mib": round(total_peak / 2**20, 1), "wall_s": round(wall, 2), "run_dir": str(run_dir)}
+    return report, proc
+
+
+def run_loop_bench(a: argparse.Namespace) -> dict[str, Any]:
+    base = TribotsConfig()
+    d = base.model_dump()
+    d["game"].update(team_size=a.team_size, seed=a.seed, mode="realtime", duration_s=a.duration)
+    rt_report, rt_proc = _run(TribotsConfig.model_validate(d), headless=False, sample=True)
+    robots = rt_report["robots"]
+    cycles = sum(r["cycles"] for r in robots)
+    misses = sum(r["deadline_misses"] for r in robots)
+    result: dict[str, Any] = {
+        "benchmark": "loop",
+        "team_size": a.team_size,
+        "duration_s": a.duration,
+        "realtime": {
+            "cycles": cycles,
+            "deadline_misses": misses,
+            "deadline_miss_share": round(misses / cycles, 5) if cycles else None,
+            "compute_ms_p50_median": round(float(np.median([r["compute_ms_p50"] or 0 for r in robots])), 4),
+            "compute_ms_p99_max": round(float(max(r["compute_ms_p99"] or 0 for r in robots)), 4),
+            "behavior_ms_p99_max": round(float(max(((r.get("components_ms") or {}).get("behavior") or {}).get("p99", 0) for r in robots)), 4),
+            "robots": [
+                {k: r[k] for k in ("team", "number", "cycles", "deadline_misses", "compute_ms_p50", "compute_ms_p99", "components_ms")}
+                for r in robots
+            ],
+            "processes": rt_proc,
+            "score": rt_report["score"],
+            "pose_error_m_mean": _mean([r["pose_error_m_mean"] for r in robots]),
+        },
+        "goals": {"deadline_miss_share_max": 0.01, "total_peak_rss_mib_max": 1536, "lockstep_speedup_min": 10},
+    }
+    if not a.no_lockstep:
+        d["game"].update(mode="lockstep", duration_s=a.lockstep_duration or a.duration)
+        ls_report, ls_proc = _run(TribotsConfig.model_validate(d), headless=True, sample=False)
+        result["lockstep"] = {
+            "simulated_s": ls_report["duration_s"],
+            "wall_s": ls_report["wall_s"],
+            "speedup": ls_report["speedup"],
+            "step_timeouts": ls_report["step_timeouts"],
+            "score": ls_report["score"],
+            "processes": ls_proc,
+        }
+    return result
+
+
+def _mean(xs: list[float | None]) -> float | None:
+    v = [x for x in xs if x is not None]
+    return round(float(np.mean(v)), 4) if v else None

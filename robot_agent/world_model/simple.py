@@ -1,0 +1,774 @@
+"""The simple world model: a plain filter over detections, odometry and team information
+(paper 4.2 and 4.3; the full error minimiser with its Kalman filter is another implementation).
+
+Self-localization (4.2.1). Dead reckoning integrates the robot-frame velocities of the wheel
+encoders, which drift through slippage; every camera frame corrects it by matching the white line
+points to the field model. The correction is a few Gauss-Newton steps on a local form of the
+robust error of eq. (1),
+
+    E(p, phi) = sum_i rho(d(p + R(phi) s_i)) / sigma^2 + (x - x_pred)^T P^-1 (x - x_pred),
+
+where d is the signed distance of a point to the tangent line of the nearest marking, looked up in
+a grid precomputed from `FIELD.lines()` (exact for straight lines, within a millimetre on arcs),
+rho is the Cauchy M-estimator, and the second term is the prior of the odometry prediction with
+its covariance P (grown by a slippage model). The information matrix of the fit, J^T W J, is the
+curvature of E around its minimum that the paper uses as the reliability of the estimate: where
+only parallel lines are seen it is singular across them, and the prior keeps that direction;
+many well spread points give a strong pull, few points a weak one. The posterior covariance is
+the inverse of the combined curvature (a Kalman update in information form).
+
+The camera's image is older than the encoder reading (latency): the filter keeps a short history
+of its pose track, corrects the pose the robot had at the capture time, and carries the
+correction forward as a rigid transform to every later pose. The mean robust residual gives the
+pose quality and the "lost" flag.
+
+Ball (4.2.2). A constant-velocity Kalman filter in the team frame over the own observations,
+each transformed with the corrected pose at its capture time, with range noise growing with the
+distance. A consistency check (chi-square gate) detects kicks and collisions: an observation that
+does not fit is held back; if the next one agrees with it, the track restarts from these latest
+two (the paper's "reduce the number of observations ... to the latest two"); a lone outlier is
+dropped. Without own sightings for a while the team's ball from the coach is used.
+
+Other robots (4.2.3). Obstacles are tracked in the team frame with nearest-neighbour data
+association and an alpha-beta filter for their velocity; team-mates come from the coach.
+
+Prediction (4.3). `belief(time)` predicts everything to `time + latency`, the moment the
+decision takes effect: the own pose from the last commanded velocity, reached with a first-order
+lag (an approximate motion model of the drive), the ball with constant velocity slowed by rolling
+friction (a ball in the robot's mouth moves with the robot), obstacles with constant velocity.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from robot_agent.interfaces import (
+    BallBelief,
+    DriveCommand,
+    ObstacleBelief,
+    Odometry,
+    TeamInfo,
+    VisualObservation,
+    WorldBelief,
+    WorldModel,
+)
+from shared.geometry import BALL, FIELD, ROBOT, FieldGeometry
+
+log = logging.getLogger(__name__)
+
+_TWO_PI = 2.0 * math.pi
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % _TWO_PI - math.pi
+
+
+def _inv3(m: list[list[float]]) -> list[list[float]]:
+    """Inverse of a 3x3 matrix (nested lists; cheaper than numpy at this size)."""
+    (a, b, c), (d, e, f), (g, h, i) = m
+    A, B, C = e * i - f * h, f * g - d * i, d * h - e * g
+    det = a * A + b * B + c * C
+    if abs(det) < 1e-300:
+        raise np.linalg.LinAlgError("singular 3x3 matrix")
+    k = 1.0 / det
+    return [
+        [A * k, (c * h - b * i) * k, (b * f - c * e) * k],
+        [B * k, (a * i - c * g) * k, (c * d - a * f) * k],
+        [C * k, (b * g - a * h) * k, (a * e - b * d) * k],
+    ]
+
+
+def _diag3(a: float, b: float, c: float) -> list[list[float]]:
+    return [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]]
+
+
+# 2x2 matrices as tuples (a00, a01, a10, a11), for the ball filter's block algebra
+_M2 = tuple[float, float, float, float]
+
+
+def _mul2(a: _M2, b: _M2) -> _M2:
+    return (a[0] * b[0] + a[1] * b[2], a[0] * b[1] + a[1] * b[3], a[2] * b[0] + a[3] * b[2], a[2] * b[1] + a[3] * b[3])
+
+
+def _inv2(a: _M2) -> _M2:
+    det = a[0] * a[3] - a[1] * a[2]
+    if abs(det) < 1e-300:
+        raise np.linalg.LinAlgError("singular 2x2 matrix")
+    k = 1.0 / det
+    return (a[3] * k, -a[1] * k, -a[2] * k, a[0] * k)
+
+
+def _t2(a: _M2) -> _M2:
+    return (a[0], a[2], a[1], a[3])
+
+
+@dataclass(frozen=True)
+class SimpleWorldModelParams:
+    """Every tuning constant of the simple world model (SI units)."""
+
+    # line map (distance lookup grid)
+    grid_resolution: float = 0.05  # m per cell
+    grid_margin: float = 2.0  # m beyond the outer lines (the field's border is 1 m)
+    # pose fit, eq. (1)
+    fit_iterations: int = 3  # at most; stops earlier when a step is small
+    cauchy_scale: float = 0.15  # m, scale of the Cauchy M-estimator rho
+    line_sigma: float = 0.1  # m, error of one white point against the model
+    max_effective_points: float = 30.0  # a frame's points are not independent: cap their weight
+    min_points: int = 8  # fewer white points than this: no correction
+    inlier_distance: float = 0.2  # m, for the quality measure
+    # odometry slippage model: standard deviation per second of driving
+    odo_trans_noise: float = 0.12  # relative to the speed
+    odo_trans_noise_min: float = 0.01  # m/s
+    odo_rot_noise: float = 0.1  # relative to |omega|
+    odo_rot_noise_trans: float = 0.05  # rad/s per m/s of speed
+    odo_rot_noise_min: float = 0.01  # rad/s
+    initial_sigma_xy: float = 0.1  # m, after reset_pose
+    initial_sigma_phi: float = 0.05  # rad
+    max_sigma_xy: float = 2.0  # m, the covariance is not grown beyond this
+    max_sigma_phi: float = 0.5  # rad
+    history_length: float = 1.0  # s of poses kept for delayed observations
+    quality_smoothing: float = 0.15  # weight of the newest frame in the quality average
+    lost_below: float = 0.35  # quality under which the robot counts as lost ...
+    found_above: float = 0.55  # ... until it is above this again
+    # ball filter
+    ball_accel_noise: float = 4.0  # m/s^2 (friction, bumps, dribbling)
+    ball_range_noise_base: float = 0.02  # m; sigma_r = base + quad * d^2 (camera resolution)
+    ball_range_noise_quad: float = 0.012
+    ball_bearing_noise: float = 0.015  # rad
+    ball_gate: float = 16.0  # chi^2 (2 dof) beyond which an observation does not fit the track
+    ball_restart_speed: float = 10.0  # m/s: two observations further apart are not one ball
+    ball_track_timeout: float = 1.0  # s: an own track older than this restarts on a new sighting
+    ball_rolling_decel: float = 0.4  # m/s^2, rolling friction for the prediction
+    ball_own_timeout: float = 0.5  # s without own sighting before the team's ball is preferred
+    ball_confidence_tau: float = 1.5  # s: confidence decays as exp(-age / tau)
+    ball_forget: float = 8.0  # s: an older own ball (and no team ball) is "none"
+    team_ball_confidence: float = 0.7  # trust in the team's ball relative to an own sighting
+    # obstacles
+    obstacle_gate: float = 0.8  # m
+    obstacle_alpha: float = 0.5
+    obstacle_beta: float = 0.2
+    obstacle_timeout: float = 0.6  # s unseen before a track is dropped
+    obstacle_min_hits: int = 2  # sightings before a track is believed
+    obstacle_min_radius: float = 0.2
+    obstacle_max_radius: float = 0.35
+    # prediction, paper 4.3
+    motion_lag: float = 0.12  # s, first-order time constant: commanded -> actual velocity
+    command_timeout: float = 0.5  # s: an older command is not used for the prediction
+    prediction_steps: int = 4
+    max_prediction: float = 1.0  # s
+    # ball possession (the mouth, paper fig. 2)
+    possession_distance: float = ROBOT.mouth_distance + 0.12
+    possession_half_angle: float = ROBOT.mouth_half_angle
+    possession_max_age: float = 0.3  # s
+
+
+# ----------------------------------------------------------------------------------------------
+# The line map: signed distance to the tangent line of the nearest marking, on a grid
+# ----------------------------------------------------------------------------------------------
+
+_MAPS: dict[tuple[FieldGeometry, float, float], "LineMap"] = {}
+
+
+class LineMap:
+    """Grid over the field (plus margin). Cell i holds (n_x, n_y, c): the unit normal n and
+    offset c of the tangent line of the marking nearest to the cell centre, oriented so that
+    n . q - c is the distance of the cell centre to it. For a point q in the cell, n . q - c is
+    its signed distance to that tangent: the d of eq. (1), linear in q."""
+
+    def __init__(self, field: FieldGeometry, resolution: float, margin: float) -> None:
+        self.res = resolution
+        self.x0 = -field.half_length - margin
+        self.y0 = -field.half_width - margin
+        self.nx = int(math.ceil((field.length + 2 * margin) / resolution))
+        self.ny = int(math.ceil((field.width + 2 * margin) / resolution))
+        xs = self.x0 + (np.arange(self.nx) + 0.5) * resolution
+        ys = self.y0 + (np.arange(self.ny) + 0.5) * resolution
+        qx, qy = (a.ravel() for a in np.meshgrid(xs, ys, indexing="ij"))  # flat index ix*ny + iy
+        best = np.full(qx.shape, np.inf)
+        mx = np.zeros_like(qx)
+        my = np.zeros_like(qx)
+        fnx = np.zeros_like(qx)  # fallback normal for cells centred on a line
+        fny = np.zeros_like(qx)
+        segs, arcs = field.lines()
+        for s in segs:
+            ex, ey = s.x1 - s.x0, s.y1 - s.y0
+            ln2 = ex * ex + ey * ey
+            u = np.clip(((qx - s.x0) * ex + (qy - s.y0) * ey) / ln2, 0.0, 1.0)
+            px, py = s.x0 + u * ex, s.y0 + u * ey
+            d = np.hypot(qx - px, qy - py)
+            upd = d < best
+            best[upd], mx[upd], my[upd] = d[upd], px[upd], py[upd]
+            ln = math.sqrt(ln2)
+            fnx[upd], fny[upd] = -ey / ln, ex / ln
+        for a in arcs:
+            ang = np.arctan2(qy - a.cy, qx - a.cx)
+            span = a.a1 - a.a0
+            rel = (ang - a.a0) % _TWO_PI
+            if span < _TWO_PI - 1e-9:  # outside the arc: the nearer end point
+                outside = rel > span
+                to_end = rel - span
+                to_start = _TWO_PI - rel
+                rel = np.where(outside, np.where(to_end < to_start, span, 0.0), rel)
+            ang = a.a0 + rel
+            px, py = a.cx + a.r * np.cos(ang), a.cy + a.r * np.sin(ang)
+            d = np.hypot(qx - px, qy - py)
+            upd = d < best
+            best[upd], mx[upd], my[upd] = d[upd], px[upd], py[upd]
+            fnx[upd], fny[upd] = np.cos(ang[upd]), np.sin(ang[upd])
+        dx, dy = qx - mx, qy - my
+        on = best < 1e-9
+        with np.errstate(invalid="ignore", divide="ignore"):
+            nxv = np.where(on, fnx, dx / best)
+            nyv = np.where(on, fny, dy / best)
+        self.table = np.stack([nxv, nyv, nxv * mx + nyv * my], axis=1)  # (cells, 3)
+        self.hi = np.array([self.nx - 1, self.ny - 1])
+        self.strides = np.array([self.ny, 1])
+
+    @staticmethod
+    def for_field(field: FieldGeometry, resolution: float, margin: float) -> "LineMap":
+        key = (field, resolution, margin)
+        m = _MAPS.get(key)
+        if m is None:
+            t0 = time.perf_counter()
+            m = _MAPS[key] = LineMap(field, resolution, margin)
+            log.debug("line map %dx%d built in %.0f ms", m.nx, m.ny, (time.perf_counter() - t0) * 1e3)
+        return m
+
+    def distance(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Unsigned distance of points to the nearest marking (within a cell's tangent)."""
+        ix = np.clip(((x - self.x0) / self.res).astype(np.intp), 0, self.nx - 1)
+        iy = np.clip(((y - self.y0) / self.res).astype(np.intp), 0, self.ny - 1)
+        row = self.table[ix * self.ny + iy]
+        return np.abs(row[:, 0] * x + row[:, 1] * y - row[:, 2])
+
+
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Track:
+    """An obstacle track in the team frame."""
+
+    x: float
+    y: float
+    vx: float
+    vy: float
+    t: float
+    radius: float
+    hits: int
+
+
+class SimpleWorldModel(WorldModel):
+    """See the module docstring.
+
+    `rng` is accepted for a uniform constructor signature of world models; this filter is
+    deterministic and does not use it. `latency` (s) is how far beyond the `time` passed to
+    `belief` the picture is predicted: the time from the decision until the drivers' command takes
+    effect (motor board period plus motor response). The camera's own latency need not be
+    included: it is known from `VisualObservation.capture_time`. `number` is the own shirt
+    number, to leave oneself out of the team-mates the coach reports.
+    """
+
+    def __init__(
+        self,
+        rng: np.random.Generator | None = None,
+        latency: float = 0.1,
+        params: SimpleWorldModelParams = SimpleWorldModelParams(),
+        number: int | None = None,
+        field: FieldGeometry = FIELD,
+    ) -> None:
+        self.params = params
+        self.latency = latency
+        self.number = number
+        self.field = field
+        self.map = LineMap.for_field(field, params.grid_resolution, params.grid_margin)
+        p = params
+        self._k2 = p.cauchy_scale * p.cauchy_scale
+        # pose track: current pose at the time of the last odometry, and its history
+        self._t: float | None = None
+        self._x = self._y = self._phi = 0.0
+        self._odo = (0.0, 0.0, 0.0)  # last robot-frame velocity from the encoders
+        self._P = _diag3(p.initial_sigma_xy**2, p.initial_sigma_xy**2, p.initial_sigma_phi**2)  # pose covariance
+        self._M = np.zeros((3, 5))  # transform of homogeneous robocentric points, see _fit
+        self._hist: deque[list[float]] = deque(maxlen=max(8, int(p.history_length * 60)))
+        self._quality = 1.0
+        self._lost = False
+        self.last_fit_points = 0
+        self.last_fit_inliers = 0.0
+        self._line_world: np.ndarray | None = None
+        # ball track (team frame), time of its state
+        # constant-velocity state [x, y, vx, vy]; covariance in 2x2 blocks [[A, B], [B^T, C]]
+        # (A: position, C: velocity)
+        self._bx: list[float] | None = None
+        self._bA: _M2 = (0.0, 0.0, 0.0, 0.0)
+        self._bB: _M2 = (0.0, 0.0, 0.0, 0.0)
+        self._bC: _M2 = (0.0, 0.0, 0.0, 0.0)
+        self._bt = -math.inf  # time of the track's state (capture time of the last sighting)
+        self._bz = BALL.radius
+        self._b_seen = -math.inf  # capture time of the last accepted own sighting
+        self._b_conf = 1.0
+        self._b_pending: tuple[float, float, float] | None = None  # x, y, t of a held-back sighting
+        # obstacles and team
+        self._tracks: list[_Track] = []
+        self._team = TeamInfo()
+        self._cmd: tuple[float, float, float] | None = None
+        self._cmd_t = -math.inf
+
+    # ------------------------------------------------------------------------------------------
+    def reset_pose(self, x: float, y: float, phi: float) -> None:
+        p = self.params
+        self._x, self._y, self._phi = float(x), float(y), _wrap(float(phi))
+        self._P = _diag3(p.initial_sigma_xy**2, p.initial_sigma_xy**2, p.initial_sigma_phi**2)
+        self._hist.clear()
+        if self._t is not None:
+            self._hist.append([self._t, self._x, self._y, self._phi])
+        self._quality, self._lost = 1.0, False
+        self._tracks.clear()
+
+    def note_command(self, command: DriveCommand, time: float) -> None:
+        self._cmd = (command.vx, command.vy, command.omega)
+        self._cmd_t = time
+
+    # ------------------------------------------------------------------------------------------
+    def update(self, odometry: Odometry, observation: VisualObservation | None, team: TeamInfo) -> None:
+        self._integrate(odometry)
+        self._team = team
+        if observation is None:
+            return
+        tc = observation.capture_time
+        xc, yc, phic = self._pose_at(tc)
+        pts = observation.line_points
+        if pts.shape[0] >= self.params.min_points:
+            xf, yf, phif = self._fit(pts, xc, yc, phic)
+            self._apply_correction(tc, xc, yc, phic, xf, yf, phif)
+            xc, yc, phic = xf, yf, phif
+        else:
+            self._quality *= 1.0 - 0.25 * self.params.quality_smoothing
+        c, s = math.cos(phic), math.sin(phic)
+        if pts.shape[0]:
+            self._line_world = pts @ np.array([[c, s], [-s, c]]) + (xc, yc)
+        if observation.balls:
+            b = observation.balls[0]
+            self._ball_update(tc, xc, yc, c, s, b.x, b.y, b.z, b.confidence)
+        self._obstacles_update(tc, xc, yc, c, s, observation)
+
+    # --- self-localization --------------------------------------------------------------------
+    def _integrate(self, odo: Odometry) -> None:
+        p = self.params
+        t = odo.time
+        self._odo = (odo.vx, odo.vy, odo.omega)
+        if self._t is None:
+            self._t = t
+            self._hist.append([t, self._x, self._y, self._phi])
+            return
+        dt = t - self._t
+        if dt <= 0.0:
+            return
+        if dt > 0.5:  # a gap in the encoder stream: trust the motion only for a cycle
+            log.debug("odometry gap of %.2f s", dt)
+            dt = min(dt, 0.1)
+        vx, vy, om = odo.vx, odo.vy, odo.omega
+        ph = self._phi + 0.5 * om * dt  # heading in the middle of the step
+        c, s = math.cos(ph), math.sin(ph)
+        dx, dy = (c * vx - s * vy) * dt, (s * vx + c * vy) * dt
+        self._x += dx
+        self._y += dy
+        self._phi = _wrap(self._phi + om * dt)
+        self._t = t
+        self._hist.append([t, self._x, self._y, self._phi])
+        # covariance: heading error moves the position; slippage noise grows with the motion
+        speed = math.hypot(vx, vy)
+        st = (p.odo_trans_noise * speed + p.odo_trans_noise_min) * dt
+        sr = (p.odo_rot_noise * abs(om) + p.odo_rot_noise_trans * speed + p.odo_rot_noise_min) * dt
+        # P <- J P J^T + Q with J = d(pose')/d(pose) = [[1, 0, -dy], [0, 1, dx], [0, 0, 1]]
+        (a, b, c0), (d, e, f), (g, h, i) = self._P
+        r0 = (a - dy * g, b - dy * h, c0 - dy * i)
+        r1 = (d + dx * g, e + dx * h, f + dx * i)
+        p00, p01, p02 = r0[0] - dy * r0[2], r0[1] + dx * r0[2], r0[2]
+        p11, p12 = r1[1] + dx * r1[2], r1[2]
+        p22 = i
+        p00 += st * st
+        p11 += st * st
+        p22 += sr * sr
+        k = min(1.0, p.max_sigma_xy**2 / max(p00, p11), p.max_sigma_phi**2 / p22)
+        self._P = [[p00 * k, p01 * k, p02 * k], [p01 * k, p11 * k, p12 * k], [p02 * k, p12 * k, p22 * k]]
+
+    def _pose_at(self, t: float) -> tuple[float, float, float]:
+        """The pose track at time t (interpolated in the history; extrapolated a little beyond)."""
+        h = self._hist
+        if not h or self._t is None:
+            return self._x, self._y, self._phi
+        if t >= h[-1][0]:
+            dt = min(t - h[-1][0], 0.1)
+            vx, vy, om = self._odo
+            c, s = math.cos(self._phi), math.sin(self._phi)
+            return self._x + (c * vx - s * vy) * dt, self._y + (s * vx + c * vy) * dt, _wrap(self._phi + om * dt)
+        for i in range(len(h) - 1, 0, -1):
+            t0 = h[i - 1][0]
+            if t0 <= t:
+                a, b = h[i - 1], h[i]
+                f = (t - t0) / (b[0] - t0) if b[0] > t0 else 1.0
+                return a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2]), _wrap(a[3] + f * _wrap(b[3] - a[3]))
+        log.debug("observation %.3f s older than the pose history", h[0][0] - t)
+        return h[0][1], h[0][2], h[0][3]
+
+    def _fit(self, pts: np.ndarray, x: float, y: float, phi: float) -> tuple[float, float, float]:
+        """Gauss-Newton on eq. (1) with the odometry prior; updates P, quality and lost."""
+        p = self.params
+        m = self.map
+        n = pts.shape[0]
+        S = np.empty((n, 3))  # homogeneous robocentric points (sx, sy, 1)
+        S[:, :2] = pts
+        S[:, 2] = 1.0
+        # columns of J5: d r/d x, d r/d y, d r/d phi, 1, r  ->  (w J5)^T J5 holds J^T W J, the
+        # sum of weights, J^T W r and the weighted squared residual in one product
+        J5 = np.empty((n, 5))
+        J5[:, 3] = 1.0
+        inv = 1.0 / m.res
+        M = self._M
+        Pinv = _inv3(self._P)
+        x0, y0, phi0 = x, y, phi
+        k2 = self._k2
+        info = 1.0 / (p.line_sigma * p.line_sigma)
+        A = Pinv
+        r = J5[:, 4]
+        for _ in range(p.fit_iterations):
+            c, s = math.cos(phi), math.sin(phi)
+            # S @ M: world point (qx, qy), grid coordinates (gx, gy), and perp(R s) = d q / d phi
+            M[0, 0], M[1, 0], M[2, 0] = c, -s, x
+            M[0, 1], M[1, 1], M[2, 1] = s, c, y
+            M[0, 2], M[1, 2], M[2, 2] = c * inv, -s * inv, (x - m.x0) * inv
+            M[0, 3], M[1, 3], M[2, 3] = s * inv, c * inv, (y - m.y0) * inv
+            M[0, 4], M[1, 4] = -s, -c  # -(R s)_y
+            W = S @ M
+            G = W[:, 2:4].astype(np.intp)
+            np.maximum(G, 0, out=G)
+            np.minimum(G, m.hi, out=G)
+            L = m.table.take(G @ m.strides, axis=0)  # (n, 3): n_x, n_y, c of the nearest tangent
+            nx, ny = L[:, 0], L[:, 1]
+            r = nx * W[:, 0] + ny * W[:, 1] - L[:, 2]  # signed distance d(p + R(phi) s_i), eq. (1)
+            J5[:, :2] = L[:, :2]
+            # d r / d phi = n . perp(R s) with perp(R s) = (-(R s)_y, (R s)_x) = (W4, qx - x)
+            J5[:, 2] = nx * W[:, 4] + ny * (W[:, 0] - x)
+            J5[:, 4] = r
+            w = k2 / (k2 + r * r)  # Cauchy weights: rho(d) = k^2/2 log(1 + d^2/k^2)
+            H5 = ((J5 * w[:, None]).T @ J5).tolist()
+            sw = H5[3][3]
+            scale = info * min(1.0, p.max_effective_points / sw) if sw > 0.0 else 0.0
+            A = [[H5[i][j] * scale + Pinv[i][j] for j in range(3)] for i in range(3)]
+            Ai = _inv3(A)
+            d0, d1, d2 = x - x0, y - y0, _wrap(phi - phi0)
+            b = [H5[i][4] * scale + Pinv[i][0] * d0 + Pinv[i][1] * d1 + Pinv[i][2] * d2 for i in range(3)]
+            step = [-(Ai[i][0] * b[0] + Ai[i][1] * b[1] + Ai[i][2] * b[2]) for i in range(3)]
+            x += step[0]
+            y += step[1]
+            phi = _wrap(phi + step[2])
+            if abs(step[0]) + abs(step[1]) < 0.005 and abs(step[2]) < 0.002:
+                break
+        Ai = _inv3(A)
+        self._P = [[0.5 * (Ai[i][j] + Ai[j][i]) for j in range(3)] for i in range(3)]
+        # quality: the share of points that fit the model (residuals of the last step)
+        inl = float(np.count_nonzero(np.abs(r) < p.inlier_distance)) / n
+        self.last_fit_points, self.last_fit_inliers = n, inl
+        a = p.quality_smoothing
+        self._quality = (1.0 - a) * self._quality + a * inl
+        if self._lost and self._quality > p.found_above:
+            self._lost = False
+            log.info("pose found again (quality %.2f)", self._quality)
+        elif not self._lost and self._quality < p.lost_below:
+            self._lost = True
+            log.warning("pose lost (quality %.2f)", self._quality)
+        return x, y, phi
+
+    def _apply_correction(self, tc: float, xc: float, yc: float, phic: float, xf: float, yf: float, phif: float) -> None:
+        """Move the pose track from time tc on rigidly so that its pose at tc becomes the fit."""
+        dphi = _wrap(phif - phic)
+        c, s = math.cos(dphi), math.sin(dphi)
+        for e in self._hist:
+            if e[0] >= tc:
+                ex, ey = e[1] - xc, e[2] - yc
+                e[1], e[2], e[3] = xf + c * ex - s * ey, yf + s * ex + c * ey, _wrap(e[3] + dphi)
+        ex, ey = self._x - xc, self._y - yc
+        self._x, self._y, self._phi = xf + c * ex - s * ey, yf + s * ex + c * ey, _wrap(self._phi + dphi)
+
+    # --- ball -------------------------------------------------------------------------------------
+    def _ball_update(self, tc: float, px: float, py: float, c: float, s: float, bx: float, by: float, bz: float | None, conf: float) -> None:
+        p = self.params
+        zx, zy = px + c * bx - s * by, py + s * bx + c * by
+        d = math.hypot(bx, by)
+        # measurement covariance: range noise along the line of sight, bearing noise across it,
+        # plus the pose's uncertainty (position, and heading times distance)
+        sr = p.ball_range_noise_base + p.ball_range_noise_quad * d * d
+        P = self._P
+        st2 = (p.ball_bearing_noise * d) ** 2 + P[2][2] * d * d
+        if d > 1e-6:
+            ux, uy = (zx - px) / d, (zy - py) / d
+        else:
+            ux, uy = 1.0, 0.0
+        k = (sr * sr - st2) / max(conf, 0.1)
+        st2 /= max(conf, 0.1)
+        R = (st2 + k * ux * ux + P[0][0], k * ux * uy + P[0][1], k * ux * uy + P[1][0], st2 + k * uy * uy + P[1][1])
+        self._bz = BALL.radius if bz is None else bz
+        pend = self._b_pending
+        agrees = (
+            pend is not None
+            and 0.0 < tc - pend[2] <= 0.25
+            and math.hypot(zx - pend[0], zy - pend[1]) <= p.ball_restart_speed * (tc - pend[2]) + 0.3
+        )
+        if self._bx is None or tc - self._b_seen > p.ball_track_timeout:
+            # no current track: start one only when two sightings agree (a lone false ball is no ball)
+            if agrees:
+                self._ball_restart(tc, zx, zy, R, pend)  # type: ignore[arg-type]
+            else:
+                self._b_pending = (zx, zy, tc)
+            return
+        # prediction with F = [[I, dt I], [0, I]] and white acceleration noise
+        dt = max(tc - self._bt, 0.0)
+        x, y, vx, vy = self._bx
+        x, y = x + vx * dt, y + vy * dt
+        A, B, C = self._bA, self._bB, self._bC
+        q = p.ball_accel_noise**2
+        q11, q12, q22 = q * dt**4 / 4.0, q * dt**3 / 2.0, q * dt * dt
+        Bt = _t2(B)
+        A = (
+            A[0] + dt * (B[0] + Bt[0]) + dt * dt * C[0] + q11,
+            A[1] + dt * (B[1] + Bt[1]) + dt * dt * C[1],
+            A[2] + dt * (B[2] + Bt[2]) + dt * dt * C[2],
+            A[3] + dt * (B[3] + Bt[3]) + dt * dt * C[3] + q11,
+        )
+        B = (B[0] + dt * C[0] + q12, B[1] + dt * C[1], B[2] + dt * C[2], B[3] + dt * C[3] + q12)
+        C = (C[0] + q22, C[1], C[2], C[3] + q22)
+        # consistency check on the innovation
+        n0, n1 = zx - x, zy - y
+        Si = _inv2((A[0] + R[0], A[1] + R[1], A[2] + R[2], A[3] + R[3]))
+        m2 = n0 * (Si[0] * n0 + Si[1] * n1) + n1 * (Si[2] * n0 + Si[3] * n1)
+        if m2 > p.ball_gate:
+            # does not fit: kick, collision or a false ball. Restart from the latest two sightings
+            # if the previous misfit agrees with this one, otherwise hold this one back.
+            if agrees:
+                self._ball_restart(tc, zx, zy, R, pend)  # type: ignore[arg-type]
+            else:
+                self._b_pending = (zx, zy, tc)
+            return
+        Kt = _mul2(A, Si)  # gain: position rows ...
+        Kb = _mul2(_t2(B), Si)  # ... and velocity rows
+        self._bx = [
+            x + Kt[0] * n0 + Kt[1] * n1,
+            y + Kt[2] * n0 + Kt[3] * n1,
+            vx + Kb[0] * n0 + Kb[1] * n1,
+            vy + Kb[2] * n0 + Kb[3] * n1,
+        ]
+        KA, KB, KbB = _mul2(Kt, A), _mul2(Kt, B), _mul2(Kb, B)
+        self._bA = (A[0] - KA[0], A[1] - KA[1], A[2] - KA[2], A[3] - KA[3])
+        self._bB = (B[0] - KB[0], B[1] - KB[1], B[2] - KB[2], B[3] - KB[3])
+        self._bC = (C[0] - KbB[0], C[1] - KbB[1], C[2] - KbB[2], C[3] - KbB[3])
+        self._bt = tc
+        self._b_seen = tc
+        self._b_conf = conf
+        self._b_pending = None
+
+    def _ball_restart(self, tc: float, zx: float, zy: float, R: _M2, pend: tuple[float, float, float]) -> None:
+        dt = tc - pend[2]
+        vx, vy = (zx - pend[0]) / dt, (zy - pend[1]) / dt
+        sp = math.hypot(vx, vy)
+        vmax = self.params.ball_restart_speed
+        if sp > vmax:
+            vx, vy = vx * vmax / sp, vy * vmax / sp
+        self._bx = [zx, zy, vx, vy]
+        self._bA = R
+        self._bB = (0.0, 0.0, 0.0, 0.0)
+        # velocity variance of the difference of two noisy positions (capped: a ball is not that fast)
+        self._bC = (min(2.0 * R[0] / (dt * dt) + 0.25, 25.0), 0.0, 0.0, min(2.0 * R[3] / (dt * dt) + 0.25, 25.0))
+        self._bt = self._b_seen = tc
+        self._b_conf = 1.0
+        self._b_pending = None
+
+    # --- obstacles ----------------------------------------------------------------------------
+    def _obstacles_update(self, tc: float, px: float, py: float, c: float, s: float, obs: VisualObservation) -> None:
+        p = self.params
+        tracks = self._tracks
+        free = list(range(len(tracks)))
+        for o in obs.obstacles:
+            wx, wy = px + c * o.x - s * o.y, py + s * o.x + c * o.y
+            rad = min(max(o.width / 2.0, p.obstacle_min_radius), p.obstacle_max_radius)
+            best, bd = -1, p.obstacle_gate
+            for i in free:
+                tr = tracks[i]
+                dt = tc - tr.t
+                d = math.hypot(tr.x + tr.vx * dt - wx, tr.y + tr.vy * dt - wy)
+                if d < bd:
+                    best, bd = i, d
+            if best < 0:
+                tracks.append(_Track(wx, wy, 0.0, 0.0, tc, rad, 1))
+                continue
+            free.remove(best)
+            tr = tracks[best]
+            dt = tc - tr.t
+            if dt > 1e-6:
+                ex, ey = wx - (tr.x + tr.vx * dt), wy - (tr.y + tr.vy * dt)
+                tr.x += tr.vx * dt + p.obstacle_alpha * ex
+                tr.y += tr.vy * dt + p.obstacle_alpha * ey
+                tr.vx += p.obstacle_beta * ex / dt
+                tr.vy += p.obstacle_beta * ey / dt
+                sp = math.hypot(tr.vx, tr.vy)
+                if sp > 4.0:  # no robot is that fast: a mismatch, not a motion
+                    tr.vx, tr.vy = tr.vx * 4.0 / sp, tr.vy * 4.0 / sp
+            tr.t = tc
+            tr.radius = max(tr.radius, rad) if tr.hits > 1 else rad
+            tr.hits += 1
+        self._tracks = [tr for tr in tracks if tc - tr.t <= p.obstacle_timeout]
+
+    # --- the belief ---------------------------------------------------------------------------
+    def belief(self, time: float) -> WorldBelief:
+        p = self.params
+        now = self._t if self._t is not None else time
+        tp = time + self.latency  # the moment the decision takes effect
+        h = min(max(tp - now, 0.0), p.max_prediction)
+        # own motion: the commanded velocity, reached with a first-order lag (paper 4.3)
+        v0x, v0y, w0 = self._odo
+        if self._cmd is not None and time - self._cmd_t <= p.command_timeout:
+            cx, cy, cw = self._cmd
+        else:
+            cx, cy, cw = v0x, v0y, w0
+        x, y, phi = self._x, self._y, self._phi
+        n = p.prediction_steps
+        dt = h / n
+        vx, vy, om = v0x, v0y, w0
+        if h > 0.0:
+            lag = math.exp(-dt / p.motion_lag)
+            for _ in range(n):
+                nvx, nvy, nom = cx + (vx - cx) * lag, cy + (vy - cy) * lag, cw + (om - cw) * lag
+                mvx, mvy, mom = 0.5 * (vx + nvx), 0.5 * (vy + nvy), 0.5 * (om + nom)
+                ph = phi + 0.5 * mom * dt
+                c, s = math.cos(ph), math.sin(ph)
+                x += (c * mvx - s * mvy) * dt
+                y += (s * mvx + c * mvy) * dt
+                phi += mom * dt
+                vx, vy, om = nvx, nvy, nom
+        phi = _wrap(phi)
+        c, s = math.cos(phi), math.sin(phi)
+        tvx, tvy = c * vx - s * vy, s * vx + c * vy
+
+        ball, possession = self._ball_belief(time, tp, now, x, y, phi)
+
+        obstacles = tuple(
+            ObstacleBelief(tr.x + tr.vx * min(tp - tr.t, 0.5), tr.y + tr.vy * min(tp - tr.t, 0.5), tr.vx, tr.vy, tr.radius)
+            for tr in self._tracks
+            if tr.hits >= p.obstacle_min_hits
+        )
+        teammates = tuple(m for m in self._team.teammates if m.number != self.number)
+        sxx, syy = self._P[0][0], self._P[1][1]
+        quality = max(0.0, min(1.0, self._quality)) * max(0.0, 1.0 - math.sqrt(sxx + syy))
+        return WorldBelief(
+            time=tp,
+            x=x,
+            y=y,
+            phi=phi,
+            vx=tvx,
+            vy=tvy,
+            omega=om,
+            pose_quality=quality,
+            lost=self._lost,
+            ball=ball,
+            obstacles=obstacles,
+            teammates=teammates,
+            ball_possession=possession,
+            line_points_world=self._line_world,
+        )
+
+    def _roll(self, x: float, y: float, vx: float, vy: float, dt: float) -> tuple[float, float, float, float]:
+        """Ball motion over dt with constant rolling deceleration."""
+        sp = math.hypot(vx, vy)
+        if sp < 1e-9 or dt <= 0.0:
+            return x, y, vx, vy
+        a = self.params.ball_rolling_decel
+        tau = min(dt, sp / a) if a > 0 else dt
+        dist = sp * tau - 0.5 * a * tau * tau
+        ns = sp - a * tau
+        ux, uy = vx / sp, vy / sp
+        return x + ux * dist, y + uy * dist, ux * ns, uy * ns
+
+    def _ball_belief(self, time: float, tp: float, now: float, rx: float, ry: float, rphi: float) -> tuple[BallBelief, bool]:
+        p = self.params
+        own_age = time - self._b_seen
+        team = self._team
+        team_age = math.inf
+        if team.ball is not None:
+            team_age = team.ball_age + (time - team.received_time if team.received_time is not None else 0.0)
+        possession = False
+        if self._bx is not None and (own_age <= p.ball_own_timeout or (own_age <= p.ball_forget and own_age <= team_age)):
+            bx, by, bvx, bvy = self._bx
+            # where the ball is now, relative to the robot (for possession)
+            nx, ny, nvx, nvy = self._roll(bx, by, bvx, bvy, now - self._bt)
+            dx, dy = nx - self._x, ny - self._y
+            c, s = math.cos(self._phi), math.sin(self._phi)
+            fx, fy = c * dx + s * dy, -s * dx + c * dy
+            dist = math.hypot(fx, fy)
+            possession = (
+                own_age <= p.possession_max_age
+                and dist <= p.possession_distance
+                and abs(math.atan2(fy, fx)) <= p.possession_half_angle
+            )
+            if possession:  # the ball moves with the robot (an interaction, paper 4.3)
+                c2, s2 = math.cos(rphi), math.sin(rphi)
+                x, y = rx + c2 * fx - s2 * fy, ry + s2 * fx + c2 * fy
+                vx, vy = nvx, nvy
+            else:
+                x, y, vx, vy = self._roll(bx, by, bvx, bvy, tp - self._bt)
+            conf = self._b_conf * math.exp(-max(own_age, 0.0) / p.ball_confidence_tau)
+            return BallBelief(x, y, self._bz, vx, vy, 0.0, conf, max(own_age, 0.0), "own"), possession
+        if team.ball is not None and math.isfinite(team_age):
+            tx, ty, tvx, tvy = team.ball
+            x, y, vx, vy = self._roll(tx, ty, tvx, tvy, team_age + (tp - time))
+            conf = p.team_ball_confidence * math.exp(-team_age / p.ball_confidence_tau)
+            return BallBelief(x, y, BALL.radius, vx, vy, 0.0, conf, team_age, "team"), False
+        if self._bx is not None:  # an old own ball: remembered, but not believed
+            return BallBelief(self._bx[0], self._bx[1], BALL.radius, 0.0, 0.0, 0.0, 0.0, own_age, "none"), False
+        return BallBelief(0.0, 0.0, BALL.radius, 0.0, 0.0, 0.0, 0.0, math.inf, "none"), False
+
+    # --- for monitoring -----------------------------------------------------------------------
+    @property
+    def pose_covariance(self) -> np.ndarray:
+        return np.array(self._P)
+
+
+def time_update(cycles: int = 1500, seed: int = 0) -> tuple[float, float]:
+    """Mean CPU seconds of one `update` and of one `belief` while driving a circle with the
+    detections camera and vision (their time is not included)."""
+    from robot_agent.drivers.camera_model import DetectionCamera
+    from robot_agent.vision.detections import DetectionVision
+    from shared.simlink import CameraTruth
+
+    cam = DetectionCamera(np.random.default_rng(seed))
+    vis = DetectionVision()
+    inputs = []
+    for i in range(cycles):
+        t = i / 30.0
+        a = 0.4 * t
+        pose = (3.0 * math.cos(a), 3.0 * math.sin(a), _wrap(a + math.pi / 2))
+        robots = ((2.0, 1.0, 0.0), (-2.0, -1.0, 0.0), (0.0, 3.0, 0.0), (4.0, -2.0, 0.0))
+        obs = vis.process(cam.capture(CameraTruth(t - 0.05, pose, (1.0, 0.5, BALL.radius), robots)))
+        inputs.append((Odometry(t, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 1.2, 0.0, 0.4), obs))
+    wm = SimpleWorldModel()
+    wm.reset_pose(3.0, 0.0, math.pi / 2)
+    team = TeamInfo()
+    tu = tb = 0.0
+    for odo, obs in inputs:
+        t0 = time.process_time()
+        wm.update(odo, obs, team)
+        t1 = time.process_time()
+        wm.belief(odo.time)
+        tb += time.process_time() - t1
+        tu += t1 - t0
+    return tu / cycles, tb / cycles
+
+
+if __name__ == "__main__":
+    u, b = time_update()
+    print(f"SimpleWorldModel.update: {u * 1e3:.3f} ms, belief: {b * 1e3:.3f} ms per cycle")

@@ -1,0 +1,91 @@
+"""The coach's RefBox client against the simulator's RefBox server and against a raw server
+written here that sends several commands in one segment, one split across segments, garbage,
+and drops the connection once."""
+
+import asyncio
+
+from coach_server.refbox_client import RefBoxClient
+from shared.refbox_protocol import NulFramer, encode_msg, parse_msg
+from sim.refbox import RefBoxServer
+
+
+def worldstate(team):
+    return lambda: {"type": "worldstate", "teamName": team, "intention": "", "robots": [], "balls": [], "obstacles": [], "ageMs": 0}
+
+
+async def wait_for(cond, timeout=5.0):
+    for _ in range(int(timeout / 0.02)):
+        if cond():
+            return True
+        await asyncio.sleep(0.02)
+    return False
+
+
+async def test_sim_refbox_server_and_two_coaches():
+    server = RefBoxServer("127.0.0.1", 0)
+    port = await server.start()
+    got = {"blue": [], "yellow": []}
+    clients = [RefBoxClient("127.0.0.1", port, lambda c, t, r, team=team: got[team].append((c, t, r)), worldstate(team)) for team in ("blue", "yellow")]
+    try:
+        for c in clients:
+            c.start()
+        assert await wait_for(lambda: server.teams_connected() == {"blue", "yellow"})
+        server.broadcast("KICKOFF", "blue")
+        server.broadcast("START", None)
+        server.broadcast("SUBSTITUTION", "yellow", robot_id=3)
+        assert await wait_for(lambda: len(got["blue"]) == 3 and len(got["yellow"]) == 3)
+        assert got["blue"] == [("KICKOFF", "own", None), ("START", "both", None), ("SUBSTITUTION", "opponent", 3)]
+        assert got["yellow"] == [("KICKOFF", "opponent", None), ("START", "both", None), ("SUBSTITUTION", "own", 3)]
+        assert all(c.worldstates_sent > 0 for c in clients)
+    finally:
+        for c in clients:
+            await c.stop()
+        await server.close()
+
+
+async def test_framing_garbage_and_reconnect():
+    connections = []
+    received = []
+
+    async def handle(reader, writer):
+        connections.append(writer)
+        framer = NulFramer()
+        if len(connections) == 1:
+            writer.write(encode_msg({"command": "WELCOME", "targetTeam": "224.16.32.127"}))
+            # two commands in one segment, then one split in the middle
+            writer.write(encode_msg({"command": "FREEKICK", "targetTeam": "224.16.32.127"}) + encode_msg({"command": "STOP", "targetTeam": ""}))
+            whole = encode_msg({"command": "CORNER", "targetTeam": "224.16.32.127:1"})
+            writer.write(whole[:7])
+            await writer.drain()
+            await asyncio.sleep(0.05)
+            writer.write(whole[7:])
+            writer.write(b"this is not json\0")
+            writer.write(encode_msg({"command": "DANCE", "targetTeam": ""}))
+            writer.write(encode_msg({"command": "START", "targetTeam": "", "robotID": "x"}))
+            await writer.drain()
+            await asyncio.sleep(0.2)
+            data = await reader.read(65536)
+            received.extend(parse_msg(m) for m in framer.feed(data))
+            writer.close()  # drop the connection once
+            return
+        writer.write(encode_msg({"command": "WELCOME", "targetTeam": "224.16.32.127"}))
+        writer.write(encode_msg({"command": "START", "targetTeam": ""}))
+        await writer.drain()
+        await asyncio.sleep(1.0)
+        writer.close()
+
+    server = await asyncio.start_server(handle, "127.0.0.1", 0)
+    port = server.sockets[0].getsockname()[1]
+    got = []
+    client = RefBoxClient("127.0.0.1", port, lambda c, t, r: got.append((c, t)), worldstate("blue"))
+    try:
+        client.start()
+        assert await wait_for(lambda: len(got) >= 4)
+        assert got[:4] == [("FREEKICK", "own"), ("STOP", "both"), ("CORNER", "opponent"), ("START", "both")]
+        assert client.rejected == 3
+        assert client.connections == 2
+        assert received and received[0]["type"] == "worldstate"
+    finally:
+        await client.stop()
+        server.close()
+        await server.wait_closed()

@@ -1,0 +1,77 @@
+"""A whole game as a user starts it: `tribots game --headless --mode lockstep --duration 30`,
+real processes on loopback, checked through its report."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.integration
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    d = tmp_path_factory.mktemp("game")
+    path = d / "report.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "tribots.cli", "game", "--headless", "--mode", "lockstep", "--duration", "30",
+         "--seed", "3", "--report", str(path), "--run-dir", str(d / "run")],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return json.loads(path.read_text()), proc.stdout, d / "run"
+
+
+def test_report_has_the_promised_fields(report):
+    r, _, _ = report
+    assert set(r["score"]) == {"blue", "yellow"}
+    assert r["duration_s"] == pytest.approx(30.0, abs=0.1)
+    assert r["mode"] == "lockstep" and r["seed"] == 3
+    assert len(r["robots"]) == 10 and len(r["links"]) == 20
+    for rob in r["robots"]:
+        for k in ("team", "number", "cycles", "deadline_misses", "compute_ms_p50", "compute_ms_p99", "pose_error_m_mean", "pose_error_m_p95"):
+            assert k in rob
+    for link in r["links"]:
+        for k in ("sent", "delivered", "dropped_by_impairment", "rejected", "retransmitted"):
+            assert k in link
+
+
+def test_robots_and_ball_moved(report):
+    r, _, _ = report
+    assert r["ball_path_m"] > 1.0
+    for rob in r["robots"]:
+        assert rob["cycles"] > 600, rob  # ~900 frames in 30 s
+        assert rob["path_m"] > 0.5, rob
+
+
+def test_every_referee_command_reached_every_robot(report):
+    r, _, _ = report
+    cmds = [c["command"] for c in r["referee_commands"]]
+    assert cmds[:3] == ["FIRST_HALF", "KICKOFF", "START"]
+    assert "END_GAME" in cmds
+    for rob in r["robots"]:
+        assert rob["referee_commands_missing"] == [], rob
+        assert rob["referee_commands_received"] == len(cmds)
+
+
+def test_nothing_was_rejected(report):
+    r, _, _ = report
+    for link in r["links"]:
+        assert link["rejected"] == 0, link
+        assert link["delivered"] > 0, link
+    assert r["sim_rejected"]["total"] == 0
+    for c in r["coaches"].values():
+        assert c["rejected"]["total"] == 0
+
+
+def test_beliefs_were_measured_against_truth(report):
+    r, _, _ = report
+    for rob in r["robots"]:
+        assert rob["pose_error_m_mean"] is not None
+        assert rob["pose_error_m_mean"] < 0.5, rob
+
+
+def test_the_game_ran_faster_than_real_time(report):
+    r, _, _ = report
+    assert r["speedup"] > 1.0

@@ -1,0 +1,101 @@
+"""The simulator process's step protocol with fake drivers on loopback: lock-step waits for the
+answers, sensor frames carry latency and the team frame, commands take effect after the actuator
+latency, and bad datagrams are counted, not raised."""
+
+import asyncio
+import math
+import socket
+
+import pytest
+
+from shared.config import TribotsConfig
+from shared.kinematics import KINEMATICS
+from shared.simlink import MotorCommand, SensorFrame
+from shared.transport import SecureEndpoint, open_endpoint
+from shared.wire import Kind, encode, key_bytes
+from sim.server import SimServer
+
+
+class FakeDrivers(SecureEndpoint):
+    def __init__(self, team, number, key, sim_addr, forward=0.0):
+        super().__init__(key, (0 if team == "blue" else 16) + number, lambda: 0.0, accepted_senders=range(0, 1))
+        self.team, self.number, self.sim_addr, self.forward = team, number, sim_addr, forward
+        self.frames = []
+
+    def on_datagram(self, dg, addr):
+        f = SensorFrame.from_dict(dg.payload)
+        self.frames.append(f)
+        self.answer(f.step)
+
+    def answer(self, step):
+        wheels = KINEMATICS.inverse(self.forward, 0.0, 0.0)
+        cmd = MotorCommand(self.team, self.number, step, "speed", wheels)
+        self.send_to(self.pack(Kind.MOTOR_COMMAND, cmd.to_dict()), self.sim_addr)
+
+
+def config(mode="lockstep", duration=2.0):
+    cfg = TribotsConfig()
+    d = cfg.model_dump()
+    d["game"].update(team_size=1, mode=mode, duration_s=duration, seed=5)
+    d["sim"].update(port=0, refbox_port=0, auto_referee=False, start_timeout_s=10.0)
+    return TribotsConfig.model_validate(d)
+
+
+async def run_with_fakes(cfg, forward=1.0):
+    server = SimServer(cfg)
+    task = asyncio.create_task(server.run())
+    for _ in range(200):
+        if server.endpoint.transport is not None:
+            break
+        await asyncio.sleep(0.01)
+    sim_addr = server.endpoint.transport.get_extra_info("sockname")[:2]
+    key = key_bytes(cfg.sim.key)
+    fakes = [FakeDrivers(t, 1, key, sim_addr, forward) for t in ("blue", "yellow")]
+    transports = []
+    for f in fakes:
+        tr, _ = await open_endpoint(f, "127.0.0.1", 0)
+        transports.append(tr)
+        f.answer(-1)  # hello
+    # a stranger sends garbage and a forged command
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.sendto(b"garbage" * 5, sim_addr)
+    s.sendto(encode(Kind.MOTOR_COMMAND, 1, 1, 1, 0.0, MotorCommand("blue", 1, 0).to_dict(), b"wrong"), sim_addr)
+    s.close()
+    result = await asyncio.wait_for(task, 60)
+    for tr in transports:
+        tr.close()
+    return server, fakes, result
+
+
+async def test_lockstep_steps_with_the_answers_and_ends():
+    cfg = config()
+    server, fakes, result = await run_with_fakes(cfg)
+    steps = result["steps"]
+    assert steps >= int(2.0 / cfg.sim.step_s)
+    for f in fakes:
+        got = [fr.step for fr in f.frames]
+        assert got == sorted(got) and len(got) >= steps - 2
+    assert result["step_timeouts"] <= 2
+    assert result["rejected"]["total"] == 2
+
+
+async def test_frames_carry_latency_and_the_team_frame():
+    cfg = config()
+    server, fakes, result = await run_with_fakes(cfg, forward=1.0)
+    blue, yellow = fakes
+    f = blue.frames[-1]
+    assert f.time - f.camera.capture_time == pytest.approx(cfg.sim.camera_latency_s, abs=cfg.sim.step_s)
+    assert f.time - f.encoder_time == pytest.approx(cfg.sim.encoder_latency_s, abs=cfg.sim.step_s)
+    # both robots drove forward, towards the opponent: in their own team frames x grew
+    for fk in fakes:
+        x0 = fk.frames[0].camera.pose[0]
+        x1 = fk.frames[-1].camera.pose[0]
+        assert x1 - x0 > 0.5
+    # the team frames are rotated by 180 degrees against each other: the ball's x flips sign
+    # (the ball lies still at the centre, so compare where each sees the other robot)
+    yb = yellow.frames[-1].camera
+    bb = blue.frames[-1].camera
+    assert bb.robots[0][0] == pytest.approx(-yb.pose[0], abs=0.05)
+    # the robot accelerates only after the actuator latency
+    moving = [fr for fr in blue.frames if abs(fr.wheel_speed[0]) > 1.0]
+    assert moving and moving[0].time >= cfg.sim.actuator_latency_s + cfg.sim.encoder_latency_s
