@@ -375,10 +375,14 @@ class CoachServer:
             rec = self.robots[n]
             addr = f"{link.addr[0]}:{link.addr[1]}" if link.addr else None
             rejected_up = rec.malformed + (self.link.rejected.by_sender.get(addr, 0) if addr else 0)
-            out.append(LinkStats(robot=n, direction="robot_to_coach", sent=0, delivered=c.delivered,
-                                 dropped_by_impairment=0, rejected=rejected_up, retransmitted=0))
-            out.append(LinkStats(robot=n, direction="coach_to_robot", sent=c.sent, delivered=0,
-                                 dropped_by_impairment=c.dropped_by_impairment, rejected=0, retransmitted=c.retransmitted))
+            # the robot's own counters arrive with its state (so they are as old as that state)
+            st = rec.state.stats if rec.state is not None else None
+            out.append(LinkStats(robot=n, direction="robot_to_coach", sent=st.up_sent if st else 0, delivered=c.delivered,
+                                 dropped_by_impairment=st.up_dropped if st else 0, rejected=rejected_up,
+                                 retransmitted=st.up_retransmitted if st else 0))
+            out.append(LinkStats(robot=n, direction="coach_to_robot", sent=c.sent, delivered=st.down_delivered if st else 0,
+                                 dropped_by_impairment=c.dropped_by_impairment, rejected=st.down_rejected if st else 0,
+                                 retransmitted=c.retransmitted))
         return out
 
     # -- running -----------------------------------------------------------------------------------

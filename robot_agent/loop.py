@@ -6,10 +6,11 @@ Each cycle:  drivers.read -> vision.process -> world_model.update/belief -> beha
 the coach. Messages from the coach are taken from the link's inbox at the start of a cycle;
 nothing waits for the network.
 
-Real time: cycles start on a fixed 33 ms grid of the wall clock and use the newest sensor frame.
-Lock-step: a cycle runs for every sensor frame (the simulator waits for the answer), on
-simulation time. A cycle whose computation exceeds the period, or that starts a whole period
-late, is a deadline miss.
+Real time: cycles start on a fixed 33 ms grid of the wall clock and use the newest sensor frame;
+compute time is wall time, and a cycle whose computation exceeds the period, or that starts so
+late that it ends after its period, is a deadline miss. Lock-step: a cycle runs for every sensor
+frame (the simulator waits for the answer), on simulation time; compute time is the thread's CPU
+time, and a cycle that needs more than the period is a miss.
 """
 
 from __future__ import annotations
@@ -79,13 +80,14 @@ class CycleStats:
             },
         }
 
-    def message(self) -> LoopStatsMsg:
+    def message(self, link: dict[str, int]) -> LoopStatsMsg:
         recent = self.compute_ms[-300:]
         return LoopStatsMsg(
             cycles=self.cycles,
             deadline_misses=self.misses,
             compute_ms_p50=round(self.pct(recent, 50), 3),
             compute_ms_p99=round(self.pct(recent, 99), 3),
+            **link,
         )
 
 
@@ -141,7 +143,9 @@ class RobotAgent:
         self.context.captain = team.captain if team is not None else None
 
     def cycle(self, frame: Any, late_s: float = 0.0) -> None:
-        pc = time.perf_counter
+        # Real time: wall time, which is what the deadline is about. Lock-step: the thread's CPU
+        # time, since wall time there mostly measures how the 2 cores are shared between processes.
+        pc = time.perf_counter if self.mode == "realtime" else time.thread_time
         t0 = pc()
         self._take_coach_messages()
         t1 = pc()
@@ -203,7 +207,7 @@ class RobotAgent:
             behavior="/".join(self.behavior.intention_path())[:160],
             stuck=b.stuck,
             referee_received=len(self.coach.referee),
-            stats=self.stats.message(),
+            stats=self.stats.message(self._link_counts()),
             line_points=pts,
         )
         self.coach.send_state(msg)
@@ -249,6 +253,16 @@ class RobotAgent:
                 self.coach.tick()
                 continue
             self.cycle(frame, late)
+
+    def _link_counts(self) -> dict[str, int]:
+        c = self.coach.link.peers[0].counters
+        return {
+            "up_sent": c.sent,
+            "up_dropped": c.dropped_by_impairment,
+            "up_retransmitted": c.retransmitted,
+            "down_delivered": c.delivered,
+            "down_rejected": self.coach.link.rejected.total + self.coach.malformed,
+        }
 
     def summary(self) -> dict[str, Any]:
         link = self.coach.link.peers[0].counters

@@ -43,6 +43,12 @@ class LoopStatsMsg(_Strict):
     deadline_misses: int = Field(ge=0)
     compute_ms_p50: float = Field(ge=0.0)
     compute_ms_p99: float = Field(ge=0.0)
+    # the robot's side of its coach link: what it sent up, what it received from the coach
+    up_sent: int = Field(0, ge=0)
+    up_dropped: int = Field(0, ge=0)
+    up_retransmitted: int = Field(0, ge=0)
+    down_delivered: int = Field(0, ge=0)
+    down_rejected: int = Field(0, ge=0)
 
 
 class RobotStateMsg(_Strict):

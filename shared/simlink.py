@@ -47,6 +47,11 @@ def _str(v: Any, allowed: tuple[str, ...], name: str) -> str:
     return str(v)
 
 
+def _r(v: float) -> float:
+    """Round to 0.1 mm / 0.1 mrad: keeps datagrams of a full field under 1,400 bytes."""
+    return round(v, 4)
+
+
 def _d(v: Any, name: str) -> dict[str, Any]:
     if not isinstance(v, dict):
         raise ValueError(f"{name}: expected an object")
@@ -118,9 +123,9 @@ class CameraTruth:
     def to_dict(self) -> dict[str, Any]:
         return {
             "t": self.capture_time,
-            "pose": list(self.pose),
-            "ball": list(self.ball),
-            "robots": [list(r) for r in self.robots],
+            "pose": [_r(v) for v in self.pose],
+            "ball": [_r(v) for v in self.ball],
+            "robots": [[_r(v) for v in r] for r in self.robots],
         }
 
     @staticmethod
@@ -160,10 +165,10 @@ class SensorFrame:
             "step": self.step,
             "time": self.time,
             "enc_t": self.encoder_time,
-            "angle": list(self.wheel_angle),
-            "speed": list(self.wheel_speed),
-            "current": list(self.current),
-            "voltage": list(self.voltage),
+            "angle": [round(v, 6) for v in self.wheel_angle],
+            "speed": [_r(v) for v in self.wheel_speed],
+            "current": [_r(v) for v in self.current],
+            "voltage": [_r(v) for v in self.voltage],
             "camera": self.camera.to_dict() if self.camera is not None else None,
         }
 
@@ -213,9 +218,9 @@ class MonitorFrame:
         return {
             "step": self.step,
             "time": self.time,
-            "ball": list(self.ball),
+            "ball": [_r(v) for v in self.ball],
             "robots": [
-                [r.team, r.number, r.x, r.y, r.phi, r.vx, r.vy, r.omega] for r in self.robots
+                [r.team, r.number, *(_r(v) for v in (r.x, r.y, r.phi, r.vx, r.vy, r.omega))] for r in self.robots
             ],
             "score": dict(self.score),
             "second_half": self.second_half,

@@ -33,6 +33,7 @@ class RefBoxServer:
         self.server: asyncio.base_events.Server | None = None
         self.rejected = 0
         self._connections = 0
+        self._handlers: set[asyncio.Task] = set()
 
     async def start(self) -> int:
         self.server = await asyncio.start_server(self._handle, self.host, self.port)
@@ -50,6 +51,18 @@ class RefBoxServer:
         return None
 
     async def _handle(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        task = asyncio.current_task()
+        if task is not None:
+            self._handlers.add(task)
+        try:
+            await self._serve(reader, writer)
+        except asyncio.CancelledError:
+            pass
+        finally:
+            if task is not None:
+                self._handlers.discard(task)
+
+    async def _serve(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
         i = self._connections
         self._connections += 1
         address = LOOPBACK_TEAM_ADDRESSES[i] if i < len(LOOPBACK_TEAM_ADDRESSES) else f"{LOOPBACK_TEAM_ADDRESSES[0]}:{i}"
@@ -101,6 +114,10 @@ class RefBoxServer:
     async def close(self) -> None:
         for c in list(self.clients):
             c.writer.close()
+        for t in list(self._handlers):
+            t.cancel()
+        if self._handlers:
+            await asyncio.gather(*self._handlers, return_exceptions=True)
         if self.server is not None:
             self.server.close()
             await self.server.wait_closed()

@@ -31,9 +31,9 @@ import numpy as np
 from shared.config import TribotsConfig
 from shared.formation import start_pose
 from shared.geometry import BALL, TEAMS, team_sign, to_team_frame
-from shared.simlink import CameraTruth, MonitorFrame, MotorCommand, RobotTruth, SensorFrame
+from shared.simlink import MonitorFrame, MotorCommand, RobotTruth
 from shared.transport import Address, SecureEndpoint, open_endpoint
-from shared.wire import Datagram, Kind, key_bytes
+from shared.wire import Datagram, Kind, WireError, key_bytes
 from sim.physics import Physics, RobotCommand
 from sim.referee import Referee, RefereeView, RobotPos
 from sim.refbox import RefBoxServer
@@ -187,31 +187,47 @@ class SimServer:
             self.refbox.broadcast(c.command, c.team)
 
     def _send_frames(self) -> None:
+        """Every robot's SensorFrame (the wire form of `SensorFrame.to_dict`), vectorised: team
+        frames, latencies and rounding for all robots at once."""
         cam = self._past(self.cfg.sim.camera_latency_s)
         enc = self._past(self.cfg.sim.encoder_latency_s)
         second = self.referee.second_half
+        enabled = self.physics.enabled
+        b = cam["ball"]
+        by_sign = {}
+        for sign in (1.0, -1.0):
+            p = cam["pose"].copy()
+            if sign < 0:
+                p[:, :2] *= -1.0
+                p[:, 2] = (p[:, 2] + 2.0 * np.pi) % (2.0 * np.pi) - np.pi
+            ball = [round(sign * float(b[0]), 4), round(sign * float(b[1]), 4), round(float(b[2]) + BALL.radius, 4)]
+            by_sign[sign] = (np.round(p, 4).tolist(), ball)
+        angle = np.round(enc["angle"], 6).tolist()
+        speed = np.round(enc["speed"], 4).tolist()
+        current = np.round(enc["current"], 4).tolist()
+        voltage = np.round(enc["voltage"], 4).tolist()
+        cam_t, enc_t = float(cam["t"]), float(enc["t"])
         for s in self.slots:
             if s.addr is None:
                 continue
-            sign = team_sign(s.team, second)
             i = s.index
-            pose = to_team_frame(sign, *map(float, cam["pose"][i]))
-            b = cam["ball"]
-            bx, by = (float(b[0]), float(b[1])) if sign > 0 else (-float(b[0]), -float(b[1]))
-            others = tuple(
-                to_team_frame(sign, *map(float, cam["pose"][j])) for j in range(len(self.slots)) if j != i and self.physics.enabled[j]
-            )
-            frame = SensorFrame(
-                step=self.step,
-                time=self.t,
-                encoder_time=float(enc["t"]),
-                wheel_angle=tuple(float(v) for v in enc["angle"][i]),  # type: ignore[arg-type]
-                wheel_speed=tuple(float(v) for v in enc["speed"][i]),  # type: ignore[arg-type]
-                current=tuple(float(v) for v in enc["current"][i]),  # type: ignore[arg-type]
-                voltage=tuple(float(v) for v in enc["voltage"][i]),  # type: ignore[arg-type]
-                camera=CameraTruth(float(cam["t"]), pose, (bx, by, float(b[2]) + BALL.radius), others),  # type: ignore[arg-type]
-            )
-            self.endpoint.send_to(self.endpoint.pack(Kind.SENSOR_FRAME, frame.to_dict()), s.addr)
+            poses, ball = by_sign[team_sign(s.team, second)]
+            frame = {
+                "step": self.step,
+                "time": self.t,
+                "enc_t": enc_t,
+                "angle": angle[i],
+                "speed": speed[i],
+                "current": current[i],
+                "voltage": voltage[i],
+                "camera": {
+                    "t": cam_t,
+                    "pose": poses[i],
+                    "ball": ball,
+                    "robots": [poses[j] for j in range(len(poses)) if j != i and enabled[j]],
+                },
+            }
+            self.endpoint.send_to(self.endpoint.pack(Kind.SENSOR_FRAME, frame), s.addr)
 
     def monitor_frame(self) -> MonitorFrame:
         p = self.physics
@@ -233,7 +249,11 @@ class SimServer:
     def _send_monitor(self) -> None:
         if not self.subscribers:
             return
-        data = self.endpoint.pack(Kind.MONITOR_FRAME, self.monitor_frame().to_dict())
+        try:
+            data = self.endpoint.pack(Kind.MONITOR_FRAME, self.monitor_frame().to_dict())
+        except WireError as e:  # a field too crowded for one datagram: skip this frame
+            log.warning("monitor frame not sent: %s", e)
+            return
         for addr in list(self.subscribers):
             self.endpoint.send_to(data, addr)
 

@@ -118,16 +118,18 @@ class DetectionCamera:
     def __init__(
         self,
         rng: np.random.Generator,
-        params: CameraModelParams = CameraModelParams(),
+        params: CameraModelParams | dict = CameraModelParams(),
         field: FieldGeometry = FIELD,
     ) -> None:
+        if isinstance(params, dict):  # from a configuration file
+            params = CameraModelParams(**{k: tuple(v) if isinstance(v, list) else v for k, v in params.items()})
         self.rng = rng
         self.params = params
         p = params
         segs, arcs = field.lines()
         self._segs = np.array([[g.x0, g.y0, g.x1, g.y1] for g in segs], dtype=float)
         self._arcs = np.array([[c.cx, c.cy, c.r, c.a0, c.a1 - c.a0] for c in arcs], dtype=float)
-        # radial scan rays, robot frame; offset by half a step so no ray starts exactly on a strut
+        # radial scan rays, robot frame, evenly spread (half a step off the heading)
         k = p.line_rays
         self._ray_angles = (np.arange(k) + 0.5) * (_TWO_PI / k)
         self._ray_dirs = np.stack([np.cos(self._ray_angles), np.sin(self._ray_angles)], axis=1)  # (K, 2)

@@ -49,8 +49,8 @@ class DetectionVisionParams:
 class DetectionVision(Vision):
     """Accepts `DetectionImage`, returns a filtered `VisualObservation` (robocentric)."""
 
-    def __init__(self, params: DetectionVisionParams = DetectionVisionParams()) -> None:
-        self.params = params
+    def __init__(self, params: DetectionVisionParams | dict = DetectionVisionParams()) -> None:
+        self.params = DetectionVisionParams(**params) if isinstance(params, dict) else params
         self._last_ball: tuple[float, float, float] | None = None  # x, y, capture time
         self._empty = np.zeros((0, 2))
         self._empty.setflags(write=False)
@@ -89,7 +89,7 @@ class DetectionVision(Vision):
                 conf = 1.0 if jump <= p.track_gate else p.jump_confidence
             else:
                 best = min(cands, key=lambda c: abs(math.log(c[2] / (2.0 * BALL.radius))))
-                conf = 1.0 if len(cands) == 1 else p.jump_confidence
+                conf = p.jump_confidence  # a first sighting is yet to be confirmed
             self.dropped["balls"] += len(cands) - 1
             balls = (BallObservation(best[0], best[1], None, conf),)
             self._last_ball = (best[0], best[1], t)

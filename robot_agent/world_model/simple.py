@@ -19,10 +19,14 @@ the inverse of the combined curvature (a Kalman update in information form).
 
 The camera's image is older than the encoder reading (latency): the filter keeps a short history
 of its pose track, corrects the pose the robot had at the capture time, and carries the
-correction forward as a rigid transform to every later pose. The mean robust residual gives the
-pose quality and the "lost" flag.
+correction forward as a rigid transform to every later pose. The residuals give the pose
+quality (the smoothed share of points within `inlier_distance` of a marking) and the "lost"
+flag. When far fewer points than usual fit the prediction, the robot was pushed or slipped more
+than the odometry model allows: that frame's prior and robust kernel are widened, so that a
+collision is recovered within a few frames instead of seconds.
 
-Ball (4.2.2). A constant-velocity Kalman filter in the team frame over the own observations,
+Ball (4.2.2). A Kalman filter with the linear motion model of eq. (2) in the team frame (the
+recursive counterpart of the paper's windowed regression) over the own observations,
 each transformed with the corrected pose at its capture time, with range noise growing with the
 distance. A consistency check (chi-square gate) detects kicks and collisions: an observation that
 does not fit is held back; if the next one agrees with it, the track restarts from these latest
@@ -121,6 +125,13 @@ class SimpleWorldModelParams:
     line_sigma: float = 0.1  # m, error of one white point against the model
     max_effective_points: float = 30.0  # a frame's points are not independent: cap their weight
     min_points: int = 8  # fewer white points than this: no correction
+    # a collision (or strong slippage) moves the robot more than the odometry model allows:
+    # when fewer than `bump_inliers` of the points fit the prediction, the prior is widened
+    bump_inliers: float = 0.8
+    bump_sigma_xy: float = 0.3  # m
+    bump_sigma_phi: float = 0.15  # rad
+    bump_cauchy_scale: float = 0.5  # m, first iteration's kernel (narrowed by 0.6 per step)
+    fit_iterations_bumped: int = 6
     inlier_distance: float = 0.2  # m, for the quality measure
     # odometry slippage model: standard deviation per second of driving
     odo_trans_noise: float = 0.12  # relative to the speed
@@ -142,7 +153,11 @@ class SimpleWorldModelParams:
     ball_range_noise_quad: float = 0.012
     ball_bearing_noise: float = 0.015  # rad
     ball_gate: float = 16.0  # chi^2 (2 dof) beyond which an observation does not fit the track
+    ball_gate_unsure: float = 4.0  # the same for sightings with a vision confidence below 1
     ball_restart_speed: float = 10.0  # m/s: two observations further apart are not one ball
+    ball_restart_sigma_v: float = 3.0  # m/s, prior spread of a restarted track's velocity
+    ball_new_track_speed: float = 3.0  # m/s: two sightings confirming a new track are this close
+    ball_confirm_window: float = 0.15  # s within which a held-back sighting can be confirmed
     ball_track_timeout: float = 1.0  # s: an own track older than this restarts on a new sighting
     ball_rolling_decel: float = 0.4  # m/s^2, rolling friction for the prediction
     ball_own_timeout: float = 0.5  # s without own sighting before the team's ball is preferred
@@ -151,8 +166,8 @@ class SimpleWorldModelParams:
     team_ball_confidence: float = 0.7  # trust in the team's ball relative to an own sighting
     # obstacles
     obstacle_gate: float = 0.8  # m
-    obstacle_alpha: float = 0.5
-    obstacle_beta: float = 0.2
+    obstacle_alpha: float = 0.4  # alpha-beta filter gains (per 30 Hz frame)
+    obstacle_beta: float = 0.05
     obstacle_timeout: float = 0.6  # s unseen before a track is dropped
     obstacle_min_hits: int = 2  # sightings before a track is believed
     obstacle_min_radius: float = 0.2
@@ -162,10 +177,13 @@ class SimpleWorldModelParams:
     command_timeout: float = 0.5  # s: an older command is not used for the prediction
     prediction_steps: int = 4
     max_prediction: float = 1.0  # s
-    # ball possession (the mouth, paper fig. 2)
-    possession_distance: float = ROBOT.mouth_distance + 0.12
+    # ball possession (the mouth, paper fig. 2), judged on the robocentric sighting: a ball held
+    # by the dribbler keeps its place relative to the robot however the filter lags
+    possession_near: float = ROBOT.mouth_distance - 0.05  # m, ball centre ahead of the robot centre
+    possession_far: float = ROBOT.mouth_distance + 0.08  # ... to become "in possession"
+    possession_keep: float = ROBOT.mouth_distance + 0.13  # ... to stay so (hysteresis)
     possession_half_angle: float = ROBOT.mouth_half_angle
-    possession_max_age: float = 0.3  # s
+    possession_max_age: float = 0.2  # s since that sighting
 
 
 # ----------------------------------------------------------------------------------------------
@@ -269,20 +287,25 @@ class SimpleWorldModel(WorldModel):
 
     `rng` is accepted for a uniform constructor signature of world models; this filter is
     deterministic and does not use it. `latency` (s) is how far beyond the `time` passed to
-    `belief` the picture is predicted: the time from the decision until the drivers' command takes
-    effect (motor board period plus motor response). The camera's own latency need not be
-    included: it is known from `VisualObservation.capture_time`. `number` is the own shirt
+    `belief` the picture is predicted: the part of the time from the decision until the drivers'
+    command takes effect (motor board period, actuator latency, motor response; 0.1 s in the
+    simulator) that the caller has not already added to `time`. The control loop calls
+    `belief(data.time + robot.prediction_s)` (0.1 s by default), hence the default 0 here; a
+    caller passing the cycle's own time should set about 0.1. The camera's latency is never to
+    be included: it is known from `VisualObservation.capture_time`. `number` is the own shirt
     number, to leave oneself out of the team-mates the coach reports.
     """
 
     def __init__(
         self,
         rng: np.random.Generator | None = None,
-        latency: float = 0.1,
-        params: SimpleWorldModelParams = SimpleWorldModelParams(),
+        latency: float = 0.0,
+        params: SimpleWorldModelParams | dict = SimpleWorldModelParams(),
         number: int | None = None,
         field: FieldGeometry = FIELD,
     ) -> None:
+        if isinstance(params, dict):  # from a configuration file
+            params = SimpleWorldModelParams(**params)
         self.params = params
         self.latency = latency
         self.number = number
@@ -314,11 +337,14 @@ class SimpleWorldModel(WorldModel):
         self._b_seen = -math.inf  # capture time of the last accepted own sighting
         self._b_conf = 1.0
         self._b_pending: tuple[float, float, float] | None = None  # x, y, t of a held-back sighting
+        self._b_rel: tuple[float, float, float] | None = None  # last trusted sighting, robocentric, and its time
+        self._possession = False
         # obstacles and team
         self._tracks: list[_Track] = []
         self._team = TeamInfo()
         self._cmd: tuple[float, float, float] | None = None
         self._cmd_t = -math.inf
+        self._reset_time = -math.inf
 
     # ------------------------------------------------------------------------------------------
     def reset_pose(self, x: float, y: float, phi: float) -> None:
@@ -330,6 +356,8 @@ class SimpleWorldModel(WorldModel):
             self._hist.append([self._t, self._x, self._y, self._phi])
         self._quality, self._lost = 1.0, False
         self._tracks.clear()
+        # images taken before the robot was carried here show the old place: not to be used
+        self._reset_time = self._t if self._t is not None else -math.inf
 
     def note_command(self, command: DriveCommand, time: float) -> None:
         self._cmd = (command.vx, command.vy, command.omega)
@@ -339,7 +367,7 @@ class SimpleWorldModel(WorldModel):
     def update(self, odometry: Odometry, observation: VisualObservation | None, team: TeamInfo) -> None:
         self._integrate(odometry)
         self._team = team
-        if observation is None:
+        if observation is None or observation.capture_time <= self._reset_time:
             return
         tc = observation.capture_time
         xc, yc, phic = self._pose_at(tc)
@@ -348,14 +376,16 @@ class SimpleWorldModel(WorldModel):
             xf, yf, phif = self._fit(pts, xc, yc, phic)
             self._apply_correction(tc, xc, yc, phic, xf, yf, phif)
             xc, yc, phic = xf, yf, phif
-        else:
-            self._quality *= 1.0 - 0.25 * self.params.quality_smoothing
+
         c, s = math.cos(phic), math.sin(phic)
         if pts.shape[0]:
             self._line_world = pts @ np.array([[c, s], [-s, c]]) + (xc, yc)
         if observation.balls:
             b = observation.balls[0]
             self._ball_update(tc, xc, yc, c, s, b.x, b.y, b.z, b.confidence)
+            if b.confidence >= 1.0 or self._b_seen == tc:
+                self._possession_update(b.x, b.y)
+                self._b_rel = (b.x, b.y, tc)
         self._obstacles_update(tc, xc, yc, c, s, observation)
 
     # --- self-localization --------------------------------------------------------------------
@@ -438,7 +468,10 @@ class SimpleWorldModel(WorldModel):
         info = 1.0 / (p.line_sigma * p.line_sigma)
         A = Pinv
         r = J5[:, 4]
-        for _ in range(p.fit_iterations):
+        iterations = p.fit_iterations
+        bumped = False
+        it = 0
+        while it < iterations:
             c, s = math.cos(phi), math.sin(phi)
             # S @ M: world point (qx, qy), grid coordinates (gx, gy), and perp(R s) = d q / d phi
             M[0, 0], M[1, 0], M[2, 0] = c, -s, x
@@ -457,7 +490,19 @@ class SimpleWorldModel(WorldModel):
             # d r / d phi = n . perp(R s) with perp(R s) = (-(R s)_y, (R s)_x) = (W4, qx - x)
             J5[:, 2] = nx * W[:, 4] + ny * (W[:, 0] - x)
             J5[:, 4] = r
-            w = k2 / (k2 + r * r)  # Cauchy weights: rho(d) = k^2/2 log(1 + d^2/k^2)
+            if it == 0:
+                inl0 = float(np.count_nonzero(np.abs(r) < p.inlier_distance)) / n
+                if inl0 < p.bump_inliers:
+                    # the points do not fit the prediction: the robot was pushed or slipped more
+                    # than the odometry model allows. Widen the prior and the robust kernel.
+                    bumped = True
+                    f = 1.0 - inl0 / p.bump_inliers
+                    P = self._P
+                    sb, sp = (f * p.bump_sigma_xy) ** 2, (f * p.bump_sigma_phi) ** 2
+                    Pinv = _inv3([[P[0][0] + sb, P[0][1], P[0][2]], [P[1][0], P[1][1] + sb, P[1][2]], [P[2][0], P[2][1], P[2][2] + sp]])
+                    iterations = p.fit_iterations_bumped
+            kk = max(k2, (p.bump_cauchy_scale * 0.6**it) ** 2) if bumped else k2
+            w = kk / (kk + r * r)  # Cauchy weights: rho(d) = k^2/2 log(1 + d^2/k^2)
             H5 = ((J5 * w[:, None]).T @ J5).tolist()
             sw = H5[3][3]
             scale = info * min(1.0, p.max_effective_points / sw) if sw > 0.0 else 0.0
@@ -469,7 +514,8 @@ class SimpleWorldModel(WorldModel):
             x += step[0]
             y += step[1]
             phi = _wrap(phi + step[2])
-            if abs(step[0]) + abs(step[1]) < 0.005 and abs(step[2]) < 0.002:
+            it += 1
+            if abs(step[0]) + abs(step[1]) < 0.005 and abs(step[2]) < 0.002 and (not bumped or it >= 3):
                 break
         Ai = _inv3(A)
         self._P = [[0.5 * (Ai[i][j] + Ai[j][i]) for j in range(3)] for i in range(3)]
@@ -490,10 +536,11 @@ class SimpleWorldModel(WorldModel):
         """Move the pose track from time tc on rigidly so that its pose at tc becomes the fit."""
         dphi = _wrap(phif - phic)
         c, s = math.cos(dphi), math.sin(dphi)
-        for e in self._hist:
-            if e[0] >= tc:
-                ex, ey = e[1] - xc, e[2] - yc
-                e[1], e[2], e[3] = xf + c * ex - s * ey, yf + s * ex + c * ey, _wrap(e[3] + dphi)
+        for e in reversed(self._hist):
+            if e[0] < tc:
+                break
+            ex, ey = e[1] - xc, e[2] - yc
+            e[1], e[2], e[3] = xf + c * ex - s * ey, yf + s * ex + c * ey, _wrap(e[3] + dphi)
         ex, ey = self._x - xc, self._y - yc
         self._x, self._y, self._phi = xf + c * ex - s * ey, yf + s * ex + c * ey, _wrap(self._phi + dphi)
 
@@ -502,33 +549,38 @@ class SimpleWorldModel(WorldModel):
         p = self.params
         zx, zy = px + c * bx - s * by, py + s * bx + c * by
         d = math.hypot(bx, by)
-        # measurement covariance: range noise along the line of sight, bearing noise across it,
-        # plus the pose's uncertainty (position, and heading times distance)
+        # measurement covariance: range noise along the line of sight, bearing noise across it.
+        # (The pose's own error is left out: it changes slowly, so it shifts the whole track
+        # rather than adding noise from frame to frame, and would only make the filter sluggish.)
         sr = p.ball_range_noise_base + p.ball_range_noise_quad * d * d
-        P = self._P
-        st2 = (p.ball_bearing_noise * d) ** 2 + P[2][2] * d * d
+        st2 = (p.ball_bearing_noise * d) ** 2
         if d > 1e-6:
             ux, uy = (zx - px) / d, (zy - py) / d
         else:
             ux, uy = 1.0, 0.0
         k = (sr * sr - st2) / max(conf, 0.1)
         st2 /= max(conf, 0.1)
-        R = (st2 + k * ux * ux + P[0][0], k * ux * uy + P[0][1], k * ux * uy + P[1][0], st2 + k * uy * uy + P[1][1])
+        R = (st2 + k * ux * ux, k * ux * uy, k * ux * uy, st2 + k * uy * uy)
         self._bz = BALL.radius if bz is None else bz
         pend = self._b_pending
+        new_track = self._bx is None or tc - self._b_seen > p.ball_track_timeout
+        # does the held-back sighting confirm this one? A kicked ball may be fast; a ball that is
+        # found anew is rarely, and two false balls seldom agree in time and place
+        speed = p.ball_new_track_speed if new_track else p.ball_restart_speed
         agrees = (
             pend is not None
-            and 0.0 < tc - pend[2] <= 0.25
-            and math.hypot(zx - pend[0], zy - pend[1]) <= p.ball_restart_speed * (tc - pend[2]) + 0.3
+            and 0.0 < tc - pend[2] <= p.ball_confirm_window
+            and math.hypot(zx - pend[0], zy - pend[1]) <= speed * (tc - pend[2]) + 3.0 * sr + 0.1
         )
-        if self._bx is None or tc - self._b_seen > p.ball_track_timeout:
+        if new_track:
             # no current track: start one only when two sightings agree (a lone false ball is no ball)
             if agrees:
                 self._ball_restart(tc, zx, zy, R, pend)  # type: ignore[arg-type]
             else:
                 self._b_pending = (zx, zy, tc)
             return
-        # prediction with F = [[I, dt I], [0, I]] and white acceleration noise
+        # prediction of the linear ball motion b(t) = b0 + v t (eq. (2)): F = [[I, dt I], [0, I]],
+        # with white acceleration noise for friction, bumps and dribbling
         dt = max(tc - self._bt, 0.0)
         x, y, vx, vy = self._bx
         x, y = x + vx * dt, y + vy * dt
@@ -548,7 +600,8 @@ class SimpleWorldModel(WorldModel):
         n0, n1 = zx - x, zy - y
         Si = _inv2((A[0] + R[0], A[1] + R[1], A[2] + R[2], A[3] + R[3]))
         m2 = n0 * (Si[0] * n0 + Si[1] * n1) + n1 * (Si[2] * n0 + Si[3] * n1)
-        if m2 > p.ball_gate:
+        # a sighting the vision is unsure of (a jump, a first sighting) must fit tightly
+        if m2 > (p.ball_gate if conf >= 1.0 else p.ball_gate_unsure):
             # does not fit: kick, collision or a false ball. Restart from the latest two sightings
             # if the previous misfit agrees with this one, otherwise hold this one back.
             if agrees:
@@ -573,18 +626,29 @@ class SimpleWorldModel(WorldModel):
         self._b_conf = conf
         self._b_pending = None
 
+    def _possession_update(self, bx: float, by: float) -> None:
+        p = self.params
+        lateral = abs(by) <= bx * math.tan(p.possession_half_angle)
+        far = p.possession_keep if self._possession else p.possession_far
+        self._possession = lateral and p.possession_near <= bx <= far
+
     def _ball_restart(self, tc: float, zx: float, zy: float, R: _M2, pend: tuple[float, float, float]) -> None:
+        """Start the track anew from the latest two sightings (paper 4.2.2). The velocity of
+        their difference is shrunk towards zero by its noise (a ridge estimate with the prior
+        velocity spread `ball_restart_sigma_v`): far, noisy sightings do not make a fast ball."""
+        p = self.params
         dt = tc - pend[2]
-        vx, vy = (zx - pend[0]) / dt, (zy - pend[1]) / dt
+        s0 = p.ball_restart_sigma_v**2
+        nx, ny = 2.0 * R[0] / (dt * dt), 2.0 * R[3] / (dt * dt)  # variance of the difference velocity
+        vx, vy = (zx - pend[0]) / dt * s0 / (s0 + nx), (zy - pend[1]) / dt * s0 / (s0 + ny)
         sp = math.hypot(vx, vy)
-        vmax = self.params.ball_restart_speed
+        vmax = p.ball_restart_speed
         if sp > vmax:
             vx, vy = vx * vmax / sp, vy * vmax / sp
         self._bx = [zx, zy, vx, vy]
         self._bA = R
         self._bB = (0.0, 0.0, 0.0, 0.0)
-        # velocity variance of the difference of two noisy positions (capped: a ball is not that fast)
-        self._bC = (min(2.0 * R[0] / (dt * dt) + 0.25, 25.0), 0.0, 0.0, min(2.0 * R[3] / (dt * dt) + 0.25, 25.0))
+        self._bC = (s0 * nx / (s0 + nx), 0.0, 0.0, s0 * ny / (s0 + ny))
         self._bt = self._b_seen = tc
         self._b_conf = 1.0
         self._b_pending = None
@@ -655,7 +719,7 @@ class SimpleWorldModel(WorldModel):
         c, s = math.cos(phi), math.sin(phi)
         tvx, tvy = c * vx - s * vy, s * vx + c * vy
 
-        ball, possession = self._ball_belief(time, tp, now, x, y, phi)
+        ball, possession = self._ball_belief(time, tp, x, y, phi, tvx, tvy, om)
 
         obstacles = tuple(
             ObstacleBelief(tr.x + tr.vx * min(tp - tr.t, 0.5), tr.y + tr.vy * min(tp - tr.t, 0.5), tr.vx, tr.vy, tr.radius)
@@ -694,31 +758,24 @@ class SimpleWorldModel(WorldModel):
         ux, uy = vx / sp, vy / sp
         return x + ux * dist, y + uy * dist, ux * ns, uy * ns
 
-    def _ball_belief(self, time: float, tp: float, now: float, rx: float, ry: float, rphi: float) -> tuple[BallBelief, bool]:
+    def _ball_belief(
+        self, time: float, tp: float, rx: float, ry: float, rphi: float, rvx: float, rvy: float, rom: float
+    ) -> tuple[BallBelief, bool]:
         p = self.params
         own_age = time - self._b_seen
         team = self._team
         team_age = math.inf
         if team.ball is not None:
             team_age = team.ball_age + (time - team.received_time if team.received_time is not None else 0.0)
-        possession = False
+        rel = self._b_rel
+        possession = self._possession and rel is not None and time - rel[2] <= p.possession_max_age
         if self._bx is not None and (own_age <= p.ball_own_timeout or (own_age <= p.ball_forget and own_age <= team_age)):
             bx, by, bvx, bvy = self._bx
-            # where the ball is now, relative to the robot (for possession)
-            nx, ny, nvx, nvy = self._roll(bx, by, bvx, bvy, now - self._bt)
-            dx, dy = nx - self._x, ny - self._y
-            c, s = math.cos(self._phi), math.sin(self._phi)
-            fx, fy = c * dx + s * dy, -s * dx + c * dy
-            dist = math.hypot(fx, fy)
-            possession = (
-                own_age <= p.possession_max_age
-                and dist <= p.possession_distance
-                and abs(math.atan2(fy, fx)) <= p.possession_half_angle
-            )
             if possession:  # the ball moves with the robot (an interaction, paper 4.3)
+                fx, fy = rel[0], rel[1]  # type: ignore[index]
                 c2, s2 = math.cos(rphi), math.sin(rphi)
                 x, y = rx + c2 * fx - s2 * fy, ry + s2 * fx + c2 * fy
-                vx, vy = nvx, nvy
+                vx, vy = rvx - rom * (s2 * fx + c2 * fy), rvy + rom * (c2 * fx - s2 * fy)
             else:
                 x, y, vx, vy = self._roll(bx, by, bvx, bvy, tp - self._bt)
             conf = self._b_conf * math.exp(-max(own_age, 0.0) / p.ball_confidence_tau)

@@ -1,0 +1,89 @@
+"""A user's view of a real game: `tribots game` in lock-step with its dashboards, the blue coach's
+page opened in headless Debian Chromium, robots seen moving between two frames, and the Viser 3D
+view of the same coach loaded."""
+
+from __future__ import annotations
+
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+CHROMIUM = Path("/usr/bin/chromium")
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+        "--disable-sync", "--no-first-run", "--disable-quic", "--enable-unsafe-swiftshader"]
+
+pytestmark = [
+    pytest.mark.integration,
+    pytest.mark.browser,
+    pytest.mark.skipif(not CHROMIUM.exists(), reason=f"needs Debian's chromium at {CHROMIUM}"),
+]
+
+
+@pytest.fixture
+def game(tmp_path):
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tribots.cli", "game", "--mode", "lockstep", "--duration", "600", "--team-size", "3",
+         "--seed", "2", "--http-port", "0", "--run-dir", str(tmp_path / "run")],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+    urls = {}
+    deadline = time.monotonic() + 120
+    lines = []
+    while time.monotonic() < deadline and len(urls) < 2:
+        line = proc.stdout.readline()
+        if not line:
+            break
+        lines.append(line)
+        m = re.search(r"(blue|yellow)\s+dashboard: (http://\S+)\s+3D view: (http://\S+)", line)
+        if m:
+            urls[m.group(1)] = (m.group(2), m.group(3))
+    try:
+        assert len(urls) == 2, "".join(lines)
+        yield urls
+    finally:
+        proc.send_signal(signal.SIGINT)  # as a user's Ctrl-C
+        try:
+            rc = proc.wait(60)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            raise
+        assert rc == 0, proc.stdout.read()
+
+
+def test_coach_page_shows_robots_moving_and_viser_loads(game):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    page_url, viser_url = game["blue"]
+    outside = []
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1400, "height": 800})
+            page.route("**/*", lambda route: (outside.append(route.request.url), route.abort())
+                       if not route.request.url.startswith("http://127.0.0.1") else route.continue_())
+            page.goto(page_url)
+            # the game starts once every robot and coach is up: wait for robots on the page
+            page.wait_for_function("() => window.tribots && window.tribots.last && window.tribots.last.robots.length === 3", timeout=90_000)
+            page.wait_for_function("() => window.tribots.last.referee.last === 'START' || window.tribots.last.time > 5", timeout=90_000)
+            first = page.evaluate("() => window.tribots.last.robots.map(r => [r.number, r.x, r.y])")
+            frames = page.evaluate("() => window.tribots.frames")
+            page.wait_for_function(f"() => window.tribots.frames > {frames} + 5", timeout=30_000)
+            page.wait_for_timeout(1500)
+            second = page.evaluate("() => window.tribots.last.robots.map(r => [r.number, r.x, r.y])")
+            moved = [a for a, b in zip(sorted(first), sorted(second)) if abs(a[1] - b[1]) + abs(a[2] - b[2]) > 0.01]
+            assert moved, (first, second)
+            page.screenshot(path="/tmp/game-dashboard.png")
+            viser = browser.new_page(viewport={"width": 1000, "height": 700})
+            viser.route("**/*", lambda route: (outside.append(route.request.url), route.abort())
+                        if not route.request.url.startswith("http://127.0.0.1") else route.continue_())
+            viser.goto(viser_url)
+            viser.wait_for_selector("canvas", timeout=60_000)
+            viser.wait_for_timeout(3000)
+            viser.screenshot(path="/tmp/game-viser.png")
+        finally:
+            browser.close()
+    assert outside == []

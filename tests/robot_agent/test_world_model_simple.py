@@ -1,0 +1,346 @@
+"""The simple world model against synthetic truth: self-localization with drifting odometry and
+delayed camera frames, ball filter, team ball, obstacles, possession, prediction."""
+
+import math
+
+import numpy as np
+import pytest
+
+from robot_agent.drivers.camera_model import CameraModelParams, DetectionCamera
+from robot_agent.interfaces import (
+    BallObservation,
+    DriveCommand,
+    Odometry,
+    TeamInfo,
+    TeammateInfo,
+    VisualObservation,
+)
+from robot_agent.vision.detections import DetectionVision
+from robot_agent.world_model.simple import LineMap, SimpleWorldModel, time_update
+from shared.geometry import BALL, FIELD, ROBOT, wrap_angle
+from shared.simlink import CameraTruth
+
+DT = 1.0 / 30.0
+NO_TEAM = TeamInfo()
+
+
+def odo(t, vx=0.0, vy=0.0, om=0.0):
+    return Odometry(t, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), vx, vy, om)
+
+
+def empty_obs(t, balls=(), obstacles=()):
+    return VisualObservation(t, tuple(balls), np.zeros((0, 2)), tuple(obstacles))
+
+
+def drive(seconds=40.0, seed=1, lines=True, latency=0.05, robots=((2.0, 1.0, 0.0), (-3.0, -2.0, 0.0), (4.0, -2.5, 0.0))):
+    """Drive waypoints around the field at up to 2 m/s while turning; the wheel odometry slips
+    (scale errors, a yaw bias, noise); the camera frame is `latency` older than the encoders.
+    Returns the position errors of the world model and of dead reckoning alone."""
+    rng = np.random.default_rng(seed)
+    cam = DetectionCamera(np.random.default_rng(seed + 100))
+    vis = DetectionVision()
+    wm = SimpleWorldModel(latency=0.0)
+    x, y, phi = -7.0, -3.0, 0.3
+    wm.reset_pose(x, y, phi)
+    dr = [x, y, phi]
+    waypoints = [(6, -4), (6, 4), (-6, 4), (-6, -4), (0, 0), (7, 1), (-7, -1)]
+    wi = 0
+    hist = [(0.0, x, y, phi)]
+    err, dr_err = [], []
+    lag = round(latency / DT)
+    for i in range(int(seconds / DT)):
+        t = (i + 1) * DT
+        tx, ty = waypoints[wi % len(waypoints)]
+        d = math.hypot(tx - x, ty - y)
+        if d < 0.3:
+            wi += 1
+        sp = min(2.0, d)
+        c, s = math.cos(phi), math.sin(phi)
+        wvx, wvy = sp * (tx - x) / d, sp * (ty - y) / d
+        vx, vy = c * wvx + s * wvy, -s * wvx + c * wvy  # robot frame
+        om = 1.0 * math.sin(0.3 * t)
+        ph = phi + 0.5 * om * DT
+        x += (math.cos(ph) * vx - math.sin(ph) * vy) * DT
+        y += (math.sin(ph) * vx + math.cos(ph) * vy) * DT
+        phi = wrap_angle(phi + om * DT)
+        hist.append((t, x, y, phi))
+        # slipping wheels
+        ovx = vx * 1.06 + 0.05 * rng.standard_normal()
+        ovy = vy * 0.95 + 0.05 * rng.standard_normal()
+        oom = om * 1.04 + 0.03 + 0.05 * rng.standard_normal()
+        ph = dr[2] + 0.5 * oom * DT
+        dr[0] += (math.cos(ph) * ovx - math.sin(ph) * ovy) * DT
+        dr[1] += (math.sin(ph) * ovx + math.cos(ph) * ovy) * DT
+        dr[2] += oom * DT
+        tc, cx, cy, cphi = hist[max(0, len(hist) - 1 - lag)]
+        obs = vis.process(cam.capture(CameraTruth(tc, (cx, cy, cphi), (1.0, 0.5, BALL.radius), robots)))
+        if not lines:
+            obs = VisualObservation(obs.capture_time, obs.balls, np.zeros((0, 2)), obs.obstacles)
+        wm.update(odo(t, ovx, ovy, oom), obs, NO_TEAM)
+        b = wm.belief(t)
+        err.append((math.hypot(b.x - x, b.y - y), abs(wrap_angle(b.phi - phi)), b.lost))
+        dr_err.append(math.hypot(dr[0] - x, dr[1] - y))
+    return np.array(err), np.array(dr_err), wm
+
+
+def test_line_map_distance_matches_the_markings():
+    m = LineMap.for_field(FIELD, 0.05, 2.0)
+    xs = np.array([0.0, 0.3, -9.0, 2.0, -8.0, 5.0])
+    ys = np.array([3.0, 0.0, 2.0, 0.0, 0.0, 6.2])
+    d = m.distance(xs, ys)
+    # on the centre line, 0.3 m from it, on the goal line, on the centre circle, 0.25 from the goal area's front, 0.2 outside
+    assert np.allclose(d, [0.0, 0.3, 0.0, 0.0, 0.25, 0.2], atol=0.01)
+
+
+def test_localization_keeps_the_pose_while_dead_reckoning_drifts():
+    err, dr_err, _ = drive()
+    mean_err = err[:, 0].mean()
+    print(f"\nmean position error with line correction {mean_err:.3f} m (max {err[:, 0].max():.3f}),"
+          f" heading {math.degrees(err[:, 1].mean()):.2f} deg; dead reckoning alone {dr_err.mean():.2f} m")
+    assert mean_err < 0.1
+    assert err[:, 0].max() < 0.3
+    assert dr_err.mean() > 1.0
+    assert not err[:, 2].any()  # never lost
+
+
+def test_without_line_points_the_model_is_dead_reckoning():
+    err, dr_err, _ = drive(seconds=15.0, lines=False)
+    print(f"\nno line points: mean position error {err[:, 0].mean():.2f} m, dead reckoning {dr_err.mean():.2f} m")
+    assert abs(err[:, 0].mean() - dr_err.mean()) < 0.2 * dr_err.mean() + 0.05
+
+
+def test_wrong_start_pose_is_corrected():
+    cam = DetectionCamera(np.random.default_rng(4))
+    vis = DetectionVision()
+    wm = SimpleWorldModel(latency=0.0)
+    true = (-4.0, 1.0, 0.4)
+    wm.reset_pose(true[0] + 0.4, true[1] - 0.3, true[2] + 0.08)
+    for i in range(60):
+        t = (i + 1) * DT
+        wm.update(odo(t), vis.process(cam.capture(CameraTruth(t - 0.05, true, (30.0, 0.0, BALL.radius), ()))), NO_TEAM)
+    b = wm.belief(2.0)
+    assert math.hypot(b.x - true[0], b.y - true[1]) < 0.05
+    assert abs(wrap_angle(b.phi - true[2])) < 0.02
+    assert b.pose_quality > 0.7 and not b.lost
+
+
+@pytest.mark.parametrize("push", [(0.3, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 0.0, 0.3), (0.6, -0.4, 0.2)])
+def test_a_push_the_wheels_did_not_feel_is_recovered(push):
+    cam = DetectionCamera(np.random.default_rng(9))
+    vis = DetectionVision()
+    wm = SimpleWorldModel(latency=0.0)
+    x, y, phi = -3.0, 1.0, 0.4
+    wm.reset_pose(x, y, phi)
+    for i in range(60):
+        t = (i + 1) * DT
+        if i == 20:  # a collision moves the robot; the encoders report nothing
+            x, y, phi = x + push[0], y + push[1], phi + push[2]
+        wm.update(odo(t), vis.process(cam.capture(CameraTruth(t - 0.05, (x, y, phi), (30.0, 0.0, BALL.radius), ((x + 1.5, y, 0.0),)))), NO_TEAM)
+    b = wm.belief(t)  # 1.3 s after the push
+    assert math.hypot(b.x - x, b.y - y) < 0.05 and abs(wrap_angle(b.phi - phi)) < 0.03
+    assert not b.lost
+
+
+def test_parallel_lines_correct_only_across_them():
+    """Only the touch line in view: the fit pulls y and the heading, x stays with the odometry."""
+    params = CameraModelParams(line_max_range=2.4, false_line_points_mean=0.0)
+    cam = DetectionCamera(np.random.default_rng(5), params)
+    vis = DetectionVision()
+    wm = SimpleWorldModel(latency=0.0)
+    x, y, phi = -4.5, -5.0, 0.0
+    wm.reset_pose(x, y + 0.2, phi + 0.03)  # wrong across the line and in heading
+    for i in range(90):
+        t = (i + 1) * DT
+        x += 0.5 * DT
+        # the odometry says 0.7 m/s instead of 0.5: an x error builds up that lines cannot see
+        wm.update(odo(t, 0.7, 0.0, 0.0), vis.process(cam.capture(CameraTruth(t, (x, y, phi), (30.0, 0.0, BALL.radius), ()))), NO_TEAM)
+    b = wm.belief(t)
+    assert abs(b.y - y) < 0.04
+    assert abs(wrap_angle(b.phi - phi)) < 0.02
+    assert abs((b.x - x) - 0.2 * 3.0) < 0.1  # the odometry's drift, neither more nor a jump
+
+
+def test_nonsense_line_points_make_it_lost():
+    rng = np.random.default_rng(6)
+    wm = SimpleWorldModel(latency=0.0)
+    wm.reset_pose(0.0, 0.0, 0.0)
+    for i in range(60):
+        t = (i + 1) * DT
+        pts = rng.uniform(-4.0, 4.0, (80, 2)) + 0.0
+        wm.update(odo(t), VisualObservation(t, (), pts, ()), NO_TEAM)
+    b = wm.belief(t)
+    assert b.lost and b.pose_quality < 0.5
+
+
+def test_rolling_ball_velocity():
+    cam = DetectionCamera(np.random.default_rng(7))
+    vis = DetectionVision()
+    wm = SimpleWorldModel(latency=0.0)
+    pose = (0.0, -1.0, 0.5)
+    wm.reset_pose(*pose)
+    bx, by, bvx, bvy = -1.5, -2.5, 1.6, 1.2
+    decel = 0.4
+    for i in range(45):
+        t = (i + 1) * DT
+        tc = t - 0.05
+        wm.update(odo(t), vis.process(cam.capture(CameraTruth(tc, pose, (bx, by, BALL.radius), ()))), NO_TEAM)
+        sp = math.hypot(bvx, bvy)
+        ns = sp - decel * DT
+        bvx, bvy = bvx * ns / sp, bvy * ns / sp
+        bx, by = bx + bvx * DT, by + bvy * DT
+    b = wm.belief(t).ball
+    assert b.source == "own"
+    # the belief is at time t (latency 0): compare with the truth then
+    assert math.hypot(b.vx - bvx, b.vy - bvy) < 0.25
+    assert math.hypot(b.x - bx, b.y - by) < 0.15
+    assert b.confidence > 0.8 and b.age < 0.1
+
+
+def test_kicked_ball_is_followed_quickly():
+    wm = SimpleWorldModel(latency=0.0)
+    wm.reset_pose(0.0, 0.0, 0.0)
+    t = 0.0
+    for i in range(30):  # still ball at 1 m
+        t = (i + 1) * DT
+        wm.update(odo(t), empty_obs(t, [BallObservation(1.0, 0.0)]), NO_TEAM)
+    x = 1.0
+    for i in range(8):  # kicked at 5 m/s
+        t += DT
+        x += 5.0 * DT
+        wm.update(odo(t), empty_obs(t, [BallObservation(x, 0.0)]), NO_TEAM)
+    b = wm.belief(t).ball
+    assert abs(b.vx - 5.0) < 0.8 and abs(b.x - x) < 0.15
+
+
+def test_a_lone_false_ball_is_ignored():
+    wm = SimpleWorldModel(latency=0.0)
+    wm.reset_pose(0.0, 0.0, 0.0)
+    for i in range(30):
+        t = (i + 1) * DT
+        balls = [BallObservation(-2.0, 3.0, None, 1.0)] if i == 20 else [BallObservation(2.0, 0.0)]
+        wm.update(odo(t), empty_obs(t, balls), NO_TEAM)
+        b = wm.belief(t).ball
+        if i > 2:
+            assert math.hypot(b.x - 2.0, b.y) < 0.1
+
+
+def test_team_ball_when_own_absent_and_none_when_nothing_known():
+    wm = SimpleWorldModel(latency=0.0)
+    wm.reset_pose(0.0, 0.0, 0.0)
+    wm.update(odo(1.0), empty_obs(1.0), NO_TEAM)
+    assert wm.belief(1.0).ball.source == "none"
+    assert wm.belief(1.0).ball.confidence == 0.0
+    team = TeamInfo(received_time=1.0, ball=(3.0, -2.0, 0.0, 0.0), ball_age=0.2)
+    wm.update(odo(1.1), empty_obs(1.1), team)
+    b = wm.belief(1.1).ball
+    assert b.source == "team" and (b.x, b.y) == (3.0, -2.0) and abs(b.age - 0.3) < 1e-9
+    assert 0.0 < b.confidence < 1.0
+    # own sightings (two agreeing) take over
+    for i in range(3):
+        t = 1.2 + i * DT
+        wm.update(odo(t), empty_obs(t, [BallObservation(1.0, 1.0)]), team)
+    b = wm.belief(t).ball
+    assert b.source == "own" and math.hypot(b.x - 1.0, b.y - 1.0) < 0.05
+    # not seen for a while: the fresher team ball wins again, with decaying confidence
+    team2 = TeamInfo(received_time=t + 1.0, ball=(4.0, 0.0, 0.0, 0.0), ball_age=0.1)
+    wm.update(odo(t + 1.0), empty_obs(t + 1.0), team2)
+    b2 = wm.belief(t + 1.0).ball
+    assert b2.source == "team" and b2.x == pytest.approx(4.0)
+
+
+def test_confidence_decays_with_age():
+    wm = SimpleWorldModel(latency=0.0)
+    wm.reset_pose(0.0, 0.0, 0.0)
+    for i in range(3):
+        t = (i + 1) * DT
+        wm.update(odo(t), empty_obs(t, [BallObservation(2.0, 0.0)]), NO_TEAM)
+    c0 = wm.belief(t).ball.confidence
+    c1 = wm.belief(t + 2.0).ball.confidence
+    assert c0 > 0.9 and c1 < 0.5 * c0
+
+
+def test_possession():
+    wm = SimpleWorldModel(latency=0.0)
+    wm.reset_pose(1.0, 1.0, math.pi / 2)
+    for i in range(4):
+        t = (i + 1) * DT
+        wm.update(odo(t), empty_obs(t, [BallObservation(ROBOT.mouth_distance, 0.02)]), NO_TEAM)
+    b = wm.belief(t)
+    assert b.ball_possession
+    assert b.ball.x == pytest.approx(1.0, abs=0.05) and b.ball.y == pytest.approx(1.0 + ROBOT.mouth_distance, abs=0.05)
+    wm2 = SimpleWorldModel(latency=0.0)
+    wm2.reset_pose(1.0, 1.0, 0.0)
+    for i in range(4):
+        t = (i + 1) * DT
+        wm2.update(odo(t), empty_obs(t, [BallObservation(0.0, ROBOT.mouth_distance)]), NO_TEAM)  # beside
+    assert not wm2.belief(t).ball_possession
+
+
+def test_prediction_uses_the_commanded_motion():
+    wm = SimpleWorldModel(latency=0.15)
+    wm.reset_pose(0.0, 0.0, 0.0)
+    wm.update(odo(1.0), None, NO_TEAM)
+    b = wm.belief(1.0)
+    assert b.time == pytest.approx(1.15) and b.x == pytest.approx(0.0)
+    wm.note_command(DriveCommand(vx=2.0), 1.0)
+    b = wm.belief(1.0)
+    # first-order lag towards 2 m/s over 0.15 s: well short of 0.3 m, clearly moving
+    assert 0.08 < b.x < 0.3 and b.vx > 1.0
+    # a ball in the mouth moves with the robot
+    for i in range(3):
+        t = 1.0 + (i + 1) * DT
+        wm.update(odo(t), empty_obs(t, [BallObservation(ROBOT.mouth_distance, 0.0)]), NO_TEAM)
+    wm.note_command(DriveCommand(vx=2.0), t)
+    b = wm.belief(t)
+    assert b.ball_possession and b.ball.x - b.x == pytest.approx(ROBOT.mouth_distance, abs=0.05)
+
+
+def test_rolling_ball_prediction_slows_down():
+    wm = SimpleWorldModel(latency=1.0)
+    wm.reset_pose(0.0, 0.0, 0.0)
+    x = 1.0
+    for i in range(20):
+        t = (i + 1) * DT
+        x += 2.0 * DT
+        wm.update(odo(t), empty_obs(t, [BallObservation(x, 0.0)]), NO_TEAM)
+    b = wm.belief(t).ball
+    decel = wm.params.ball_rolling_decel
+    assert b.x == pytest.approx(x + 2.0 - 0.5 * decel, abs=0.15)
+    assert b.vx == pytest.approx(2.0 - decel, abs=0.15)
+
+
+def test_obstacles_and_teammates():
+    cam = DetectionCamera(np.random.default_rng(8))
+    vis = DetectionVision()
+    wm = SimpleWorldModel(latency=0.0, number=2)
+    pose = (-2.0, 0.0, 0.3)
+    wm.reset_pose(*pose)
+    mates = (TeammateInfo(2, -2.0, 0.0, 0.3, 0.0, 0.0, "attacker", False, 0.1), TeammateInfo(3, -4.0, 2.0, 0.0, 0.0, 0.0, "defender", False, 0.3))
+    team = TeamInfo(received_time=0.0, teammates=mates)
+    robots = ((0.0, 1.0, 0.0), (1.0, -2.0, 0.0))
+    for i in range(20):
+        t = (i + 1) * DT
+        wm.update(odo(t), vis.process(cam.capture(CameraTruth(t, pose, (30.0, 0.0, BALL.radius), robots))), team)
+    b = wm.belief(t)
+    assert len(b.obstacles) == 2
+    for rx, ry, _ in robots:
+        o = min(b.obstacles, key=lambda o: math.hypot(o.x - rx, o.y - ry))
+        assert math.hypot(o.x - rx, o.y - ry) < 0.2
+        assert math.hypot(o.vx, o.vy) < 0.3
+        assert 0.15 <= o.radius <= 0.35
+    assert [m.number for m in b.teammates] == [3]  # not oneself
+    assert b.line_points_world is not None and b.line_points_world.shape[1] == 2
+
+
+def test_observation_older_than_history_and_gaps_do_not_crash():
+    wm = SimpleWorldModel(latency=0.0)
+    wm.reset_pose(0.0, 0.0, 0.0)
+    wm.update(odo(1.0, 1.0), empty_obs(-5.0, [BallObservation(1.0, 0.0)]), NO_TEAM)
+    wm.update(odo(3.0, 1.0), empty_obs(3.5), NO_TEAM)  # gap, capture after the encoders
+    b = wm.belief(3.0)
+    assert math.isfinite(b.x) and b.x < 0.5
+
+
+def test_timing_update():
+    u, b = time_update(cycles=300)
+    print(f"\nSimpleWorldModel.update: {u * 1e3:.3f} ms, belief: {b * 1e3:.3f} ms per cycle")
