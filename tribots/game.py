@@ -116,6 +116,22 @@ class Game:
         return [n for n, p in self.procs if p.poll() not in (None, 0, -signal.SIGTERM)]
 
 
+def wait_listening(ports: list[int], procs: list[subprocess.Popen], timeout: float = 60.0) -> bool:
+    """Wait until every TCP port on loopback accepts connections (the dashboards are up)."""
+    deadline = time.monotonic() + timeout
+    pending = list(ports)
+    while pending and time.monotonic() < deadline:
+        if any(p.poll() is not None for p in procs):
+            return False
+        port = pending[0]
+        try:
+            with socket.create_connection(("127.0.0.1", port), timeout=0.2):
+                pending.pop(0)
+        except OSError:
+            time.sleep(0.1)
+    return not pending
+
+
 def _read(path: Path) -> dict[str, Any] | None:
     try:
         return json.loads(path.read_text())
@@ -203,6 +219,9 @@ def run_game(cfg: TribotsConfig, a: argparse.Namespace) -> int:
     print(f"tribots game: {g.team_size} vs {g.team_size}, {g.mode}, seed {g.seed}, "
           f"{'%.0f s' % g.duration_s if g.duration_s else 'until Ctrl-C'}; logs in {run_dir}", flush=True)
     if not a.headless:
+        coaches = [p for n, p in game.procs if n.startswith("coach")]
+        if not wait_listening([cfg.team(t).http_port for t in TEAMS], coaches):
+            log.error("the dashboards did not come up; see the coach logs in %s", run_dir)
         for team in TEAMS:
             t = cfg.team(team)
             print(f"  {team:6s} dashboard: http://127.0.0.1:{t.http_port}/   3D view: http://127.0.0.1:{t.viser_port}/"

@@ -83,13 +83,15 @@ class SimplePlayParams:
     behind_distance: float = 0.55  # m behind the ball before taking it
     take_angle: float = math.radians(25.0)  # within this of "behind": go straight for the ball
     approach_speed: float = 1.0  # m/s when about to take the ball
-    dribble_speed: float = 1.2  # m/s with the ball
+    dribble_speed: float = 1.5  # m/s with the ball
     dribble_omega: float = 1.5  # rad/s with the ball
     # the dribbling fingers hold the ball with little force (~2.7 m/s^2 on the ball): with the
     # ball, drive forward only, and accelerate and turn gently
-    dribble_accel: float = 1.2  # m/s^2
+    dribble_accel: float = 2.0  # m/s^2 (braking harder lets the ball roll off)
     dribble_alpha: float = 3.0  # rad/s^2
     shoot_distance: float = 5.0  # m to the goal
+    pressure_shoot_distance: float = 7.0  # m: shoot from this far when an opponent is close
+    pressure_distance: float = 1.0  # m: an opponent this close to the robot presses it
     kick_speed: float = 6.5  # m/s (flat kick, 5-7)
     goal_aim: float = 0.6  # m from the goal centre when aiming at a side
     kick_cooldown: float = 0.6  # s between kicks
@@ -342,7 +344,9 @@ class SimplePlay(BehaviorComponent):
         if cphi > 0.2:
             y_cross = my + math.tan(b.phi) * (_HL - mx)
             on_target = abs(y_cross - aim[1]) < FIELD.goal_width / 2.0 - abs(aim[1]) - BALL.radius - 0.1
-        if dist < p.shoot_distance and on_target and abs(b.omega) < 1.0 and (clear or dist < 2.0) and self._can_kick():
+        pressed = any(math.hypot(ox - b.x, oy - b.y) < p.pressure_distance + r for ox, oy, r in self._opponents())
+        reach = p.pressure_shoot_distance if pressed else p.shoot_distance
+        if dist < reach and on_target and abs(b.omega) < 1.0 and (clear or dist < 2.0) and self._can_kick():
             self._kick = ("flat", self._strategy("kick_speed"))
             return (aim[0], aim[1], heading, "shoot")
         # dribble (forward only, slower the more the robot must still turn: see _command)

@@ -180,8 +180,8 @@ class SimpleWorldModelParams:
     # ball possession (the mouth, paper fig. 2), judged on the robocentric sighting: a ball held
     # by the dribbler keeps its place relative to the robot however the filter lags
     possession_near: float = ROBOT.mouth_distance - 0.05  # m, ball centre ahead of the robot centre
-    possession_far: float = ROBOT.mouth_distance + 0.08  # ... to become "in possession"
-    possession_keep: float = ROBOT.mouth_distance + 0.13  # ... to stay so (hysteresis)
+    possession_far: float = ROBOT.mouth_distance + 0.05  # ... to become "in possession"
+    possession_keep: float = ROBOT.mouth_distance + 0.08  # ... to stay so (hysteresis)
     possession_half_angle: float = ROBOT.mouth_half_angle
     possession_max_age: float = 0.2  # s since that sighting
 
