@@ -7,10 +7,11 @@ the coach. Messages from the coach are taken from the link's inbox at the start 
 nothing waits for the network.
 
 Real time: cycles start on a fixed 33 ms grid of the wall clock and use the newest sensor frame;
-compute time is wall time, and a cycle whose computation exceeds the period, or that starts so
-late that it ends after its period, is a deadline miss. Lock-step: a cycle runs for every sensor
-frame (the simulator waits for the answer), on simulation time; compute time is the thread's CPU
-time, and a cycle that needs more than the period is a miss.
+a cycle whose computation (wall time) exceeds the period, or that starts so late that it ends
+after its period, is a deadline miss. Lock-step: a cycle runs for every sensor frame (the
+simulator waits for the answer), on simulation time; a cycle whose computation exceeds the period
+is a miss. (Compute time is wall time in both modes: reading a CPU clock is a system call here,
+at which a busy machine preempts the process.)
 """
 
 from __future__ import annotations
@@ -103,11 +104,11 @@ class RobotAgent:
         kw = rc.components
 
         def build(kind: str, name: str, **extra: Any) -> Any:
-            return components.create(kind, name, **{**extra, **kw.get(name, {})})
+            return components.create(kind, name, **{**extra, **kw.get(kind, {})})
 
         self.camera = build("camera", rc.camera, rng=rng)
         self.vision = build("vision", rc.vision)
-        self.world_model = build("world_model", rc.world_model, rng=np.random.default_rng(seed + 7))
+        self.world_model = build("world_model", rc.world_model, rng=np.random.default_rng(seed + 7), number=number)
         self.behavior = build("behavior", rc.behavior, team=team, number=number)
         tc = cfg.team(team)
         self.drivers = SimDrivers(team, number, (cfg.sim.host, cfg.sim.port), cfg.sim.key, self.camera, self.clock)
@@ -122,6 +123,9 @@ class RobotAgent:
         self.last_state_sent = -math.inf
         self.last_command: DriveCommand = STOP
         self.last_belief: WorldBelief | None = None
+        self.cpu_at_first_frame: float | None = None
+        self.last_frame_wall = 0.0
+        self.cycle_errors = 0
         self.reset_pose()
 
     def reset_pose(self) -> None:
@@ -143,9 +147,7 @@ class RobotAgent:
         self.context.captain = team.captain if team is not None else None
 
     def cycle(self, frame: Any, late_s: float = 0.0) -> None:
-        # Real time: wall time, which is what the deadline is about. Lock-step: the thread's CPU
-        # time, since wall time there mostly measures how the 2 cores are shared between processes.
-        pc = time.perf_counter if self.mode == "realtime" else time.thread_time
+        pc = time.perf_counter
         t0 = pc()
         self._take_coach_messages()
         t1 = pc()
@@ -167,7 +169,8 @@ class RobotAgent:
         now = self.clock()
         if now - self.last_state_sent >= 1.0 / self.cfg.robot.exchange_hz:
             self.last_state_sent = now
-            self._send_state(data.time, belief)
+            # the coach gets the picture of now, not the one predicted for the decision
+            self._send_state(data.time, self.world_model.belief(data.time))
         self.coach.tick()
         t7 = pc()
         self.stats.record(
@@ -230,13 +233,30 @@ class RobotAgent:
             self.coach.close()
         return summary
 
-    async def _run_lockstep(self) -> None:
-        while not self.stop_requested:
-            frame = await self.drivers.next_frame(timeout=0.05)
-            if frame is None:
-                self.coach.tick()  # the simulator is paused or gone: keep the link's timers going
-                continue
+    def _first_frame(self) -> None:
+        if self.cpu_at_first_frame is None:
+            self.cpu_at_first_frame = time.process_time()
+
+    def _lockstep_frame(self, frame: Any) -> None:
+        """Lock-step: a cycle for every frame, run straight from the socket callback."""
+        if self.stop_requested:
+            return
+        self._first_frame()
+        self.last_frame_wall = time.monotonic()
+        try:
             self.cycle(frame)
+        except Exception:  # a bug in a component must not kill the robot: stop, log, go on
+            self.cycle_errors += 1
+            if self.cycle_errors <= 5:
+                log.exception("cycle %d failed", frame.step)
+            self.drivers.write(STOP, frame.step)
+
+    async def _run_lockstep(self) -> None:
+        self.drivers.on_frame = self._lockstep_frame
+        while not self.stop_requested:
+            await asyncio.sleep(0.05)
+            if time.monotonic() - self.last_frame_wall > 0.05:
+                self.coach.tick()  # the simulator is paused or gone: keep the link's timers going
 
     async def _run_realtime(self) -> None:
         next_t = time.monotonic()
@@ -252,7 +272,14 @@ class RobotAgent:
             if frame is None:
                 self.coach.tick()
                 continue
-            self.cycle(frame, late)
+            self._first_frame()
+            try:
+                self.cycle(frame, late)
+            except Exception:  # a bug in a component must not kill the robot: stop, log, go on
+                self.cycle_errors += 1
+                if self.cycle_errors <= 5:
+                    log.exception("cycle %d failed", frame.step)
+                self.drivers.write(STOP, frame.step)
 
     def _link_counts(self) -> dict[str, int]:
         c = self.coach.link.peers[0].counters
@@ -271,7 +298,9 @@ class RobotAgent:
             "number": self.number,
             **self.stats.summary(),
             "frames": self.drivers.frames,
+            "cpu_s_playing": round(time.process_time() - self.cpu_at_first_frame, 3) if self.cpu_at_first_frame is not None else None,
             "frames_skipped": self.drivers.frames_skipped,
+            "cycle_errors": self.cycle_errors,
             "referee_received": [m.index for m in self.coach.referee],
             "referee_commands": [m.command for m in self.coach.referee],
             "role": self.context.role,

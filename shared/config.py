@@ -41,7 +41,7 @@ class SimConfig(_Section):
     actuator_latency_s: float = Field(0.067, ge=0.0, le=1.0, description="command to effect at the wheels")
     step_timeout_s: float = Field(0.2, gt=0.0, description="lock-step: wait at most this long (wall) for a robot")
     start_timeout_s: float = Field(90.0, gt=0.0, description="wait this long (wall) for every robot and coach")
-    monitor_hz: float = Field(15.0, gt=0.0, description="truth stream rate in real time (lock-step: every step)")
+    monitor_hz: float = Field(15.0, gt=0.0, description="truth stream rate, in simulated time")
     set_piece_delay_s: float = Field(2.0, ge=0.0, description="referee: from a set-piece command to START")
     auto_referee: bool = True
 
@@ -65,7 +65,9 @@ class RobotConfig(_Section):
     exchange_hz: float = Field(6.0, gt=0.0, le=30.0, description="state messages to the coach: 5-7 Hz")
     prediction_s: float = Field(0.1, ge=0.0, le=1.0, description="predict the world this far ahead (4.3)")
     coach_silence_s: float = Field(1.0, gt=0.0)
-    components: dict[str, dict[str, Any]] = Field(default_factory=dict, description="keyword arguments per component name")
+    components: dict[str, dict[str, Any]] = Field(
+        default_factory=dict, description='keyword arguments per component kind, e.g. {"camera": {"params": {...}}}'
+    )
 
 
 class CoachConfig(_Section):

@@ -24,21 +24,27 @@ class HolonomicKinematics:
         self.inverse_matrix = np.linalg.inv(self.matrix)
         self.drive_dirs = np.stack([-np.sin(th), np.cos(th)], axis=1)  # (3, 2) robot frame
         self.positions = spec.wheel_distance * np.stack([np.cos(th), np.sin(th)], axis=1)
+        # the same matrices as tuples of floats: 3-vectors are cheaper in plain Python than in
+        # numpy, and these run every cycle of every robot
+        self._m = tuple(tuple(float(v) for v in row) for row in self.matrix)
+        self._mi = tuple(tuple(float(v) for v in row) for row in self.inverse_matrix)
+
+    @staticmethod
+    def _mul(m: tuple[tuple[float, ...], ...], a: float, b: float, c: float) -> tuple[float, float, float]:
+        r0, r1, r2 = m
+        return (r0[0] * a + r0[1] * b + r0[2] * c, r1[0] * a + r1[1] * b + r1[2] * c, r2[0] * a + r2[1] * b + r2[2] * c)
 
     def inverse(self, vx: float, vy: float, omega: float) -> tuple[float, float, float]:
         """Robot-frame velocity -> wheel angular speeds (rad/s)."""
-        w = self.matrix @ np.array([vx, vy, omega])
-        return float(w[0]), float(w[1]), float(w[2])
+        return self._mul(self._m, vx, vy, omega)
 
     def forward(self, w: tuple[float, float, float] | np.ndarray) -> tuple[float, float, float]:
         """Wheel angular speeds (rad/s) -> robot-frame velocity (vx, vy, omega)."""
-        v = self.inverse_matrix @ np.asarray(w, dtype=float)
-        return float(v[0]), float(v[1]), float(v[2])
+        return self._mul(self._mi, float(w[0]), float(w[1]), float(w[2]))
 
     def limit(self, vx: float, vy: float, omega: float, max_wheel_speed: float) -> tuple[float, float, float]:
         """Scale a motion down uniformly so that no wheel exceeds `max_wheel_speed`."""
-        w = np.abs(self.matrix @ np.array([vx, vy, omega]))
-        m = float(w.max())
+        m = max(abs(w) for w in self._mul(self._m, vx, vy, omega))
         if m <= max_wheel_speed or m == 0.0:
             return vx, vy, omega
         s = max_wheel_speed / m

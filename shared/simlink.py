@@ -35,10 +35,19 @@ def _i(v: Any, name: str) -> int:
     return v
 
 
+_NUMBER_TYPES = frozenset({int, float})
+
+
 def _vec(v: Any, n: int, name: str) -> tuple[float, ...]:
-    if not isinstance(v, (list, tuple)) or len(v) != n:
+    # hot path (every robot parses several of these every 33 ms): checks on the whole list at once
+    if type(v) is not list or len(v) != n:
         raise ValueError(f"{name}: expected a list of {n} numbers")
-    return tuple(_f(x, f"{name}[{i}]") for i, x in enumerate(v))
+    if not _NUMBER_TYPES.issuperset(map(type, v)):
+        raise ValueError(f"{name}: expected numbers")
+    t = tuple(map(float, v))
+    if not all(map(math.isfinite, t)):
+        raise ValueError(f"{name}: not finite")
+    return t
 
 
 def _str(v: Any, allowed: tuple[str, ...], name: str) -> str:

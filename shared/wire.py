@@ -20,7 +20,6 @@ version or with a wrong tag. Replay protection (`ReplayWindow`) is per sender: a
 
 from __future__ import annotations
 
-import hashlib
 import hmac
 import struct
 from dataclasses import dataclass
@@ -74,7 +73,7 @@ def encode(kind: int, sender: int, boot: int, seq: int, timestamp: float, payloa
         raise WireError("oversized", f"payload of {len(body)} bytes > {MAX_PAYLOAD}")
     head = _HEADER.pack(MAGIC, WIRE_VERSION, int(kind), sender, boot & 0xFFFFFFFF, seq & 0xFFFFFFFF, timestamp, len(body))
     msg = head + body
-    return msg + hmac.new(key, msg, hashlib.sha256).digest()[:TAG_LEN]
+    return msg + hmac.digest(key, msg, "sha256")[:TAG_LEN]
 
 
 def payload_size(payload: Any) -> int:
@@ -98,7 +97,7 @@ def decode(data: bytes, key: bytes) -> Datagram:
     if HEADER_LEN + plen + TAG_LEN != n:
         raise WireError("malformed", "length mismatch")
     msg, tag = data[:-TAG_LEN], data[-TAG_LEN:]
-    if not hmac.compare_digest(hmac.new(key, msg, hashlib.sha256).digest()[:TAG_LEN], tag):
+    if not hmac.compare_digest(hmac.digest(key, msg, "sha256")[:TAG_LEN], tag):
         raise WireError("forged", "bad tag")
     try:
         payload = orjson.loads(msg[HEADER_LEN:])

@@ -96,12 +96,13 @@ class SimServer:
         self.result_path = result_path
         self.stop_requested = False
         self.history: deque = deque(maxlen=64)  # per step: snapshot of truth for latencies
-        self.answers = asyncio.Event()
+        self._waiting: asyncio.Future | None = None  # lock-step: resolved when every robot answered
         self.timeouts = 0
         self.ball_path = 0.0
         self.robot_path = np.zeros(len(self.slots))
         self.wall_start = 0.0
         self.wall_elapsed = 0.0
+        self.cpu_start = 0.0
         self.started = False
         self._place_all_at_start()
 
@@ -129,8 +130,9 @@ class SimServer:
         slot.commands.append((self.t + self.cfg.sim.actuator_latency_s, rc))
         if cmd.step > slot.answered_step:
             slot.answered_step = cmd.step
-        if self.mode == "lockstep" and all(s.answered_step >= self.step for s in self.slots if s.addr is not None):
-            self.answers.set()
+        if self.mode == "lockstep" and self._waiting is not None and not self._waiting.done():
+            if all(s.answered_step >= self.step for s in self.slots if s.addr is not None):
+                self._waiting.set_result(None)
 
     def on_subscribe(self, payload: object, addr: Address) -> None:
         self.subscribers[addr] = time.monotonic()
@@ -291,10 +293,11 @@ class SimServer:
         await self._wait_for_players()
         self.started = True
         self.wall_start = time.monotonic()
+        self.cpu_start = time.process_time()
         duration = self.cfg.game.duration_s
         end_t = None
         next_wall = time.monotonic()
-        monitor_every = 1 if self.mode == "lockstep" else max(1, int(round(1.0 / (self.cfg.sim.monitor_hz * self.dt))))
+        monitor_every = max(1, int(round(1.0 / (self.cfg.sim.monitor_hz * self.dt))))
         try:
             while not self.stop_requested:
                 self.advance()
@@ -307,12 +310,12 @@ class SimServer:
                 if end_t is not None and self.t >= end_t + GRACE_S:
                     break
                 if self.mode == "lockstep":
-                    self.answers.clear()
                     if not all(s.answered_step >= self.step for s in self.slots if s.addr is not None):
-                        try:
-                            await asyncio.wait_for(self.answers.wait(), self.cfg.sim.step_timeout_s)
-                        except asyncio.TimeoutError:
+                        self._waiting = asyncio.get_running_loop().create_future()
+                        done, _ = await asyncio.wait((self._waiting,), timeout=self.cfg.sim.step_timeout_s)
+                        if not done:
                             self.timeouts += 1
+                        self._waiting = None
                     else:
                         await asyncio.sleep(0)
                 else:
@@ -337,6 +340,7 @@ class SimServer:
             "duration_s": round(min(self.t, self.cfg.game.duration_s) if self.cfg.game.duration_s > 0 else self.t, 3),
             "simulated_s": round(self.t, 3),
             "wall_s": round(self.wall_elapsed, 3),
+            "cpu_s_playing": round(time.process_time() - self.cpu_start, 3) if self.started else None,
             "speedup": round(self.t / self.wall_elapsed, 2) if self.wall_elapsed > 0 else None,
             "mode": self.mode,
             "seed": self.cfg.game.seed,
@@ -351,7 +355,8 @@ class SimServer:
 
     def request_stop(self) -> None:
         self.stop_requested = True
-        self.answers.set()
+        if self._waiting is not None and not self._waiting.done():
+            self._waiting.set_result(None)
 
 
 async def main_async(cfg: TribotsConfig, result_path: str | None) -> dict:

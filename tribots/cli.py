@@ -19,6 +19,7 @@ import logging
 import os
 import signal
 import sys
+import time
 from typing import Any
 
 from shared.config import TribotsConfig, dump_toml, load
@@ -155,6 +156,19 @@ def _die_with_parent() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    prof_dir = os.environ.get("TRIBOTS_PROFILE_DIR")
+    if prof_dir:  # developers: a cProfile dump of each process, for finding where time goes
+        import atexit
+        import cProfile
+
+        prof = cProfile.Profile(time.process_time)
+        name = "-".join(a for a in (argv or sys.argv[1:]) if not a.startswith("-") and "/" not in a)[:60]
+        atexit.register(lambda: prof.dump_stats(os.path.join(prof_dir, f"{name}-{os.getpid()}.prof")))
+        prof.enable()
+    return _main(argv)
+
+
+def _main(argv: list[str] | None = None) -> int:
     a = build_parser().parse_args(argv)
     if a.cmd == "config":
         print(dump_toml(TribotsConfig()))

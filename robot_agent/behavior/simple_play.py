@@ -7,10 +7,13 @@ Roles (assigned by the coach, `GameContext.role`):
   centre, facing the ball; moves to where a ball rolling towards the goal will cross; clears a
   slow ball close to it; turns left and right when it does not know the ball, so that the ball
   is not hidden in a dead angle of the mirror mount (5.3);
-- attacker: approaches the ball from behind relative to the opponent goal (x = +9), takes it into
-  the mouth, dribbles towards the goal slowly enough to keep it, and shoots (flat kick) from
-  within `shoot_distance` when the line to the goal is clear, at the side of the goal away from
-  the opponent keeper if it sees one;
+- attacker: approaches the ball from behind relative to the opponent goal (x = +9), leading a
+  rolling ball, takes it into the mouth, dribbles towards the goal gently enough to keep it (the
+  dribbling fingers hold the ball with little force: forward motion only, limited acceleration
+  and turning), and shoots (flat kick) from within `shoot_distance` (`pressure_shoot_distance`
+  when an opponent presses it) when the line to the goal is clear and the heading sends the ball
+  inside the posts, at the side of the goal away from the opponent keeper (where it is seen, or
+  else where keepers stand: on the line from the ball to the goal centre);
 - defender_left, defender_right, defender (and any unknown role): stand between ball and own
   goal, offset to their side, blocking the line; clear the ball when it comes close to the own
   penalty area;
@@ -22,10 +25,11 @@ Referee (`GameContext.referee`, a `RefereeState`): "stopped" and "ended" give a 
 the dribbler off; "pre_set_piece" goes to legal positions (own set piece: the taker behind the
 ball facing the opponent goal, the others supporting; opponent's: at least `set_piece_distance`
 from the ball, and out of the centre circle at an opponent kick-off; kick-off: all in the own
-half); "set_piece": the own taker passes or shoots, the others hold; opponent's: keep the
-distance until the game runs.
+half); "set_piece": the own taker passes, shoots or kicks into open space (the first with a free
+way), then does not touch the ball again until the game runs (no double touch), the others hold;
+opponent's: keep the distance until the game runs.
 
-Skills: `go_to` (proportional control with speed and acceleration limits, a tangent detour
+Skills: `_go_to` (proportional control with speed and acceleration limits, a tangent detour
 around the nearest obstacle in the way, targets kept inside the field and out of the own goal
 area for field players), turning to a heading, and kicking when aligned. Commands are computed in
 the team frame and turned into the robot frame with the believed heading.
@@ -93,7 +97,7 @@ class SimplePlayParams:
     pressure_shoot_distance: float = 7.0  # m: shoot from this far when an opponent is close
     pressure_distance: float = 1.0  # m: an opponent this close to the robot presses it
     kick_speed: float = 6.5  # m/s (flat kick, 5-7)
-    goal_aim: float = 0.6  # m from the goal centre when aiming at a side
+    goal_aim: float = 0.55  # m from the goal centre when aiming at a side
     kick_cooldown: float = 0.6  # s between kicks
     # goalkeeper (paper 5.3)
     keeper_radius: float = 0.6  # m, arc in front of the goal centre
@@ -197,7 +201,7 @@ class SimplePlay(BehaviorComponent):
         else:
             goal = self._play()
         self._path = ["simple_play", role, goal[3]]
-        return self._command(goal)
+        return self._go_to(goal)
 
     # --- helpers ---------------------------------------------------------------------------------
     def _ball_known(self) -> bool:
@@ -288,16 +292,19 @@ class SimplePlay(BehaviorComponent):
         return (bx - gx * d_behind, by - gy * d_behind, heading_to_ball, "go_behind_ball")
 
     def _goal_aim(self) -> tuple[float, float]:
-        """Where to shoot: the goal centre, or the side away from an opponent keeper."""
+        """Where to shoot: the side of the goal away from the opponent keeper. Unseen (farther
+        than the camera reaches), the keeper is assumed where keepers stand, on the line from
+        the ball to the goal centre: then the far side is the one across from the robot."""
         p = self.params
         keeper = None
         for ox, oy, _ in self._opponents():
             if ox > _HL - 1.5 and abs(oy) < FIELD.goal_width / 2.0 + 0.8:
                 keeper = (ox, oy)
                 break
-        if keeper is None:
-            return (_HL, 0.0)
-        return (_HL, -p.goal_aim if keeper[1] > 0.0 else p.goal_aim)
+        ky = keeper[1] if keeper is not None else self._b.y
+        if abs(ky) < 0.05:
+            return (_HL, p.goal_aim if self.number % 2 else -p.goal_aim)
+        return (_HL, -p.goal_aim if ky > 0.0 else p.goal_aim)
 
     def _clear_line(self, x0: float, y0: float, x1: float, y1: float, end_margin: float = 0.0) -> bool:
         """No obstacle within reach of the ball's path from (x0, y0) to (x1, y1) (obstacles within
@@ -343,13 +350,13 @@ class SimplePlay(BehaviorComponent):
         cphi = math.cos(b.phi)
         if cphi > 0.2:
             y_cross = my + math.tan(b.phi) * (_HL - mx)
-            on_target = abs(y_cross - aim[1]) < FIELD.goal_width / 2.0 - abs(aim[1]) - BALL.radius - 0.1
+            on_target = abs(y_cross - aim[1]) < FIELD.goal_width / 2.0 - abs(aim[1]) - BALL.radius - 0.08
         pressed = any(math.hypot(ox - b.x, oy - b.y) < p.pressure_distance + r for ox, oy, r in self._opponents())
         reach = p.pressure_shoot_distance if pressed else p.shoot_distance
         if dist < reach and on_target and abs(b.omega) < 1.0 and (clear or dist < 2.0) and self._can_kick():
             self._kick = ("flat", self._strategy("kick_speed"))
             return (aim[0], aim[1], heading, "shoot")
-        # dribble (forward only, slower the more the robot must still turn: see _command)
+        # dribble (forward only, slower the more the robot must still turn: see _go_to)
         # a point short of the goal line, so the robot turns towards the goal on the way
         tx = min(aim[0] - 1.5, b.x + 2.0) if dist > 2.0 else aim[0] - 0.5
         ty = aim[1] * 0.5 if dist > 2.0 else aim[1]
@@ -639,8 +646,9 @@ class SimplePlay(BehaviorComponent):
         return self._position_for_set_piece(ref)
 
     # --- motion -----------------------------------------------------------------------------------
-    def _command(self, goal: Goal) -> DriveCommand:
-        """go_to + turn: team-frame target -> limited robot-frame command."""
+    def _go_to(self, goal: Goal) -> DriveCommand:
+        """The motion skill: drive to the goal's target and turn to its heading; team-frame
+        target -> limited robot-frame command (with the goal's kick and dribbler)."""
         p = self.params
         b = self._b
         tx, ty, heading, _ = goal

@@ -54,6 +54,8 @@ class SimDrivers:
         self._event = asyncio.Event()
         self._transport: asyncio.DatagramTransport | None = None
         self._hello_task: asyncio.Task | None = None
+        # lock-step: called with each new frame right from the socket callback (no task switch)
+        self.on_frame: Any = None
 
     async def start(self) -> None:
         self._transport, addr = await open_endpoint(self.endpoint, self.host, 0)
@@ -79,7 +81,10 @@ class SimDrivers:
         self.frames += 1
         self.frames_since_hello += 1
         self.clock.update(frame.time)
-        self._event.set()
+        if self.on_frame is not None:
+            self.on_frame(self.take())
+        else:
+            self._event.set()
 
     async def next_frame(self, timeout: float) -> SensorFrame | None:
         """Lock-step: the newest frame not yet taken, waiting at most `timeout` wall seconds."""

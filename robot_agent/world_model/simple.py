@@ -719,7 +719,7 @@ class SimpleWorldModel(WorldModel):
         c, s = math.cos(phi), math.sin(phi)
         tvx, tvy = c * vx - s * vy, s * vx + c * vy
 
-        ball, possession = self._ball_belief(time, tp, x, y, phi, tvx, tvy, om)
+        ball, possession = self._ball_belief(time, tp, now, x, y, phi, tvx, tvy, om)
 
         obstacles = tuple(
             ObstacleBelief(tr.x + tr.vx * min(tp - tr.t, 0.5), tr.y + tr.vy * min(tp - tr.t, 0.5), tr.vx, tr.vy, tr.radius)
@@ -759,8 +759,10 @@ class SimpleWorldModel(WorldModel):
         return x + ux * dist, y + uy * dist, ux * ns, uy * ns
 
     def _ball_belief(
-        self, time: float, tp: float, rx: float, ry: float, rphi: float, rvx: float, rvy: float, rom: float
+        self, time: float, tp: float, now: float, rx: float, ry: float, rphi: float, rvx: float, rvy: float, rom: float
     ) -> tuple[BallBelief, bool]:
+        """The ball at `tp`; ages and confidences as of `time`; possession from the sighting
+        relative to the latest sensor data (`now`)."""
         p = self.params
         own_age = time - self._b_seen
         team = self._team
@@ -768,7 +770,7 @@ class SimpleWorldModel(WorldModel):
         if team.ball is not None:
             team_age = team.ball_age + (time - team.received_time if team.received_time is not None else 0.0)
         rel = self._b_rel
-        possession = self._possession and rel is not None and time - rel[2] <= p.possession_max_age
+        possession = self._possession and rel is not None and now - rel[2] <= p.possession_max_age
         if self._bx is not None and (own_age <= p.ball_own_timeout or (own_age <= p.ball_forget and own_age <= team_age)):
             bx, by, bvx, bvy = self._bx
             if possession:  # the ball moves with the robot (an interaction, paper 4.3)

@@ -92,12 +92,19 @@ def test_attacker_in_front_of_the_ball_goes_around_it():
 
 def test_attacker_with_ball_near_goal_kicks():
     play = SimplePlay("blue", 2)
-    cmd = play.decide(belief(5.5, 0.2, 0.0, ball(5.5 + ROBOT.mouth_distance, 0.2), possession=True), ctx("attacker"))
+    # no keeper in sight: it would stand between ball and goal centre, so the far side is aimed at
+    phi = math.atan2(-0.55 - 0.2, 9.0 - 5.5)
+    b = ball(5.5 + ROBOT.mouth_distance * math.cos(phi), 0.2 + ROBOT.mouth_distance * math.sin(phi))
+    cmd = play.decide(belief(5.5, 0.2, phi, b, possession=True), ctx("attacker"))
     assert cmd.kick == "flat" and 5.0 <= cmd.kick_speed <= 7.0
     assert play.intention_path()[-1] == "shoot"
     # and not twice in a row
-    cmd2 = play.decide(belief(5.5, 0.2, 0.0, ball(5.5 + ROBOT.mouth_distance, 0.2), t=1.0 + DT, possession=True), ctx("attacker"))
+    cmd2 = play.decide(belief(5.5, 0.2, phi, b, t=1.0 + DT, possession=True), ctx("attacker"))
     assert cmd2.kick == "none"
+    # facing the near side (where the keeper would be), it turns instead of shooting
+    play2 = SimplePlay("blue", 2)
+    near = play2.decide(belief(5.5, 0.2, math.atan2(0.4 - 0.2, 3.5), b, possession=True), ctx("attacker"))
+    assert near.kick == "none" and near.omega < 0.0
 
 
 def test_attacker_aims_away_from_the_keeper():

@@ -1,0 +1,92 @@
+"""The coach's hub logic, driven through its link's inbox: roles, captaincy, the team's ball,
+relay of untyped messages, referee forwarding, and bad messages counted."""
+
+from shared.config import TribotsConfig
+from shared.messages import BallMsg, RobotStateMsg, TextMsg, dump
+from shared.transport import Message
+from coach_server.server import CoachServer
+
+
+def coach(team_size=3):
+    d = TribotsConfig().model_dump()
+    d["game"]["team_size"] = team_size
+    return CoachServer(TribotsConfig.model_validate(d), "blue", use_sim=False, dashboard=False)
+
+
+def state(n, x, y, possession=False, ball=None):
+    return dump(RobotStateMsg(number=n, time=1.0, x=x, y=y, phi=0.0, pose_quality=0.9, ball_possession=possession,
+                              ball=ball, ball_seen=ball is not None))
+
+
+def feed(c, peer, typ, payload, reliable=False):
+    c.link.inbox.append(Message(peer, typ, payload, reliable, 0.0))
+
+
+def pending(c, n, typ):
+    return [p.payload for p in c.link.peers[n].unacked.values() if p.type == typ]
+
+
+def test_roles_captain_and_team_ball():
+    c = coach()
+    ball = BallMsg(x=1.0, y=0.0, confidence=0.9, age=0.0)
+    feed(c, 1, "robot_state", state(1, -8.0, 0.0))
+    feed(c, 2, "robot_state", state(2, 0.8, 0.0, possession=True, ball=ball))
+    feed(c, 3, "robot_state", state(3, -4.0, 1.0, possession=True, ball=BallMsg(x=-3.7, y=1.0, confidence=0.5, age=0.2)))
+    c.exchange()
+    assert {n: r.role for n, r in c.robots.items()} == {1: "goalkeeper", 2: "attacker", 3: "defender"}
+    assert pending(c, 2, "role") == [{"role": "attacker", "epoch": 1}]
+    assert c.ball is not None and c.ball.x == 1.0  # the more confident own observation
+    assert c.captain == 2  # both claim the ball: the one nearer to the team's ball leads
+
+
+def test_silent_robot_loses_its_role():
+    c = coach()
+    for n, x in ((1, -8.0), (2, 0.0), (3, -4.0)):
+        feed(c, n, "robot_state", state(n, x, 0.0))
+    c.exchange()
+    assert c.robots[1].role == "goalkeeper"
+    c.clock.t0 -= 2.0  # two seconds pass; only robots 2 and 3 speak again
+    for n, x in ((2, 0.0), (3, -4.0)):
+        feed(c, n, "robot_state", state(n, x, 0.0))
+    c.exchange()
+    assert not c.active(1)
+    assert c.roles.roles == {2: "goalkeeper", 3: "attacker"}
+
+
+def test_text_relay():
+    c = coach()
+    feed(c, 2, "text", dump(TextMsg(sender=2, to="all", text="pass to 3")))
+    feed(c, 3, "text", dump(TextMsg(sender=3, to=1, text="keep away")))
+    c._take_messages()
+    assert [p["text"] for p in pending(c, 1, "text")] == ["pass to 3", "keep away"]
+    assert [p["text"] for p in pending(c, 3, "text")] == ["pass to 3"]
+    assert pending(c, 2, "text") == []  # not back to the sender
+
+
+def test_referee_forwarded_to_every_robot_in_order():
+    c = coach()
+    for cmd, target in (("KICKOFF", "own"), ("START", "both"), ("GOAL", "opponent")):
+        c.on_referee(cmd, target, None)
+    for n in (1, 2, 3):
+        assert [p["command"] for p in pending(c, n, "referee")] == ["KICKOFF", "START", "GOAL"]
+        assert [p["index"] for p in pending(c, n, "referee")] == [0, 1, 2]
+    assert c.score == {"blue": 0, "yellow": 1}
+
+
+def test_bad_and_impersonating_messages_are_counted():
+    c = coach()
+    feed(c, 2, "robot_state", {"number": 2, "x": "left"})
+    feed(c, 2, "robot_state", state(3, 0.0, 0.0))  # robot 2 claims to be robot 3
+    feed(c, 2, "team_state", {"time": 0.0})  # robots do not send team states
+    c._take_messages()
+    assert c.robots[2].malformed == 3 and c.robots[3].state is None
+
+
+def test_worldstate_follows_the_schema_keys():
+    c = coach()
+    feed(c, 1, "robot_state", state(1, -8.0, 0.0))
+    c.exchange()
+    ws = c.worldstate()
+    for k in ("type", "teamName", "intention", "robots", "balls", "obstacles", "ageMs"):
+        assert k in ws
+    assert ws["type"] == "worldstate" and ws["robots"][0]["id"] == 1

@@ -1,0 +1,86 @@
+"""The perception-action loop of one robot, one cycle at a time, with the drivers' and coach
+link's sockets replaced by recorders: components are chosen by name, every component's time is
+measured, a motor command goes out per frame, the state goes to the coach at the exchange rate,
+and referee commands from the coach reach the referee state."""
+
+import pytest
+
+from robot_agent import components
+from robot_agent.loop import RobotAgent
+from shared.config import TribotsConfig
+from shared.messages import RefereeMsg, RoleMsg, dump
+from shared.simlink import CameraTruth, MotorCommand, SensorFrame
+from shared.transport import Message
+from shared.wire import decode, key_bytes
+
+
+def frame(step, pose=(-1.5, 0.0, 0.0)):
+    t = step / 30.0
+    return SensorFrame(step, t, t, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+                       CameraTruth(t, pose, (1.0, 0.0, 0.11), ((-8.5, 0.0, 0.0), (3.0, 2.0, 3.1))))
+
+
+@pytest.fixture
+def agent():
+    a = RobotAgent(TribotsConfig(), "blue", 2)
+    sent = []
+
+    class Rec:
+        def sendto(self, data, addr):
+            sent.append((data, addr))
+
+        def is_closing(self):
+            return False
+
+    a.drivers.endpoint.transport = Rec()
+    a.coach.link.transport = Rec()
+    a.sent = sent
+    return a
+
+
+def motor_commands(a):
+    key = key_bytes(a.cfg.sim.key)
+    out = []
+    for data, addr in a.sent:
+        if addr == (a.cfg.sim.host, a.cfg.sim.port):
+            out.append(MotorCommand.from_dict(decode(data, key).payload))
+    return out
+
+
+def test_components_are_chosen_by_name():
+    assert "detections" in components.names("vision")
+    with pytest.raises(KeyError, match="no vision implementation named 'nope'"):
+        components.create("vision", "nope")
+
+
+def test_a_cycle_per_frame_with_timing(agent):
+    for k in range(1, 31):
+        agent.cycle(frame(k))
+    cmds = motor_commands(agent)
+    assert [c.step for c in cmds] == list(range(1, 31))
+    assert agent.stats.cycles == 30
+    assert all(len(v) == 30 for v in agent.stats.component_ms.values())
+    s = agent.summary()
+    assert s["cycles"] == 30 and s["compute_ms_p50"] > 0
+
+
+def test_state_goes_to_the_coach_at_the_exchange_rate(agent):
+    agent.coach.link.peers[0].addr = ("127.0.0.1", 9)
+    for k in range(1, 31):
+        agent.clock.t0 -= 1 / 30  # a real-time second passes over 30 cycles
+        agent.cycle(frame(k))
+    ups = [d for d, addr in agent.sent if addr == ("127.0.0.1", 9)]
+    assert 5 <= len(ups) <= 7  # 5-7 Hz (paper 3.2)
+
+
+def test_referee_and_role_from_the_coach(agent):
+    link = agent.coach.link
+    link.inbox.append(Message(0, "referee", dump(RefereeMsg(index=0, command="STOP", target="both")), True, 0.0))
+    link.inbox.append(Message(0, "role", dump(RoleMsg(role="defender_left", epoch=3)), True, 0.0))
+    link.inbox.append(Message(0, "referee", {"index": "zero"}, True, 0.0))  # malformed: counted, dropped
+    agent.cycle(frame(1))
+    assert agent.referee.phase == "stopped"
+    assert agent.context.role == "defender_left"
+    assert agent.coach.malformed == 1
+    cmd = motor_commands(agent)[-1]
+    assert cmd.wheels == (0.0, 0.0, 0.0)  # stopped robots stand still
