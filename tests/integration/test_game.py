@@ -75,3 +75,33 @@ def test_beliefs_were_measured_against_truth(report):
 def test_the_game_ran_faster_than_real_time(report):
     r, _, _ = report
     assert r["speedup"] > 1.0
+
+
+@pytest.fixture(scope="module")
+def lossy_report(tmp_path_factory):
+    d = tmp_path_factory.mktemp("lossy")
+    path = d / "report.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "tribots.cli", "game", "--headless", "--mode", "lockstep", "--duration", "20",
+         "--team-size", "3", "--seed", "4", "--loss", "0.3", "--delay-ms", "100", "--jitter-ms", "25",
+         "--report", str(path), "--run-dir", str(d / "run")],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return json.loads(path.read_text())
+
+
+def test_impaired_links_lose_datagrams_but_referee_commands_arrive(lossy_report):
+    r = lossy_report
+    assert r["impairment"]["loss"] == 0.3
+    for link in r["links"]:
+        assert link["sent"] > 0
+        share = link["dropped_by_impairment"] / link["sent"]
+        assert 0.15 < share < 0.45, link  # about 30 % of what was sent
+        assert link["rejected"] == 0
+    assert sum(link["retransmitted"] for link in r["links"] if link["direction"] == "coach_to_robot") > 0
+    n = len(r["referee_commands"])
+    for rob in r["robots"]:
+        assert rob["referee_commands_missing"] == [], rob
+        assert rob["referee_commands_received"] == n
+        assert rob["path_m"] > 0.5  # the robots play on
