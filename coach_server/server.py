@@ -20,7 +20,6 @@ import bisect
 import json
 import logging
 import math
-import signal
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -44,6 +43,7 @@ from dashboard.models import (
 )
 from shared.clock import make_clock
 from shared.config import TribotsConfig
+from shared.process import on_stop_signal
 from shared.geometry import team_sign, to_team_frame
 from shared.messages import BallMsg, MateMsg, RefereeMsg, RobotStateMsg, RoleMsg, TeamStateMsg, TextMsg, dump, parse
 from shared.simlink import MonitorFrame
@@ -500,10 +500,5 @@ class CoachServer:
 
 async def main_async(cfg: TribotsConfig, team: str, stats_path: str | None, use_sim: bool = True, dashboard: bool = True) -> dict[str, Any]:
     coach = CoachServer(cfg, team, stats_path, use_sim=use_sim, dashboard=dashboard)
-    loop = asyncio.get_running_loop()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        try:
-            loop.add_signal_handler(sig, coach.request_stop)
-        except (NotImplementedError, RuntimeError):  # pragma: no cover
-            pass
+    on_stop_signal(coach.request_stop)
     return await coach.run()

@@ -20,7 +20,6 @@ import asyncio
 import json
 import logging
 import math
-import signal
 import time
 from pathlib import Path
 from typing import Any
@@ -34,6 +33,7 @@ from robot_agent.interfaces import STOP, DriveCommand, GameContext, WorldBelief
 from robot_agent.referee_state import RefereeState
 from shared.clock import make_clock
 from shared.config import TribotsConfig
+from shared.process import on_stop_signal
 from shared.formation import start_pose
 from shared.geometry import wrap_angle
 from shared.messages import LoopStatsMsg, RobotStateMsg
@@ -323,10 +323,5 @@ class RobotAgent:
 
 async def main_async(cfg: TribotsConfig, team: str, number: int, stats_path: str | None) -> dict[str, Any]:
     agent = RobotAgent(cfg, team, number, stats_path)
-    loop = asyncio.get_running_loop()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        try:
-            loop.add_signal_handler(sig, agent.request_stop)
-        except (NotImplementedError, RuntimeError):  # pragma: no cover
-            pass
+    on_stop_signal(agent.request_stop)
     return await agent.run()

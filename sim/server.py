@@ -20,7 +20,6 @@ from __future__ import annotations
 import asyncio
 import json
 import logging
-import signal
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -29,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from shared.config import TribotsConfig
+from shared.process import on_stop_signal
 from shared.formation import start_pose
 from shared.geometry import BALL, TEAMS, team_sign, to_team_frame
 from shared.simlink import MonitorFrame, MotorCommand, RobotTruth
@@ -361,11 +361,6 @@ class SimServer:
 
 async def main_async(cfg: TribotsConfig, result_path: str | None) -> dict:
     server = SimServer(cfg, result_path)
-    loop = asyncio.get_running_loop()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        try:
-            loop.add_signal_handler(sig, server.request_stop)
-        except (NotImplementedError, RuntimeError):  # pragma: no cover
-            pass
+    on_stop_signal(server.request_stop)
     return await server.run()
 

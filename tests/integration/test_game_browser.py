@@ -53,6 +53,12 @@ def game(tmp_path):
             proc.kill()
             raise
         assert rc == 0, proc.stdout.read()
+        # no orphans: nothing that the game started is still running
+        import psutil
+
+        config = str(tmp_path / "run" / "config.toml")
+        left = [p.info for p in psutil.process_iter(["pid", "cmdline"]) if config in " ".join(p.info["cmdline"] or [])]
+        assert left == []
 
 
 def test_coach_page_shows_robots_moving_and_viser_loads(game):
