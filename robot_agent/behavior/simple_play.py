@@ -104,6 +104,12 @@ class SimplePlayParams:
     dribble_accel: float = 2.0  # m/s^2 (braking harder lets the ball roll off)
     dribble_alpha: float = 3.0  # rad/s^2
     hold_time: float = 2.5  # s with the ball without a shot: kick it forward
+    # an opponent this close to the ball contests it: play it forward past the opponents
+    contest_distance: float = 0.9  # m (plus the obstacle's radius)
+    free_turns: tuple[float, ...] = tuple(math.radians(a) for a in (0.0, 25.0, -25.0, 50.0, -50.0, 75.0, -75.0))
+    free_min_forward: float = 0.15  # cos of the direction from the +x axis (not backwards)
+    free_length: float = 2.5  # m of clear way
+    forward_kick_speed: float = 3.0  # m/s: rolls ~11 m
     # shots: a flat kick at 7 m/s loses only ~0.6 m/s over 10 m
     shoot_distance: float = 8.0  # m to the goal, with a clear line
     pressure_shoot_distance: float = 10.0  # m: shoot from this far when an opponent is close
@@ -183,6 +189,7 @@ class SimplePlay(BehaviorComponent):
         self._taking = False  # the attacker is on the line through the ball, taking it
         self._orbit_since: float | None = None  # since when it has been close to the ball, not behind it
         self._held_since: float | None = None  # since when it has held the ball
+        self._free_dir: float | None = None  # the direction it plays a contested ball
 
     def intention_path(self) -> list[str]:
         return list(self._path)
@@ -268,12 +275,57 @@ class SimplePlay(BehaviorComponent):
         return self._defender(role)
 
     def _attacker(self) -> Goal:
+        """Shoot when the way is clear; when an opponent is at the ball, play it forward past
+        the opponents instead (see `_free_direction`)."""
+        p = self.params
         b = self._b
         if b.ball_possession:
             return self._with_ball_to_goal()
         self._held_since = None
         aim = self._goal_aim()
+        bx, by = self._ball_ahead()
+        contested = any((ox - bx) ** 2 + (oy - by) ** 2 < (p.contest_distance + r) ** 2 for ox, oy, r in self._opponents())
+        if contested:
+            base = math.atan2(aim[1] - by, aim[0] - bx)
+            if self._clear_line(bx, by, aim[0], aim[1]):
+                free = None
+            else:
+                prefer = self._free_dir if self._free_dir is not None else math.atan2(by - b.y, bx - b.x)
+                free = self._free_direction(bx, by, base, prefer)
+            if free is not None:
+                self._free_dir = free[0]
+                tx, ty = bx + 5.0 * math.cos(free[0]), by + 5.0 * math.sin(free[0])
+                return self._approach(tx, ty, shoot=True, kick_speed=free[1])
+        self._free_dir = None
         return self._approach(aim[0], aim[1], shoot=True)
+
+    def _free_direction(self, x0: float, y0: float, base: float, prefer: float) -> tuple[float, float] | None:
+        """A direction to play the ball forward from (x0, y0) past the obstacles: `base` (the way
+        to the goal) turned by one of `free_turns`, not backwards, with a clear line for
+        `free_length`, and room on the field; of those the one nearest to `prefer`. Returns the
+        direction and a kick speed dosed so that the ball stops on the field, or None."""
+        p = self.params
+        best = None
+        for k in p.free_turns:
+            a = base + k
+            c, s = math.cos(a), math.sin(a)
+            if c < p.free_min_forward:
+                continue
+            room = (_HL - x0) / c if c > 1e-6 else math.inf
+            if s > 1e-6:
+                room = min(room, (_HW - y0) / s)
+            elif s < -1e-6:
+                room = min(room, (-_HW - y0) / s)
+            room -= 0.3
+            if room < p.free_length:
+                continue
+            if not self._clear_line(x0, y0, x0 + c * p.free_length, y0 + s * p.free_length):
+                continue
+            cost = abs(_wrap(a - prefer)) + 0.3 * abs(k)
+            if best is None or cost < best[0]:
+                speed = min(p.forward_kick_speed, math.sqrt(2.0 * p.ball_rolling_decel * (room - 0.5)))
+                best = (cost, a, speed)
+        return (best[1], best[2]) if best is not None else None
 
     def _ball_ahead(self) -> tuple[float, float]:
         """Where to meet the ball: a rolling ball is led by the time it takes to get there (it
@@ -345,17 +397,16 @@ class SimplePlay(BehaviorComponent):
             fx, fy = c * (-rx) + sn * (-ry), -sn * (-rx) + c * (-ry)  # the ball in the robot frame
             near = fx < md + p.contact_reach and abs(fy) < 0.15
             name = "take_ball"
-            if shoot:
-                reach = self._shot_reach()
-                if self._shot_ok(self._strategy("kick_speed"), reach, from_ball=(bx, by)):
-                    contact = p.contact_speed
-                    if near:
-                        self._kick = ("flat", self._strategy("kick_speed"))
-                        name = "shoot"
+            if shoot and self._shot_ok(self._strategy("kick_speed"), self._shot_reach(), from_ball=(bx, by)):
+                contact = p.contact_speed
+                if near:
+                    self._kick = ("flat", self._strategy("kick_speed"))
+                    name = "shoot"
             elif kick_speed > 0.0:
                 contact = p.contact_speed
                 if near and abs(_wrap(heading_g - b.phi)) < p.kick_tolerance:
                     self._kick = ("flat", kick_speed)
+                    name = "kick_forward"
             bsp = math.hypot(self._b.ball.vx, self._b.ball.vy)
             self._speed_limit = min(p.max_speed, math.sqrt(contact**2 + 2.0 * p.take_accel * max(along - md, 0.0)) + 0.5 * bsp)
             return (T[0], T[1], heading_g, name)
@@ -430,7 +481,7 @@ class SimplePlay(BehaviorComponent):
             return True
         for ox, oy, r in self._obstacles():
             u = ((ox - x0) * dx + (oy - y0) * dy) / ln2
-            if u <= 0.05 or u > 1.0:
+            if u <= 0.0 or u > 1.0:
                 continue
             if end_margin > 0.0 and (ox - x1) ** 2 + (oy - y1) ** 2 < end_margin * end_margin:
                 continue

@@ -51,3 +51,10 @@ def test_defaults_carry_the_papers_numbers():
     # image to effect (paper 4.3: 150-200 ms): camera latency + one cycle + actuator latency
     total = c.sim.camera_latency_s + c.robot.period_s + c.sim.actuator_latency_s
     assert 0.15 <= total <= 0.2
+
+
+def test_the_shipped_example_configuration_loads():
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parents[2] / "tribots.example.toml"
+    assert load(example) == TribotsConfig()
