@@ -445,7 +445,7 @@ class CoachServer:
                         self.viser.update(self.snapshot())
                     except Exception:
                         log.exception("Viser update failed")
-                await asyncio.sleep(0.005)
+                await asyncio.sleep(0.01)
         finally:
             summary = self.summary()
             if self.stats_path:
