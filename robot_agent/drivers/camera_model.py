@@ -27,10 +27,19 @@ What the model reproduces, each governed by a field of `CameraModelParams`:
   small rates (paper 4.1: "a small percentage of erroneously detected objects remains").
 
 All randomness comes from the generator passed in. `time_capture()` measures the CPU per frame.
+
+Implementation: every robot runs this each frame, so it is written for few numpy calls. The scan
+lines are intersected with the markings near the robot all at once, as tables of (candidate
+crossing x ray) built by two small matrix products from coefficients prepared per cell of a
+coarse grid (`_MarkingRows`, `_CellMarkings`); per-object work (robots, ball, occlusion) is plain
+Python on floats; random numbers are drawn in batches (`_Pool`), the distance-dependent line
+detection as a random detection range per crossing (`_detection_ranges`). The results equal
+those of the direct formulas; only the order of the random numbers in the stream differs.
 """
 
 from __future__ import annotations
 
+import bisect
 import logging
 import math
 import time
@@ -116,8 +125,8 @@ class _Pool:
     """Random numbers drawn in large batches and handed out in slices: at the few dozen numbers a
     frame needs, a numpy call costs far more than the numbers themselves. Every number is used
     once, so the slices are as independent as one-by-one draws (only their order in the
-    generator's stream differs). `draw(n)` makes a batch: an array (`take` returns writable
-    views, to be modified in place) or a list of Python floats for scalar arithmetic."""
+    generator's stream differs). `draw(n)` makes a batch: an array (`take` returns views of it)
+    or a list of Python floats for scalar arithmetic."""
 
     def __init__(self, draw, batch: int) -> None:
         self._draw, self._batch = draw, batch
@@ -133,82 +142,136 @@ class _Pool:
         return self._buf[i:j]
 
 
-class _CellMarkings:
-    """The markings that a scan ray from anywhere in one grid cell may reach, prepared so that a
-    frame needs only a few numpy calls on (candidates x rays) tables.
+class _MarkingRows:
+    """Coefficient rows of the ray-marking intersection formulas for all markings of the field,
+    computed once; a grid cell selects the rows of the markings within its reach (`cell`).
 
-    Every per-ray quantity of the intersection formulas is a dot product u_k . v of the ray's
-    world direction u_k = R(phi) d_k with a vector v = v0 + px vx + py vy that is affine in the
-    robot position p = (px, py); every per-marking quantity independent of the ray is a
-    polynomial h in p. Since u_k . v = d_k . (R(phi)^T v), one matrix product with
+    Every quantity of the formulas is of the form u_k . v + h: the dot product of the ray's world
+    direction u_k = R(phi) d_k with a vector v = v0 + px vx + py vy that is affine in the robot
+    position p = (px, py), plus a polynomial h in p that does not depend on the ray. Since
+    u_k . v = d_k . (R(phi)^T v), one matrix product with
     q = (c, s, px c, px s, py c, py s, 1, px, py, px^2 + py^2), c = cos(phi), s = sin(phi), gives
-    all the rotated vectors g = R(phi)^T v and all the h:
+    for every row n the rotated vector g_n = R(phi)^T v_n and h_n, and a second one the table
 
-        (g_0x, g_0y, g_1x, ..., h_0, h_1, ...) = `coef` @ q,   Z[n, k] = g_n . d_k.
+        (g_nx, g_ny, h_n) = (coef @ q)[3n : 3n + 3],   Z[n, k] = (g_nx, g_ny, h_n) . (d_kx, d_ky, 1).
 
-    Rows n of Z, for the S segments (start a, direction e, w = a - p):
-        den = cross(u, e), X = 2 cross(w, u) - den;
-    for the C arcs (centre c, radius r): nbb = u . (c - p);
-    for partial arcs (directions d0, d1 of their ends from the centre), near and far root:
-        cu0 = cross(d0, u), cu1 = cross(u, d1).
-    The h: num_t = cross(w, e) of the segments, cc = |p - c|^2 - r^2 of the arcs, and
-    cw0 = cross(d0, p - c), cw1 = cross(p - c, d1) of partial arcs (twice).
+    Rows, for a segment (start a, end a + e, w = a - p), each divided by |e|:
+        den = cross(u, e), X = 2 cross(w, u) - den, num_t = cross(w, e);
+    for an arc (centre c, radius r): nbb = u . (c - p), cc = |p - c|^2 - r^2, ccg = cc + graze;
+    for a partial arc (directions d0, d1 of its ends from the centre):
+        cu0 = cross(d0, u), cw0 = cross(d0, p - c), cu1 = cross(u, d1), cw1 = cross(p - c, d1).
 
-    A ray crosses segment j at t = num_t / den, where the crossing parameter s = cross(w, u) / den
+    A ray crosses a segment at t = num_t / den, where the crossing parameter s = cross(w, u) / den
     along the segment is in [0, 1], i.e. |X| <= |den|, unless it is grazing,
-    |den| <= `line_min_crossing_sin` |e|. It crosses arc i at t = nbb -+ sqrt(nbb^2 - cc) unless
-    the discriminant is below (`line_min_crossing_sin` r)^2 (grazing); the crossing point lies on
-    a partial arc (span at most pi) where cross(d0, q - c) >= 0 and cross(q - c, d1) >= 0, that is
-    cw0 + t cu0 >= 0 and cw1 + t cu1 >= 0 (a full circle among partial arcs gets cu = 0, cw = 1).
+    |den| <= `line_min_crossing_sin` (for the scaled den, the sine of the crossing angle). It
+    crosses an arc at t = nbb -+ sqrt(nbb^2 - cc) unless the discriminant is below
+    graze = (`line_min_crossing_sin` r)^2 (grazing), i.e. nbb^2 <= ccg; the crossing point q lies
+    on a partial arc (span at most pi) where cross(d0, q - c) >= 0 and cross(q - c, d1) >= 0, that
+    is cw0 + t cu0 >= 0 and cw1 + t cu1 >= 0 (a full circle gets cu = 0, cw = 1, always true).
     Arcs of more than half a turn, but less than a full one, are split in two beforehand.
     """
 
-    __slots__ = ("S", "C", "partial", "NZ", "coef", "seg_graze", "arc_graze", "T", "ray_angle2")
-
-    def __init__(self, segs: np.ndarray, arcs: np.ndarray, min_sin: float, ray_angles: np.ndarray) -> None:
-        S, C = len(segs), len(arcs)
-        self.S, self.C = S, C
+    def __init__(self, segs: np.ndarray, arcs: np.ndarray, min_sin: float) -> None:
         ax, ay, ex, ey = segs[:, 0], segs[:, 1], segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1]
-        cx, cy, r, a0, span = arcs.T if C else (np.zeros(0),) * 5
-        self.partial = bool(C) and bool((span < _TWO_PI - 1e-9).any())
-        zs, os, zc, oc = np.zeros(S), np.ones(S), np.zeros(C), np.ones(C)
-        # v = v0 + px vx + py vy as columns (v0x, v0y, vxx, vxy, vyx, vyy), one row per row of Z
-        v = [
-            np.stack([ey, -ex, zs, zs, zs, zs], axis=1),  # den = u . (ey, -ex)
-            np.stack([-2.0 * ay - ey, 2.0 * ax + ex, zs, -2.0 * os, 2.0 * os, zs], axis=1),  # X
-            np.stack([cx, cy, -oc, zc, zc, -oc], axis=1),  # nbb
+        ln = np.hypot(ex, ey)
+        cx, cy, r, a0, span = arcs.T
+        zs, os, zc, oc = np.zeros(len(segs)), np.ones(len(segs)), np.zeros(len(arcs)), np.ones(len(arcs))
+        # v0x, v0y, vxx, vxy, vyx, vyy, and h as coefficients of (1, px, py, px^2 + py^2)
+        seg = [
+            [ey, -ex, zs, zs, zs, zs, zs, zs, zs, zs],  # den = u . (ey, -ex)
+            [-2.0 * ay - ey, 2.0 * ax + ex, zs, -2.0 * os, 2.0 * os, zs, zs, zs, zs, zs],  # X
+            [zs, zs, zs, zs, zs, zs, ax * ey - ay * ex, -ey, ex, zs],  # num_t
         ]
-        # h as coefficients of (1, px, py, px^2 + py^2), one row per h
-        h = [
-            np.stack([ax * ey - ay * ex, -ey, ex, zs], axis=1),  # num_t
-            np.stack([cx * cx + cy * cy - r * r, -2.0 * cx, -2.0 * cy, oc], axis=1),  # cc
+        arc = [
+            [cx, cy, -oc, zc, zc, -oc, zc, zc, zc, zc],  # nbb
+            [zc, zc, zc, zc, zc, zc, cx * cx + cy * cy - r * r, -2.0 * cx, -2.0 * cy, oc],  # cc
+            [zc, zc, zc, zc, zc, zc, cx * cx + cy * cy - r * r + (min_sin * r) ** 2, -2.0 * cx, -2.0 * cy, oc],  # ccg
         ]
-        if self.partial:
-            full = span >= _TWO_PI - 1e-9
-            f = np.where(full, 0.0, 1.0)
-            d0x, d0y = np.cos(a0) * f, np.sin(a0) * f
-            d1x, d1y = np.cos(a0 + span) * f, np.sin(a0 + span) * f
-            cu0 = np.stack([-d0y, d0x, zc, zc, zc, zc], axis=1)  # cross(d0, u) = u . (-d0y, d0x)
-            cu1 = np.stack([d1y, -d1x, zc, zc, zc, zc], axis=1)  # cross(u, d1) = u . (d1y, -d1x)
-            cw0 = np.stack([np.where(full, 1.0, d0y * cx - d0x * cy), -d0y, d0x, zc], axis=1)  # cross(d0, p - c)
-            cw1 = np.stack([np.where(full, 1.0, d1x * cy - d1y * cx), d1y, -d1x, zc], axis=1)  # cross(p - c, d1)
-            v += [cu0, cu0, cu1, cu1]
-            h += [cw0, cw0, cw1, cw1]
-        v6, h4 = np.concatenate(v), np.concatenate(h)
-        self.NZ = NZ = len(v6)
-        # g_n = R^T v_n: g_x = (c, s) . (v0x, v0y) + px (c, s) . (vxx, vxy) + py ..., and
-        # g_y = (-s, c) . (v0x, v0y) + ...; in terms of q = (c, s, px c, px s, py c, py s, ...)
-        coef = np.zeros((2 * NZ + len(h4), 10))
-        coef[0 : 2 * NZ : 2, :6] = v6
-        coef[1 : 2 * NZ : 2, :6] = v6[:, [1, 0, 3, 2, 5, 4]] * [1.0, -1.0, 1.0, -1.0, 1.0, -1.0]
-        coef[2 * NZ :, 6:] = h4
-        self.coef = coef
-        self.seg_graze = (min_sin * np.hypot(ex, ey))[:, None]  # |den| must exceed this
-        self.arc_graze = ((min_sin * r) ** 2)[:, None]  # the discriminant must exceed this
+        self.full = span >= _TWO_PI - 1e-9
+        f = np.where(self.full, 0.0, 1.0)
+        d0x, d0y = np.cos(a0) * f, np.sin(a0) * f
+        d1x, d1y = np.cos(a0 + span) * f, np.sin(a0 + span) * f
+        part = [
+            [-d0y, d0x, zc, zc, zc, zc, zc, zc, zc, zc],  # cu0 = cross(d0, u) = u . (-d0y, d0x)
+            [zc, zc, zc, zc, zc, zc, np.where(self.full, 1.0, d0y * cx - d0x * cy), -d0y, d0x, zc],  # cw0
+            [d1y, -d1x, zc, zc, zc, zc, zc, zc, zc, zc],  # cu1 = cross(u, d1) = u . (d1y, -d1x)
+            [zc, zc, zc, zc, zc, zc, np.where(self.full, 1.0, d1x * cy - d1y * cx), d1y, -d1x, zc],  # cw1
+        ]
+        self.seg = self._coef(np.array(seg, dtype=float)) / ln[None, :, None, None]  # (3, S, 3, 10)
+        # den is never exactly zero (a ray exactly parallel to a line), which spares the division
+        # a warning: the offset is far below the rounding of any den that passes the grazing test
+        self.seg[0, :, 2, 6] = 1e-30
+        self.arc = self._coef(np.array(arc, dtype=float))  # (3, C, 3, 10)
+        self.part = self._coef(np.array(part, dtype=float))  # (4, C, 3, 10)
+
+    @staticmethod
+    def _coef(rows: np.ndarray) -> np.ndarray:
+        """(kinds, 10, n) rows of (v, h) -> (kinds, n, 3, 10): coefficients of g_x, g_y and h in q.
+        g_x = (c, s) . (v0x, v0y) + px (c, s) . (vxx, vxy) + py (c, s) . (vyx, vyy); g_y the same
+        with (-s, c), i.e. the coefficients (v0y, -v0x, vxy, -vxx, vyy, -vyx)."""
+        v = rows.transpose(0, 2, 1)  # (kinds, n, 10)
+        out = np.zeros(v.shape[:2] + (3, 10))
+        out[:, :, 0, :6] = v[:, :, :6]
+        out[:, :, 1, :6] = v[:, :, [1, 0, 3, 2, 5, 4]] * [1.0, -1.0, 1.0, -1.0, 1.0, -1.0]
+        out[:, :, 2, 6:] = v[:, :, 6:]
+        return out
+
+    def cell(self, js: np.ndarray, ia: np.ndarray, ray_angles: np.ndarray) -> "_CellMarkings":
+        """The rows of segments `js` and arcs `ia`, in the layout of `_CellMarkings`."""
+        S, C = len(js), len(ia)
+        blocks = [self.seg[:, js].reshape(-1, 3, 10), self.arc[:, ia].reshape(-1, 3, 10)]
+        partial = bool((~self.full[ia]).any())
+        if partial:  # each twice: for the near and the far root
+            blocks.append(np.repeat(self.part[:, None, ia], 2, axis=1).reshape(-1, 3, 10))
+        return _CellMarkings(S, C, partial, np.concatenate(blocks), ray_angles)
+
+
+class _CellMarkings:
+    """The markings that a scan ray from anywhere in one grid cell may reach (see `_MarkingRows`),
+    with scratch space for a frame's computation and named views into it (made once: a frame
+    then allocates next to nothing).
+
+    `coef` @ q (into `g`, viewed as `g3`) and `g3` @ (d_x, d_y, 1) (into `Z`) give the rows of Z:
+    for the S segments `den`, `X`, `num` (S rows each), for the C arcs `nbb`, `cc`, `ccg` (C rows
+    each) and, if some arc is partial, its in-span tests `cu0`, `cw0`, `cu1`, `cw1` (2C rows each,
+    near and far root). `T` and `ok` hold the crossing distance of each (candidate, ray) and
+    whether it is a valid crossing; rows: segments (`T_seg`), near roots (`T_near`), far roots
+    (`T_far`), the last two together `T_arc`. `ray` and `ray_angle` are the ray index and bearing
+    of each element of `T`, flat."""
+
+    __slots__ = (
+        "S", "C", "partial", "coef", "g", "g3", "Z", "den", "X", "num", "denX", "nbb", "cc", "ccg",
+        "cu0", "cw0", "cu1", "cw1", "T", "ok", "mask", "T_flat", "ok_flat", "T_seg", "ok_seg",
+        "T_near", "T_far", "T_arc", "ok_near", "ok_far", "ok_arc", "A", "ad", "ax", "disc",
+        "s0", "s1", "s_ok", "ray", "ray_angle",
+    )  # fmt: skip
+
+    def __init__(self, S: int, C: int, partial: bool, coef: np.ndarray, ray_angles: np.ndarray) -> None:
+        self.S, self.C, self.partial = S, C, partial
         K, N = len(ray_angles), S + 2 * C
-        self.T = np.empty((N, K))  # distance along ray k to candidate crossing n, NaN: none
-        # for each element of T, flat: the ray's bearing, and the bearing - pi/2 (its cos is the sine)
-        self.ray_angle2 = np.tile(np.stack([ray_angles, ray_angles - 0.5 * math.pi], axis=1), (N, 1))
+        self.coef = coef.reshape(-1, 10)  # (3 x rows of Z, 10)
+        self.g = np.empty(len(self.coef))
+        self.g3 = self.g.reshape(-1, 3)
+        self.Z = Z = np.empty((len(self.g3), K))
+        self.den, self.X, self.num, self.denX = Z[:S], Z[S : 2 * S], Z[2 * S : 3 * S], Z[: 2 * S]
+        c0 = 3 * S
+        self.nbb, self.cc, self.ccg = Z[c0 : c0 + C], Z[c0 + C : c0 + 2 * C], Z[c0 + 2 * C : c0 + 3 * C]
+        c0 += 3 * C
+        self.cu0, self.cw0 = Z[c0 : c0 + 2 * C], Z[c0 + 2 * C : c0 + 4 * C]
+        self.cu1, self.cw1 = Z[c0 + 4 * C : c0 + 6 * C], Z[c0 + 6 * C :]
+        self.T = T = np.empty((N, K))
+        self.ok = ok = np.empty((N, K), dtype=bool)
+        self.mask = np.empty((N, K), dtype=bool)
+        self.T_flat, self.ok_flat = T.ravel(), ok.ravel()
+        self.T_seg, self.T_near, self.T_far, self.T_arc = T[:S], T[S : S + C], T[S + C :], T[S:]
+        self.ok_seg, self.ok_near, self.ok_far, self.ok_arc = ok[:S], ok[S : S + C], ok[S + C :], ok[S:]
+        self.A = np.empty((2 * S, K))
+        self.ad, self.ax = self.A[:S], self.A[S:]
+        self.disc = np.empty((C, K))
+        self.s0, self.s1 = np.empty((2 * C, K)), np.empty((2 * C, K))
+        self.s_ok = np.empty((2 * C, K), dtype=bool)
+        self.ray = np.tile(np.arange(K), N)
+        self.ray_angle = ray_angles[self.ray]
 
 
 class DetectionCamera:
@@ -232,18 +295,23 @@ class DetectionCamera:
         self._bearing_noise = _Pool(lambda n: p.line_bearing_noise * rng.standard_normal(n), 4096)
         # A line crossing at distance t is detected with probability min(prob, b - slope t): flat
         # up to `line_full_range`, then falling linearly to `line_far_detection_prob` at
-        # `line_max_range`. Drawn as a random detection range V per crossing, P(V > t) being just
-        # that: with u uniform, V = (b - u) / slope if u < prob, else -inf (never detected).
-        slope = (p.line_detection_prob - p.line_far_detection_prob) / (p.line_max_range - p.line_full_range)
-        b = p.line_detection_prob + slope * p.line_full_range
-        if slope < 0.0:  # more likely farther away: not a detection range, see _line_points
-            self._line_detection = _Pool(rng.random, 4096)
-        else:
-            self._line_detection = _Pool(
-                lambda n: np.where(u < p.line_detection_prob, (b - u) / slope if slope > 0.0 else np.inf, -np.inf) if (u := rng.random(n)).size else u,
-                4096,
-            )
-        self._line_slope, self._line_b = slope, b
+        # `line_max_range`; see _detection_ranges.
+        self._line_slope = (p.line_detection_prob - p.line_far_detection_prob) / (p.line_max_range - p.line_full_range)
+        self._line_b = p.line_detection_prob + self._line_slope * p.line_full_range
+        self._line_detection = _Pool(self._detection_ranges if self._line_slope >= 0.0 else rng.random, 4096)
+        # spurious line points: a Poisson number per frame, drawn by inverting its distribution
+        # function (a table of it), each anywhere in the scan range
+        lam = p.false_line_points_mean
+        self._false_cdf: list[float] = []
+        if 0.0 < lam <= 100.0:
+            pk, cdf = math.exp(-lam), 0.0
+            for k in range(1, 10000):
+                cdf += pk
+                self._false_cdf.append(cdf)
+                pk *= lam / k
+                if cdf >= 1.0 - 1e-16 or (k > lam and pk == 0.0):
+                    break
+        self._false_points = _Pool(self._false_point_coordinates, 1024)
         segs, arcs = field.lines()
         self._segs = np.array([[g.x0, g.y0, g.x1, g.y1] for g in segs], dtype=float).reshape(-1, 4)
         arc_rows = []
@@ -254,11 +322,12 @@ class DetectionCamera:
             else:
                 arc_rows.append([a.cx, a.cy, a.r, a.a0, span])
         self._arcs = np.array(arc_rows, dtype=float).reshape(-1, 5)
+        self._rows = _MarkingRows(self._segs, self._arcs, p.line_min_crossing_sin)
         # radial scan rays, robot frame, evenly spread (half a step off the heading)
         k = p.line_rays
         self._ray_angles = (np.arange(k) + 0.5) * (_TWO_PI / k)
         self._ray_dirs = np.stack([np.cos(self._ray_angles), np.sin(self._ray_angles)], axis=1)  # (K, 2)
-        self._ray_dirs_t = np.ascontiguousarray(self._ray_dirs.T)  # (2, K)
+        self._ray_dirs1 = np.vstack([self._ray_dirs.T, np.ones(k)])  # (3, K): rows d_x, d_y, 1
         # the markings within reach of a robot standing in each cell of a coarse grid
         self._cell = 0.5
         m = field.border + 1.0
@@ -266,6 +335,18 @@ class DetectionCamera:
         self._gnx = int(math.ceil((field.length + 2 * m) / self._cell))
         self._gny = int(math.ceil((field.width + 2 * m) / self._cell))
         self._near_cache: dict[int, _CellMarkings | None] = {}
+        # which markings are within reach from anywhere in each cell: nearer than `line_max_range`
+        # plus a cell (half a cell diagonal is less) to the cell centre
+        reach = p.line_max_range + self._cell
+        gx = (self._gx0 + (np.arange(self._gnx) + 0.5) * self._cell)[:, None, None]
+        gy = (self._gy0 + (np.arange(self._gny) + 0.5) * self._cell)[None, :, None]
+        g = self._segs
+        ex, ey = g[:, 2] - g[:, 0], g[:, 3] - g[:, 1]
+        u = np.clip(((gx - g[:, 0]) * ex + (gy - g[:, 1]) * ey) / (ex * ex + ey * ey), 0.0, 1.0)
+        self._seg_near = np.hypot(g[:, 0] + u * ex - gx, g[:, 1] + u * ey - gy) < reach  # (gnx, gny, S)
+        a = self._arcs
+        self._arc_near = np.abs(np.hypot(a[:, 0] - gx, a[:, 1] - gy) - a[:, 2]) < reach  # (gnx, gny, C)
+        self._last_cell: tuple = (math.inf, math.inf, None)  # corner (x0, y0) of the last cell looked up, and it
         # rays inside a dead angle never see anything
         self._ray_step = _TWO_PI / k
         self._strut_rays = np.zeros(k, dtype=bool)
@@ -280,6 +361,22 @@ class DetectionCamera:
         self._empty3 = _readonly(np.zeros((0, 3)))
 
     # ------------------------------------------------------------------------------------------
+    def _detection_ranges(self, n: int) -> np.ndarray:
+        """Random detection ranges V of line crossings: a crossing at distance t is detected if
+        t < V. With u uniform, V = (b - u) / slope if u < `line_detection_prob`, else -inf (never
+        detected), so that P(V > t) = min(prob, b - slope t), the detection probability."""
+        u = self.rng.random(n)
+        far = (self._line_b - u) / self._line_slope if self._line_slope > 0.0 else np.inf
+        return np.where(u < self.params.line_detection_prob, far, -np.inf)
+
+    def _false_point_coordinates(self, n: int) -> np.ndarray:
+        """n / 2 spurious line points, uniform in range and bearing, as (range, bearing) pairs, flat."""
+        p = self.params
+        u = self.rng.random(n).reshape(-1, 2)
+        u *= (p.line_max_range - p.line_min_range, _TWO_PI)
+        u += (p.line_min_range, 0.0)
+        return u.ravel()
+
     @staticmethod
     def _visible(bearing: float, half: float, occluders: list[tuple[float, float, float]], dist: float) -> tuple[float, float]:
         """The part of the bearing interval [bearing - half, bearing + half] not hidden by an
@@ -288,10 +385,14 @@ class DetectionCamera:
         cover = None
         for b, h, f in occluders:
             if f < dist:
-                off = (b - bearing + math.pi) % _TWO_PI - math.pi
-                lo = off - h if off - h > -half else -half
-                hi = off + h if off + h < half else half
-                if lo < hi:
+                off = b - bearing  # bearings are in [0, 2 pi): one turn corrects it
+                if off >= math.pi:
+                    off -= _TWO_PI
+                elif off < -math.pi:
+                    off += _TWO_PI
+                if -half < off + h and off - h < half:  # overlaps
+                    lo = off - h if off - h > -half else -half
+                    hi = off + h if off + h < half else half
                     if cover is None:
                         cover = [(lo, hi)]
                     else:
@@ -317,24 +418,23 @@ class DetectionCamera:
         p = self.params
         px, py, phi = truth.pose
         c, s = math.cos(phi), math.sin(phi)
-        robots = truth.robots
-        # scalar random numbers of this frame, from the pool (unused ones are simply dropped)
-        un = iter(self._uniform_floats.take(10 + len(robots)))
-        zn = iter(self._normal_floats.take(3 + 3 * len(robots)))
         occ = list(self._struts)
         tmax = self._tmax0.copy()  # per scan ray: distance up to which the floor is visible
         K, step = len(tmax), self._ray_step
         sig_b, sig_r0, sig_r2 = p.bearing_noise, p.range_noise_base, p.range_noise_quad
 
         # --- other robots, nearest first: obstacle blobs, and what they hide
-        obstacles: list[tuple[float, float, float]] = []
+        obstacles: list[float] = []  # x, y, width of each, flat
         rob = []
         reach = self._reach
-        for rx, ry, _ in robots:
+        for rx, ry, _ in truth.robots:
             dx, dy = rx - px, ry - py
             d = math.hypot(dx, dy)
             if 1e-6 < d <= reach:  # farther ones are neither seen nor hide anything that could be
                 rob.append((d, math.atan2(c * dy - s * dx, c * dx + s * dy) % _TWO_PI))
+        # scalar random numbers of this frame, from the pools (unused ones are simply dropped)
+        un = iter(self._uniform_floats.take(10 + len(rob)))
+        zn = iter(self._normal_floats.take(3 + 3 * len(rob)))
         if rob:
             rob.sort()
             R = p.robot_radius
@@ -348,11 +448,11 @@ class DetectionCamera:
                         width = vis * d * (1.0 + o_wn * next(zn))
                         dn = d + (sig_r0 + sig_r2 * d * d) * next(zn)
                         bn = bearing + centre + sig_b * next(zn)
-                        obstacles.append((dn * math.cos(bn), dn * math.sin(bn), width if width > 0.0 else 0.0))
+                        obstacles += (dn * math.cos(bn), dn * math.sin(bn), width if width > 0.0 else 0.0)
                 occ.append((bearing, half, front))
                 # scan rays through the robot end at its near side
-                for kk in range(math.ceil((bearing - half) / step - 0.5), math.floor((bearing + half) / step - 0.5) + 1):
-                    kk %= K
+                k0, k1 = math.ceil((bearing - half) / step - 0.5), math.floor((bearing + half) / step - 0.5) + 1
+                for kk in range(k0, k1) if 0 <= k0 and k1 <= K else (k % K for k in range(k0, k1)):
                     if tmax[kk] > front:
                         tmax[kk] = front
 
@@ -383,112 +483,122 @@ class DetectionCamera:
         if next(un) < p.false_obstacle_rate:
             rr = 0.6 + next(un) * (p.obstacle_max_range - 1.6)
             aa = next(un) * _TWO_PI
-            obstacles.append((rr * math.cos(aa), rr * math.sin(aa), 0.05 + 0.55 * next(un)))
+            obstacles += (rr * math.cos(aa), rr * math.sin(aa), 0.05 + 0.55 * next(un))
 
         return DetectionImage(
             capture_time=truth.capture_time,
             balls=_readonly(np.array(balls)) if balls else self._empty3,
             line_points=self._line_points(px, py, c, s, tmax),
-            obstacles=_readonly(np.array(obstacles)) if obstacles else self._empty3,
+            obstacles=_readonly(np.array(obstacles).reshape(-1, 3)) if obstacles else self._empty3,
         )
 
     # ------------------------------------------------------------------------------------------
     def _markings_near(self, px: float, py: float) -> _CellMarkings | None:
         """The markings that a ray of `line_max_range` from anywhere in the grid cell of (px, py)
         may reach (built once per cell, then looked up); None if there are none."""
-        ix = min(max(int((px - self._gx0) / self._cell), 0), self._gnx - 1)
-        iy = min(max(int((py - self._gy0) / self._cell), 0), self._gny - 1)
+        x0, y0, hit = self._last_cell  # a robot stays in its cell for several frames
+        if 0.0 <= px - x0 < self._cell and 0.0 <= py - y0 < self._cell:
+            return hit
+        ix = int((px - self._gx0) / self._cell)
+        iy = int((py - self._gy0) / self._cell)
+        ix = 0 if ix < 0 else (self._gnx - 1 if ix >= self._gnx else ix)
+        iy = 0 if iy < 0 else (self._gny - 1 if iy >= self._gny else iy)
         key = ix * self._gny + iy
         try:
-            return self._near_cache[key]
+            hit = self._near_cache[key]
         except KeyError:
-            pass
-        p = self.params
-        cx = self._gx0 + (ix + 0.5) * self._cell
-        cy = self._gy0 + (iy + 0.5) * self._cell
-        reach = p.line_max_range + self._cell  # half a cell diagonal is less than a cell
-        g = self._segs
-        ex, ey = g[:, 2] - g[:, 0], g[:, 3] - g[:, 1]
-        ln2 = ex * ex + ey * ey
-        u = np.clip(((cx - g[:, 0]) * ex + (cy - g[:, 1]) * ey) / ln2, 0.0, 1.0)
-        dist = np.hypot(g[:, 0] + u * ex - cx, g[:, 1] + u * ey - cy)
-        a = self._arcs
-        da = np.abs(np.hypot(a[:, 0] - cx, a[:, 1] - cy) - a[:, 2])
-        sg, sa = g[dist < reach], a[da < reach]
-        hit = _CellMarkings(sg, sa, p.line_min_crossing_sin, self._ray_angles) if len(sg) or len(sa) else None
-        self._near_cache[key] = hit
+            hit = self._near_cache[key] = self._build_cell(ix, iy)
+        self._last_cell = (self._gx0 + ix * self._cell, self._gy0 + iy * self._cell, hit)
         return hit
+
+    def _build_cell(self, ix: int, iy: int) -> _CellMarkings | None:
+        """The markings that a scan ray from any point of grid cell (ix, iy) may reach."""
+        js, ia = self._seg_near[ix, iy].nonzero()[0], self._arc_near[ix, iy].nonzero()[0]
+        return self._rows.cell(js, ia, self._ray_angles) if len(js) or len(ia) else None
 
     def _line_points(self, px: float, py: float, c: float, s: float, tmax: np.ndarray) -> np.ndarray:
         """Crossings of the radial scan lines with the field markings, robocentric, noisy; ray k
-        sees the floor up to `tmax[k]`. The robot stands at (px, py) heading (cos, sin) = (c, s)."""
+        sees the floor up to `tmax[k]`. The robot stands at (px, py) heading (cos, sin) = (c, s).
+
+        Steps: the table Z of the cell's markings (see `_MarkingRows`); from it the distance T
+        of every candidate crossing per ray and whether it is one (`ok`); the valid ones within
+        view, each detected or not; noise in polar coordinates; the spurious points appended."""
         p = self.params
         m = self._markings_near(px, py)
         nk = 0
         if m is not None:
-            S, C, NZ = m.S, m.C, m.NZ
-            gh = np.dot(m.coef, np.array([c, s, px * c, px * s, py * c, py * s, 1.0, px, py, px * px + py * py]))
-            Z = np.dot(gh[: 2 * NZ].reshape(NZ, 2), self._ray_dirs_t)  # (NZ, K), see _CellMarkings
-            H = gh[2 * NZ :, None]
-            T = m.T
-            if S:
-                den = Z[:S]
-                A = np.abs(Z[: 2 * S])
-                ad, ax = A[:S], A[S:]
-                np.maximum(ax, m.seg_graze, out=ax)  # |X| <= |den|: within the segment; |den| > graze
-                np.divide(H[:S], np.where(ax < ad, den, np.nan), out=T[:S])  # t = cross(w, e) / cross(u, e)
-            if C:
-                nbb = Z[2 * S : 2 * S + C]
-                disc = nbb * nbb
-                disc -= H[S : S + C]
-                root = np.sqrt(np.where(disc > m.arc_graze, disc, np.nan))  # crosses, and not grazing
-                np.subtract(nbb, root, out=T[S : S + C])
-                np.add(nbb, root, out=T[S + C :])
+            q = np.array([c, s, px * c, px * s, py * c, py * s, 1.0, px, py, px * px + py * py])
+            np.dot(m.coef, q, out=m.g)
+            np.dot(m.g3, self._ray_dirs1, out=m.Z)  # see _MarkingRows
+            if m.S:
+                ad, ax = m.ad, m.ax
+                np.abs(m.denX, out=m.A)
+                np.fmax(ax, p.line_min_crossing_sin, out=ax)
+                np.divide(m.num, m.den, out=m.T_seg)  # t = num_t / den
+                np.less(ax, ad, out=m.ok_seg)  # |X| <= |den|: within the segment; |den| > graze: not grazing
+            if m.C:
+                nbb, disc = m.nbb, m.disc
+                np.multiply(nbb, nbb, out=disc)
+                np.greater(disc, m.ccg, out=m.ok_near)  # crosses, and not grazing
+                np.copyto(m.ok_far, m.ok_near)
+                disc -= m.cc
+                np.sqrt(np.abs(disc, out=disc), out=disc)
+                np.subtract(nbb, disc, out=m.T_near)
+                np.add(nbb, disc, out=m.T_far)
                 if m.partial:  # the crossing must lie on the arc
-                    Ta = T[S:]
-                    z0, z1 = 2 * S + C, 2 * S + 3 * C
-                    h0, h1 = S + C, S + 3 * C
-                    s0 = Ta * Z[z0:z1]
-                    s0 += H[h0:h1]
-                    s1 = Ta * Z[z1:]
-                    s1 += H[h1:]
+                    s0, s1 = m.s0, m.s1
+                    np.multiply(m.T_arc, m.cu0, out=s0)
+                    s0 += m.cw0
+                    np.multiply(m.T_arc, m.cu1, out=s1)
+                    s1 += m.cw1
                     np.minimum(s0, s1, out=s0)
-                    np.copyto(Ta, np.nan, where=s0 < 0.0)
-            ok = T > p.line_min_range
-            ok &= T < tmax
-            idx = ok.ravel().nonzero()[0]
+                    np.greater_equal(s0, 0.0, out=m.s_ok)
+                    m.ok_arc &= m.s_ok
+            ok = m.ok
+            ok &= np.greater(m.T, p.line_min_range, out=m.mask)
+            idx = m.ok_flat.nonzero()[0]
             if idx.size:
-                t = T.ravel()[idx]
-                # detection probability falls with distance (thinner lines in the mirror image)
+                t = m.T_flat[idx]
+                # seen if the floor is visible there (not behind a robot, not in a dead angle),
+                # and detected with a probability that falls with distance (thinner lines)
+                t_max = tmax[m.ray[idx]]
                 if self._line_slope >= 0.0:
-                    keep = t < self._line_detection.take(idx.size)
+                    keep = t < np.fmin(t_max, self._line_detection.take(idx.size))
                 else:
-                    keep = self._line_detection.take(idx.size) < np.maximum(self._line_b - self._line_slope * t, p.line_detection_prob)
+                    keep = t < t_max
+                    keep &= self._line_detection.take(idx.size) < np.maximum(self._line_b - self._line_slope * t, p.line_detection_prob)
                 t = t[keep]
                 nk = t.size
-                # noisy polar coordinates: sigma_r grows with d^2; cos(b - pi/2) is sin(b)
-                dn = t * t
-                dn *= p.line_range_noise_quad
-                dn += p.line_range_noise_base
-                dn *= self._normals.take(nk)
-                dn += t
-                bn = m.ray_angle2[idx[keep]]  # (nk, 2)
-                bn += self._bearing_noise.take(nk)[:, None]
-        nf = int(self.rng.poisson(p.false_line_points_mean)) if p.false_line_points_mean > 0 else 0
-        if nk + nf == 0:
+        nf = 0
+        if p.false_line_points_mean > 0:
+            if self._false_cdf:
+                nf = bisect.bisect_right(self._false_cdf, self._uniform_floats.take(1)[0])
+            else:
+                nf = int(self.rng.poisson(p.false_line_points_mean))
+        n = nk + nf
+        if n == 0:
             return self._empty2
-        out = np.empty((nk + nf, 2))
+        # noisy polar coordinates (sigma_r grows with d^2); spurious points anywhere in range
+        dn, bn = np.empty(n), np.empty(n)
         if nk:
-            xy = out[:nk]
-            np.cos(bn, out=xy)
-            xy *= dn[:, None]
-        if nf:  # spurious points, anywhere in the scan range
-            f = self._uniform_floats.take(2 * nf)
-            r0, dr = p.line_min_range, p.line_max_range - p.line_min_range
-            for i in range(nf):
-                rr, aa = r0 + dr * f[2 * i], _TWO_PI * f[2 * i + 1]
-                out[nk + i] = (rr * math.cos(aa), rr * math.sin(aa))
-        return _readonly(out)
+            d = dn[:nk]
+            np.multiply(t, t, out=d)
+            d *= p.line_range_noise_quad
+            d += p.line_range_noise_base
+            d *= self._normals.take(nk)
+            d += t
+            np.add(m.ray_angle[idx[keep]], self._bearing_noise.take(nk), out=bn[:nk])
+        if nf:
+            f = self._false_points.take(2 * nf)
+            dn[nk:] = f[0::2]
+            bn[nk:] = f[1::2]
+        out = np.empty((2, n))  # x row and y row: returned transposed, as (N, 2)
+        x, y = out[0], out[1]
+        np.cos(bn, out=x)
+        x *= dn
+        np.sin(bn, out=y)
+        y *= dn
+        return _readonly(out.T)
 
 
 def time_capture(frames: int = 2000, seed: int = 0) -> float:

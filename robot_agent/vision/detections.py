@@ -61,52 +61,69 @@ class DetectionVision(Vision):
             raise TypeError(f"DetectionVision accepts DetectionImage (the detections camera model), not {type(image).__name__}")
         p = self.params
         t = image.capture_time
+        dropped = self.dropped
 
-        # obstacles: drop blobs too small to be a robot
+        # obstacles: drop blobs too small to be a robot. Each kept one hides line points within
+        # its footprint, a circle around (ox, oy) of radius r: |q - o|^2 < r^2, which is
+        # 2 q . o + r^2 - |o|^2 > |q|^2, a dot product with (2 ox, 2 oy, r^2 - |o|^2); so does
+        # the own body (a circle around the origin). Balls inside 0.8 of a footprint are dropped.
         obstacles: list[ObstacleObservation] = []
-        for ox, oy, w in image.obstacles.tolist():
-            if w >= p.min_obstacle_width:
-                obstacles.append(ObstacleObservation(ox, oy, w))
-            else:
-                self.dropped["obstacles"] += 1
+        circles = [(0.0, 0.0, p.min_line_range * p.min_line_range)]
+        if image.obstacles.shape[0]:
+            margin, min_w = p.line_obstacle_margin, p.min_obstacle_width
+            for ox, oy, w in image.obstacles.tolist():
+                if w >= min_w:
+                    obstacles.append(ObstacleObservation(ox, oy, w))
+                    r = 0.5 * w + margin
+                    circles.append((2.0 * ox, 2.0 * oy, r * r - ox * ox - oy * oy))
+                else:
+                    dropped["obstacles"] += 1
 
         # balls: plausible size, not inside a robot, consistent with the last frame
-        cands: list[tuple[float, float, float]] = []
-        for bx, by, size in image.balls.tolist():
-            if not p.min_ball_size <= size <= p.max_ball_size:
-                self.dropped["balls"] += 1
-                continue
-            if any((bx - o.x) ** 2 + (by - o.y) ** 2 < (p.ball_in_obstacle * o.width / 2.0) ** 2 for o in obstacles):
-                self.dropped["balls"] += 1
-                continue
-            cands.append((bx, by, size))
         balls: tuple[BallObservation, ...] = ()
-        if cands:
-            last = self._last_ball if self._last_ball is not None and t - self._last_ball[2] <= p.track_memory else None
-            if last is not None:
-                best = min(cands, key=lambda c: (c[0] - last[0]) ** 2 + (c[1] - last[1]) ** 2)
-                jump = math.hypot(best[0] - last[0], best[1] - last[1])
-                conf = 1.0 if jump <= p.track_gate else p.jump_confidence
-            else:
-                best = min(cands, key=lambda c: abs(math.log(c[2] / (2.0 * BALL.radius))))
-                conf = p.jump_confidence  # a first sighting is yet to be confirmed
-            self.dropped["balls"] += len(cands) - 1
-            balls = (BallObservation(best[0], best[1], None, conf),)
-            self._last_ball = (best[0], best[1], t)
+        if image.balls.shape[0]:
+            cands: list[tuple[float, float, float]] = []
+            k_ball = 0.5 * p.ball_in_obstacle
+            for bx, by, size in image.balls.tolist():
+                if p.min_ball_size <= size <= p.max_ball_size:
+                    for o in obstacles:
+                        rr = k_ball * o.width
+                        if (bx - o.x) ** 2 + (by - o.y) ** 2 < rr * rr:
+                            break
+                    else:
+                        cands.append((bx, by, size))
+                        continue
+                dropped["balls"] += 1
+            if cands:
+                last = self._last_ball if self._last_ball is not None and t - self._last_ball[2] <= p.track_memory else None
+                if last is not None:
+                    best = min(cands, key=lambda c: (c[0] - last[0]) ** 2 + (c[1] - last[1]) ** 2)
+                    jump = math.hypot(best[0] - last[0], best[1] - last[1])
+                    conf = 1.0 if jump <= p.track_gate else p.jump_confidence
+                else:
+                    best = min(cands, key=lambda c: abs(math.log(c[2] / (2.0 * BALL.radius))))
+                    conf = p.jump_confidence  # a first sighting is yet to be confirmed
+                dropped["balls"] += len(cands) - 1
+                balls = (BallObservation(best[0], best[1], None, conf),)
+                self._last_ball = (best[0], best[1], t)
 
         # line points: not on the own body, not on another robot
         pts = image.line_points
-        if pts.shape[0]:
-            r2 = pts[:, 0] * pts[:, 0] + pts[:, 1] * pts[:, 1]
-            keep = r2 >= p.min_line_range * p.min_line_range
-            if obstacles:
-                ob = np.array([(o.x, o.y, (o.width / 2.0 + p.line_obstacle_margin) ** 2) for o in obstacles])
-                dx = pts[:, 0:1] - ob[:, 0]
-                dy = pts[:, 1:2] - ob[:, 1]
-                keep &= ~((dx * dx + dy * dy) < ob[:, 2]).any(axis=1)
+        n = pts.shape[0]
+        if n:
+            x, y = pts[:, 0], pts[:, 1]
+            q2 = x * x
+            q2 += y * y
+            if len(circles) == 1:
+                keep = q2 >= circles[0][2]
+            else:
+                qh = np.empty((3, n))  # homogeneous points, one per column
+                qh[:2] = pts.T
+                qh[2] = 1.0
+                keep = np.dot(np.array(circles), qh).max(axis=0) <= q2
             n_keep = int(np.count_nonzero(keep))
-            if n_keep < pts.shape[0]:
-                self.dropped["line_points"] += pts.shape[0] - n_keep
+            if n_keep < n:
+                dropped["line_points"] += n - n_keep
                 pts = pts[keep]
         else:
             pts = self._empty

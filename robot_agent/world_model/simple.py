@@ -73,23 +73,19 @@ def _wrap(a: float) -> float:
     return (a + math.pi) % _TWO_PI - math.pi
 
 
-def _inv3(m: list[list[float]]) -> list[list[float]]:
-    """Inverse of a 3x3 matrix (nested lists; cheaper than numpy at this size)."""
-    (a, b, c), (d, e, f), (g, h, i) = m
-    A, B, C = e * i - f * h, f * g - d * i, d * h - e * g
-    det = a * A + b * B + c * C
+# Symmetric 3x3 matrices (the pose covariance and information) as tuples of their upper
+# triangle (m00, m01, m02, m11, m12, m22): plain floats are much cheaper than numpy at this size.
+_S3 = tuple[float, float, float, float, float, float]
+
+
+def _inv_sym3(a00: float, a01: float, a02: float, a11: float, a12: float, a22: float) -> _S3:
+    """Inverse of a symmetric 3x3 matrix, by its cofactors."""
+    c00, c01, c02 = a11 * a22 - a12 * a12, a02 * a12 - a01 * a22, a01 * a12 - a02 * a11
+    det = a00 * c00 + a01 * c01 + a02 * c02
     if abs(det) < 1e-300:
         raise np.linalg.LinAlgError("singular 3x3 matrix")
     k = 1.0 / det
-    return [
-        [A * k, (c * h - b * i) * k, (b * f - c * e) * k],
-        [B * k, (a * i - c * g) * k, (c * d - a * f) * k],
-        [C * k, (b * g - a * h) * k, (a * e - b * d) * k],
-    ]
-
-
-def _diag3(a: float, b: float, c: float) -> list[list[float]]:
-    return [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]]
+    return (c00 * k, c01 * k, c02 * k, (a00 * a22 - a02 * a02) * k, (a01 * a02 - a00 * a12) * k, (a00 * a11 - a01 * a01) * k)
 
 
 # 2x2 matrices as tuples (a00, a01, a10, a11), for the ball filter's block algebra
@@ -246,6 +242,7 @@ class LineMap:
             nyv = np.where(on, fny, dy / best)
         self.table = np.stack([nxv, nyv, nxv * mx + nyv * my], axis=1)  # (cells, 3)
         self.hi = np.array([self.nx - 1, self.ny - 1])
+        self.hi_col = self.hi[:, None].astype(float)  # for clamping grid coordinates, one per row
         self.strides = np.array([self.ny, 1])
 
     @staticmethod
@@ -269,7 +266,7 @@ class LineMap:
 # ----------------------------------------------------------------------------------------------
 
 
-@dataclass
+@dataclass(slots=True)
 class _Track:
     """An obstacle track in the team frame."""
 
@@ -313,12 +310,12 @@ class SimpleWorldModel(WorldModel):
         self.map = LineMap.for_field(field, params.grid_resolution, params.grid_margin)
         p = params
         self._k2 = p.cauchy_scale * p.cauchy_scale
+        self._max_var_xy, self._max_var_phi = p.max_sigma_xy**2, p.max_sigma_phi**2
         # pose track: current pose at the time of the last odometry, and its history
         self._t: float | None = None
         self._x = self._y = self._phi = 0.0
         self._odo = (0.0, 0.0, 0.0)  # last robot-frame velocity from the encoders
-        self._P = _diag3(p.initial_sigma_xy**2, p.initial_sigma_xy**2, p.initial_sigma_phi**2)  # pose covariance
-        self._M = np.zeros((3, 5))  # transform of homogeneous robocentric points, see _fit
+        self._P: _S3 = (p.initial_sigma_xy**2, 0.0, 0.0, p.initial_sigma_xy**2, 0.0, p.initial_sigma_phi**2)  # pose covariance
         self._hist: deque[list[float]] = deque(maxlen=max(8, int(p.history_length * 60)))
         self._quality = 1.0
         self._lost = False
@@ -350,7 +347,7 @@ class SimpleWorldModel(WorldModel):
     def reset_pose(self, x: float, y: float, phi: float) -> None:
         p = self.params
         self._x, self._y, self._phi = float(x), float(y), _wrap(float(phi))
-        self._P = _diag3(p.initial_sigma_xy**2, p.initial_sigma_xy**2, p.initial_sigma_phi**2)
+        self._P = (p.initial_sigma_xy**2, 0.0, 0.0, p.initial_sigma_xy**2, 0.0, p.initial_sigma_phi**2)
         self._hist.clear()
         if self._t is not None:
             self._hist.append([self._t, self._x, self._y, self._phi])
@@ -372,14 +369,19 @@ class SimpleWorldModel(WorldModel):
         tc = observation.capture_time
         xc, yc, phic = self._pose_at(tc)
         pts = observation.line_points
-        if pts.shape[0] >= self.params.min_points:
-            xf, yf, phif = self._fit(pts, xc, yc, phic)
-            self._apply_correction(tc, xc, yc, phic, xf, yf, phif)
-            xc, yc, phic = xf, yf, phif
+        n = pts.shape[0]
+        if n:
+            S = np.empty((3, n))  # homogeneous robocentric points, one per column: sx, sy, 1
+            S[:2] = pts.T
+            S[2] = 1.0
+            if n >= self.params.min_points:
+                xf, yf, phif = self._fit(S, xc, yc, phic)
+                self._apply_correction(tc, xc, yc, phic, xf, yf, phif)
+                xc, yc, phic = xf, yf, phif
 
         c, s = math.cos(phic), math.sin(phic)
-        if pts.shape[0]:
-            self._line_world = pts @ np.array([[c, s], [-s, c]]) + (xc, yc)
+        if n:  # the world points, (n, 2): the transpose of their x and y rows
+            self._line_world = np.dot(np.array([c, -s, xc, s, c, yc]).reshape(2, 3), S).T
         if observation.balls:
             b = observation.balls[0]
             self._ball_update(tc, xc, yc, c, s, b.x, b.y, b.z, b.confidence)
@@ -417,17 +419,14 @@ class SimpleWorldModel(WorldModel):
         st = (p.odo_trans_noise * speed + p.odo_trans_noise_min) * dt
         sr = (p.odo_rot_noise * abs(om) + p.odo_rot_noise_trans * speed + p.odo_rot_noise_min) * dt
         # P <- J P J^T + Q with J = d(pose')/d(pose) = [[1, 0, -dy], [0, 1, dx], [0, 0, 1]]
-        (a, b, c0), (d, e, f), (g, h, i) = self._P
-        r0 = (a - dy * g, b - dy * h, c0 - dy * i)
-        r1 = (d + dx * g, e + dx * h, f + dx * i)
-        p00, p01, p02 = r0[0] - dy * r0[2], r0[1] + dx * r0[2], r0[2]
-        p11, p12 = r1[1] + dx * r1[2], r1[2]
-        p22 = i
-        p00 += st * st
-        p11 += st * st
-        p22 += sr * sr
-        k = min(1.0, p.max_sigma_xy**2 / max(p00, p11), p.max_sigma_phi**2 / p22)
-        self._P = [[p00 * k, p01 * k, p02 * k], [p01 * k, p11 * k, p12 * k], [p02 * k, p12 * k, p22 * k]]
+        a, b, c0, e, f, i = self._P
+        p02, p12 = c0 - dy * i, f + dx * i
+        p00 = a - dy * c0 - dy * p02 + st * st
+        p01 = b - dy * f + dx * p02
+        p11 = e + dx * f + dx * p12 + st * st
+        p22 = i + sr * sr
+        k = min(1.0, self._max_var_xy / max(p00, p11), self._max_var_phi / p22)
+        self._P = (p00 * k, p01 * k, p02 * k, p11 * k, p12 * k, p22 * k)
 
     def _pose_at(self, t: float) -> tuple[float, float, float]:
         """The pose track at time t (interpolated in the history; extrapolated a little beyond)."""
@@ -448,79 +447,99 @@ class SimpleWorldModel(WorldModel):
         log.debug("observation %.3f s older than the pose history", h[0][0] - t)
         return h[0][1], h[0][2], h[0][3]
 
-    def _fit(self, pts: np.ndarray, x: float, y: float, phi: float) -> tuple[float, float, float]:
-        """Gauss-Newton on eq. (1) with the odometry prior; updates P, quality and lost."""
+    def _fit(self, S: np.ndarray, x: float, y: float, phi: float) -> tuple[float, float, float]:
+        """Gauss-Newton on eq. (1) with the odometry prior, from the pose (x, y, phi) and the
+        homogeneous robocentric points `S` (3, n); updates P, quality and lost."""
         p = self.params
         m = self.map
-        n = pts.shape[0]
-        S = np.empty((n, 3))  # homogeneous robocentric points (sx, sy, 1)
-        S[:, :2] = pts
-        S[:, 2] = 1.0
-        # columns of J5: d r/d x, d r/d y, d r/d phi, 1, r  ->  (w J5)^T J5 holds J^T W J, the
-        # sum of weights, J^T W r and the weighted squared residual in one product
-        J5 = np.empty((n, 5))
-        J5[:, 3] = 1.0
+        n = S.shape[1]
+        # rows of B, per point: n_x, n_y, c of the nearest tangent (d = n . q - c), 1, the
+        # residual r and d r / d phi: (w B) B^T holds J^T W J, the sum of weights, J^T W r
+        # (J = d r / d(x, y, phi) = rows 0, 1, 5) and the weighted squared residual in one product
+        B = np.empty((6, n))
+        B[3] = 1.0
+        nx, ny, r, rd = B[0], B[1], B[4], B[4:6]
+        tmp = np.empty((2, n))
+        w = tmp[0]
         inv = 1.0 / m.res
-        M = self._M
-        Pinv = _inv3(self._P)
+        gx0, gy0 = m.x0, m.y0
+        P = self._P
+        Pi = _inv_sym3(*P)
         x0, y0, phi0 = x, y, phi
         k2 = self._k2
         info = 1.0 / (p.line_sigma * p.line_sigma)
-        A = Pinv
-        r = J5[:, 4]
+        inlier2 = p.inlier_distance * p.inlier_distance
+        Ai = P
+        r2 = None
         iterations = p.fit_iterations
         bumped = False
         it = 0
         while it < iterations:
             c, s = math.cos(phi), math.sin(phi)
-            # S @ M: world point (qx, qy), grid coordinates (gx, gy), and perp(R s) = d q / d phi
-            M[0, 0], M[1, 0], M[2, 0] = c, -s, x
-            M[0, 1], M[1, 1], M[2, 1] = s, c, y
-            M[0, 2], M[1, 2], M[2, 2] = c * inv, -s * inv, (x - m.x0) * inv
-            M[0, 3], M[1, 3], M[2, 3] = s * inv, c * inv, (y - m.y0) * inv
-            M[0, 4], M[1, 4] = -s, -c  # -(R s)_y
-            W = S @ M
-            G = W[:, 2:4].astype(np.intp)
-            np.maximum(G, 0, out=G)
-            np.minimum(G, m.hi, out=G)
-            L = m.table.take(G @ m.strides, axis=0)  # (n, 3): n_x, n_y, c of the nearest tangent
-            nx, ny = L[:, 0], L[:, 1]
-            r = nx * W[:, 0] + ny * W[:, 1] - L[:, 2]  # signed distance d(p + R(phi) s_i), eq. (1)
-            J5[:, :2] = L[:, :2]
-            # d r / d phi = n . perp(R s) with perp(R s) = (-(R s)_y, (R s)_x) = (W4, qx - x)
-            J5[:, 2] = nx * W[:, 4] + ny * (W[:, 0] - x)
-            J5[:, 4] = r
+            # W = T S: grid coordinates (gx, gy) of each point, and the world point q = p + R s
+            # with d q / d phi = perp(R s) = (-(R s)_y, (R s)_x), as rows qx, -(R s)_y, qy, (R s)_x
+            T = np.array([
+                c * inv, -s * inv, (x - gx0) * inv,
+                s * inv, c * inv, (y - gy0) * inv,
+                c, -s, x,
+                -s, -c, 0.0,
+                s, c, y,
+                c, -s, 0.0,
+            ]).reshape(6, 3)
+            W = np.dot(T, S)
+            G = W[:2]
+            np.fmax(G, 0.0, out=G)
+            np.fmin(G, m.hi_col, out=G)
+            cell = np.dot(m.strides, G.astype(np.intp))
+            B[:3] = m.table.take(cell, axis=0).T  # n_x, n_y, c of the nearest tangent
+            # (r, d r / d phi) = n_x (q_x, -(R s)_y) + n_y (q_y, (R s)_x) - (c, 0): the signed
+            # distance r = n . q - c of eq. (1), and d r / d phi = n . perp(R s)
+            np.multiply(W[2:4], nx, out=rd)
+            np.multiply(W[4:6], ny, out=tmp)
+            rd += tmp
+            r -= B[2]
+            r2 = r * r
             if it == 0:
-                inl0 = float(np.count_nonzero(np.abs(r) < p.inlier_distance)) / n
+                inl0 = float(np.count_nonzero(r2 < inlier2)) / n
                 if inl0 < p.bump_inliers:
                     # the points do not fit the prediction: the robot was pushed or slipped more
                     # than the odometry model allows. Widen the prior and the robust kernel.
                     bumped = True
                     f = 1.0 - inl0 / p.bump_inliers
-                    P = self._P
                     sb, sp = (f * p.bump_sigma_xy) ** 2, (f * p.bump_sigma_phi) ** 2
-                    Pinv = _inv3([[P[0][0] + sb, P[0][1], P[0][2]], [P[1][0], P[1][1] + sb, P[1][2]], [P[2][0], P[2][1], P[2][2] + sp]])
+                    Pi = _inv_sym3(P[0] + sb, P[1], P[2], P[3] + sb, P[4], P[5] + sp)
                     iterations = p.fit_iterations_bumped
             kk = max(k2, (p.bump_cauchy_scale * 0.6**it) ** 2) if bumped else k2
-            w = kk / (kk + r * r)  # Cauchy weights: rho(d) = k^2/2 log(1 + d^2/k^2)
-            H5 = ((J5 * w[:, None]).T @ J5).tolist()
-            sw = H5[3][3]
+            np.add(r2, kk, out=w)
+            np.divide(kk, w, out=w)  # Cauchy weights: rho(d) = k^2/2 log(1 + d^2/k^2)
+            H = np.dot(B * w, B.T).tolist()
+            Hx, Hy, Hp = H[0], H[1], H[5]
+            sw = H[3][3]
             scale = info * min(1.0, p.max_effective_points / sw) if sw > 0.0 else 0.0
-            A = [[H5[i][j] * scale + Pinv[i][j] for j in range(3)] for i in range(3)]
-            Ai = _inv3(A)
-            d0, d1, d2 = x - x0, y - y0, _wrap(phi - phi0)
-            b = [H5[i][4] * scale + Pinv[i][0] * d0 + Pinv[i][1] * d1 + Pinv[i][2] * d2 for i in range(3)]
-            step = [-(Ai[i][0] * b[0] + Ai[i][1] * b[1] + Ai[i][2] * b[2]) for i in range(3)]
-            x += step[0]
-            y += step[1]
-            phi = _wrap(phi + step[2])
+            # the information matrix A = J^T W J scale + P^-1, and the gradient b of E
+            Ai = _inv_sym3(
+                Hx[0] * scale + Pi[0], Hx[1] * scale + Pi[1], Hx[5] * scale + Pi[2],
+                Hy[1] * scale + Pi[3], Hy[5] * scale + Pi[4], Hp[5] * scale + Pi[5],
+            )  # fmt: skip
+            d0, d1, d2 = x - x0, y - y0, (phi - phi0 + math.pi) % _TWO_PI - math.pi  # wrapped
+            b0 = Hx[4] * scale + Pi[0] * d0 + Pi[1] * d1 + Pi[2] * d2
+            b1 = Hy[4] * scale + Pi[1] * d0 + Pi[3] * d1 + Pi[4] * d2
+            b2 = Hp[4] * scale + Pi[2] * d0 + Pi[4] * d1 + Pi[5] * d2
+            s0 = -(Ai[0] * b0 + Ai[1] * b1 + Ai[2] * b2)
+            s1 = -(Ai[1] * b0 + Ai[3] * b1 + Ai[4] * b2)
+            s2 = -(Ai[2] * b0 + Ai[4] * b1 + Ai[5] * b2)
+            x += s0
+            y += s1
+            phi = (phi + s2 + math.pi) % _TWO_PI - math.pi  # wrapped
             it += 1
-            if abs(step[0]) + abs(step[1]) < 0.005 and abs(step[2]) < 0.002 and (not bumped or it >= 3):
+            if abs(s0) + abs(s1) < 0.005 and abs(s2) < 0.002 and (not bumped or it >= 3):
                 break
-        Ai = _inv3(A)
-        self._P = [[0.5 * (Ai[i][j] + Ai[j][i]) for j in range(3)] for i in range(3)]
+        self._P = Ai  # the inverse of the curvature of E at the last step
         # quality: the share of points that fit the model (residuals of the last step)
-        inl = float(np.count_nonzero(np.abs(r) < p.inlier_distance)) / n
+        if it == 1:
+            inl = inl0  # the same residuals
+        else:
+            inl = float(np.count_nonzero(r2 < inlier2)) / n if r2 is not None else 0.0
         self.last_fit_points, self.last_fit_inliers = n, inl
         a = p.quality_smoothing
         self._quality = (1.0 - a) * self._quality + a * inl
@@ -536,11 +555,12 @@ class SimpleWorldModel(WorldModel):
         """Move the pose track from time tc on rigidly so that its pose at tc becomes the fit."""
         dphi = _wrap(phif - phic)
         c, s = math.cos(dphi), math.sin(dphi)
+        pi = math.pi
         for e in reversed(self._hist):
             if e[0] < tc:
                 break
             ex, ey = e[1] - xc, e[2] - yc
-            e[1], e[2], e[3] = xf + c * ex - s * ey, yf + s * ex + c * ey, _wrap(e[3] + dphi)
+            e[1], e[2], e[3] = xf + c * ex - s * ey, yf + s * ex + c * ey, (e[3] + dphi + pi) % _TWO_PI - pi  # wrapped
         ex, ey = self._x - xc, self._y - yc
         self._x, self._y, self._phi = xf + c * ex - s * ey, yf + s * ex + c * ey, _wrap(self._phi + dphi)
 
@@ -581,21 +601,24 @@ class SimpleWorldModel(WorldModel):
             return
         # prediction of the linear ball motion b(t) = b0 + v t (eq. (2)): F = [[I, dt I], [0, I]],
         # with white acceleration noise for friction, bumps and dribbling
-        dt = max(tc - self._bt, 0.0)
+        dt = tc - self._bt
+        if dt < 0.0:
+            dt = 0.0
         x, y, vx, vy = self._bx
         x, y = x + vx * dt, y + vy * dt
-        A, B, C = self._bA, self._bB, self._bC
+        (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3) = self._bA, self._bB, self._bC
         q = p.ball_accel_noise**2
-        q11, q12, q22 = q * dt**4 / 4.0, q * dt**3 / 2.0, q * dt * dt
-        Bt = _t2(B)
+        dt2 = dt * dt
+        q11, q12, q22 = q * dt**4 / 4.0, q * dt**3 / 2.0, q * dt2
+        # F P F^T + Q blockwise: A + dt (B + B^T) + dt^2 C + Q11, B + dt C + Q12, C + Q22
         A = (
-            A[0] + dt * (B[0] + Bt[0]) + dt * dt * C[0] + q11,
-            A[1] + dt * (B[1] + Bt[1]) + dt * dt * C[1],
-            A[2] + dt * (B[2] + Bt[2]) + dt * dt * C[2],
-            A[3] + dt * (B[3] + Bt[3]) + dt * dt * C[3] + q11,
+            a0 + dt * (b0 + b0) + dt2 * c0 + q11,
+            a1 + dt * (b1 + b2) + dt2 * c1,
+            a2 + dt * (b2 + b1) + dt2 * c2,
+            a3 + dt * (b3 + b3) + dt2 * c3 + q11,
         )
-        B = (B[0] + dt * C[0] + q12, B[1] + dt * C[1], B[2] + dt * C[2], B[3] + dt * C[3] + q12)
-        C = (C[0] + q22, C[1], C[2], C[3] + q22)
+        B = (b0 + dt * c0 + q12, b1 + dt * c1, b2 + dt * c2, b3 + dt * c3 + q12)
+        C = (c0 + q22, c1, c2, c3 + q22)
         # consistency check on the innovation
         n0, n1 = zx - x, zy - y
         Si = _inv2((A[0] + R[0], A[1] + R[1], A[2] + R[2], A[3] + R[3]))
@@ -657,17 +680,31 @@ class SimpleWorldModel(WorldModel):
     def _obstacles_update(self, tc: float, px: float, py: float, c: float, s: float, obs: VisualObservation) -> None:
         p = self.params
         tracks = self._tracks
+        if not obs.obstacles:
+            if tracks:
+                self._tracks = [tr for tr in tracks if tc - tr.t <= p.obstacle_timeout]
+            return
+        # every track predicted to the capture time; nearest neighbour within the gate
+        pred = [(tr.x + tr.vx * (tc - tr.t), tr.y + tr.vy * (tc - tr.t)) for tr in tracks]
         free = list(range(len(tracks)))
+        gate2 = p.obstacle_gate * p.obstacle_gate
+        r_min, r_max = p.obstacle_min_radius, p.obstacle_max_radius
+        alpha, beta = p.obstacle_alpha, p.obstacle_beta
         for o in obs.obstacles:
-            wx, wy = px + c * o.x - s * o.y, py + s * o.x + c * o.y
-            rad = min(max(o.width / 2.0, p.obstacle_min_radius), p.obstacle_max_radius)
-            best, bd = -1, p.obstacle_gate
+            ox, oy = o.x, o.y
+            wx, wy = px + c * ox - s * oy, py + s * ox + c * oy
+            rad = o.width / 2.0
+            if rad < r_min:
+                rad = r_min
+            if rad > r_max:
+                rad = r_max
+            best, bd = -1, gate2
             for i in free:
-                tr = tracks[i]
-                dt = tc - tr.t
-                d = math.hypot(tr.x + tr.vx * dt - wx, tr.y + tr.vy * dt - wy)
-                if d < bd:
-                    best, bd = i, d
+                qx, qy = pred[i]
+                dx, dy = qx - wx, qy - wy
+                d2 = dx * dx + dy * dy
+                if d2 < bd:
+                    best, bd = i, d2
             if best < 0:
                 tracks.append(_Track(wx, wy, 0.0, 0.0, tc, rad, 1))
                 continue
@@ -675,16 +712,20 @@ class SimpleWorldModel(WorldModel):
             tr = tracks[best]
             dt = tc - tr.t
             if dt > 1e-6:
-                ex, ey = wx - (tr.x + tr.vx * dt), wy - (tr.y + tr.vy * dt)
-                tr.x += tr.vx * dt + p.obstacle_alpha * ex
-                tr.y += tr.vy * dt + p.obstacle_alpha * ey
-                tr.vx += p.obstacle_beta * ex / dt
-                tr.vy += p.obstacle_beta * ey / dt
-                sp = math.hypot(tr.vx, tr.vy)
+                qx, qy = pred[best]
+                ex, ey = wx - qx, wy - qy
+                vx, vy = tr.vx, tr.vy
+                tr.x += vx * dt + alpha * ex
+                tr.y += vy * dt + alpha * ey
+                vx += beta * ex / dt
+                vy += beta * ey / dt
+                sp = math.hypot(vx, vy)
                 if sp > 4.0:  # no robot is that fast: a mismatch, not a motion
-                    tr.vx, tr.vy = tr.vx * 4.0 / sp, tr.vy * 4.0 / sp
+                    vx, vy = vx * 4.0 / sp, vy * 4.0 / sp
+                tr.vx, tr.vy = vx, vy
             tr.t = tc
-            tr.radius = max(tr.radius, rad) if tr.hits > 1 else rad
+            if tr.hits <= 1 or rad > tr.radius:
+                tr.radius = rad
             tr.hits += 1
         self._tracks = [tr for tr in tracks if tc - tr.t <= p.obstacle_timeout]
 
@@ -721,13 +762,17 @@ class SimpleWorldModel(WorldModel):
 
         ball, possession = self._ball_belief(time, tp, now, x, y, phi, tvx, tvy, om)
 
-        obstacles = tuple(
-            ObstacleBelief(tr.x + tr.vx * min(tp - tr.t, 0.5), tr.y + tr.vy * min(tp - tr.t, 0.5), tr.vx, tr.vy, tr.radius)
-            for tr in self._tracks
-            if tr.hits >= p.obstacle_min_hits
-        )
-        teammates = tuple(m for m in self._team.teammates if m.number != self.number)
-        sxx, syy = self._P[0][0], self._P[1][1]
+        obstacles = []
+        min_hits = p.obstacle_min_hits
+        for tr in self._tracks:
+            if tr.hits >= min_hits:
+                ht = tp - tr.t  # constant velocity, for half a second at most
+                if ht > 0.5:
+                    ht = 0.5
+                obstacles.append(ObstacleBelief(tr.x + tr.vx * ht, tr.y + tr.vy * ht, tr.vx, tr.vy, tr.radius))
+        mates = self._team.teammates
+        teammates = tuple([m for m in mates if m.number != self.number]) if mates else ()
+        sxx, syy = self._P[0], self._P[3]
         quality = max(0.0, min(1.0, self._quality)) * max(0.0, 1.0 - math.sqrt(sxx + syy))
         return WorldBelief(
             time=tp,
@@ -740,7 +785,7 @@ class SimpleWorldModel(WorldModel):
             pose_quality=quality,
             lost=self._lost,
             ball=ball,
-            obstacles=obstacles,
+            obstacles=tuple(obstacles),
             teammates=teammates,
             ball_possession=possession,
             line_points_world=self._line_world,
@@ -794,7 +839,8 @@ class SimpleWorldModel(WorldModel):
     # --- for monitoring -----------------------------------------------------------------------
     @property
     def pose_covariance(self) -> np.ndarray:
-        return np.array(self._P)
+        a, b, c, d, e, f = self._P
+        return np.array([[a, b, c], [b, d, e], [c, e, f]])
 
 
 def time_update(cycles: int = 1500, seed: int = 0) -> tuple[float, float]:

@@ -119,6 +119,23 @@ def test_line_points_hidden_behind_a_robot():
     assert free > 30 and blocked == 0
 
 
+def test_rays_exactly_parallel_to_lines_are_harmless():
+    """On the centre line, turned so that scan rays run exactly parallel to the touch lines: no
+    division warnings, and the points still lie on the markings."""
+    import warnings
+
+    c = cam()
+    for k in range(-4, 5):
+        pose = (0.0, 0.0, k * math.pi / CLEAN.line_rays)  # rays at odd multiples of pi / line_rays
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            p = c.capture(truth(pose=pose)).line_points
+        assert len(p) > 10
+        wx = math.cos(pose[2]) * p[:, 0] - math.sin(pose[2]) * p[:, 1]
+        wy = math.sin(pose[2]) * p[:, 0] + math.cos(pose[2]) * p[:, 1]
+        assert np.median(marking_distance(wx, wy)) < 0.05
+
+
 def test_ball_hidden_in_a_dead_angle():
     c = cam()
     strut = CLEAN.strut_angles[1]  # 180 degrees: behind

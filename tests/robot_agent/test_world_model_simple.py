@@ -93,7 +93,7 @@ def test_line_map_distance_matches_the_markings():
 
 
 def test_localization_keeps_the_pose_while_dead_reckoning_drifts():
-    err, dr_err, _ = drive()
+    err, dr_err, wm = drive()
     mean_err = err[:, 0].mean()
     print(f"\nmean position error with line correction {mean_err:.3f} m (max {err[:, 0].max():.3f}),"
           f" heading {math.degrees(err[:, 1].mean()):.2f} deg; dead reckoning alone {dr_err.mean():.2f} m")
@@ -101,6 +101,8 @@ def test_localization_keeps_the_pose_while_dead_reckoning_drifts():
     assert err[:, 0].max() < 0.3
     assert dr_err.mean() > 1.0
     assert not err[:, 2].any()  # never lost
+    P = wm.pose_covariance
+    assert P.shape == (3, 3) and np.array_equal(P, P.T) and np.all(np.linalg.eigvalsh(P) > 0.0)
 
 
 def test_without_line_points_the_model_is_dead_reckoning():
