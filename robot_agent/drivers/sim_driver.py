@@ -51,7 +51,7 @@ class SimDrivers:
         self.frames = 0
         self.frames_skipped = 0  # frames replaced by a newer one before the loop took them
         self._taken_step = -1
-        self._event = asyncio.Event()
+        self.frames_since_hello = 0
         self._transport: asyncio.DatagramTransport | None = None
         self._hello_task: asyncio.Task | None = None
         # lock-step: called with each new frame right from the socket callback (no task switch)
@@ -70,8 +70,6 @@ class SimDrivers:
             self.frames_since_hello = 0
             await asyncio.sleep(0.2)
 
-    frames_since_hello = 0
-
     def _on_frame(self, frame: SensorFrame) -> None:
         if self.latest is not None and frame.step <= self.latest.step:
             return  # older than what we have
@@ -83,20 +81,9 @@ class SimDrivers:
         self.clock.update(frame.time)
         if self.on_frame is not None:
             self.on_frame(self.take())
-        else:
-            self._event.set()
-
-    async def next_frame(self, timeout: float) -> SensorFrame | None:
-        """Lock-step: the newest frame not yet taken, waiting at most `timeout` wall seconds."""
-        if self.latest is None or self.latest.step <= self._taken_step:
-            self._event.clear()
-            try:
-                await asyncio.wait_for(self._event.wait(), timeout)
-            except asyncio.TimeoutError:
-                return None
-        return self.take()
 
     def take(self) -> SensorFrame | None:
+        """The newest frame (real time: the loop takes it at the start of a cycle)."""
         f = self.latest
         if f is not None:
             self._taken_step = f.step
