@@ -84,39 +84,19 @@ class SimplePlayParams:
     clearance: float = 0.2  # m kept between robot bodies when passing an obstacle
     field_margin: float = 0.4  # m beyond the lines a target may lie
     # attacker
-    behind_distance: float = 0.55  # m: the attacker goes round the ball at least this far from it
-    take_angle: float = math.radians(22.0)  # the lane behind the ball in which it takes the ball ...
-    take_lane: float = 0.08  # m ... is this wide at the ball and widens by this angle
-    take_lookahead: float = 0.6  # m: taking, it steers to the line through the ball this far ahead
-    take_accel: float = 2.0  # m/s^2 braking towards the ball (fast while far, slow only close)
-    circle_step: float = math.radians(45.0)  # going round the ball: at least this far ahead
-    circle_speed: float = 1.6  # m/s going round the ball close to it
-    push_angle: float = math.radians(60.0)  # cannot get behind: take the ball this far off the aim
-    orbit_time: float = 1.5  # s close to the ball without getting behind it: take it as it comes
-    approach_speed: float = 1.0  # m/s when about to take the ball into the mouth
-    contact_speed: float = 1.5  # m/s when about to kick the ball on contact
-    contact_reach: float = 0.2  # m beyond the mouth at which the kicker is armed on contact
-    kick_tolerance: float = math.radians(15.0)  # heading error of a kick on contact (clearing)
+    behind_distance: float = 0.55  # m behind the ball before taking it
+    take_angle: float = math.radians(25.0)  # within this of "behind": go straight for the ball
+    approach_speed: float = 1.0  # m/s when about to take the ball
     dribble_speed: float = 1.5  # m/s with the ball
     dribble_omega: float = 1.5  # rad/s with the ball
     # the dribbling fingers hold the ball with little force (~2.7 m/s^2 on the ball): with the
     # ball, drive forward only, and accelerate and turn gently
     dribble_accel: float = 2.0  # m/s^2 (braking harder lets the ball roll off)
     dribble_alpha: float = 3.0  # rad/s^2
-    hold_time: float = 2.5  # s with the ball without a shot: kick it forward
-    # an opponent this close to the ball contests it: play it forward past the opponents
-    contest_distance: float = 0.9  # m (plus the obstacle's radius)
-    free_turns: tuple[float, ...] = tuple(math.radians(a) for a in (0.0, 25.0, -25.0, 50.0, -50.0, 75.0, -75.0))
-    free_min_forward: float = 0.15  # cos of the direction from the +x axis (not backwards)
-    free_length: float = 2.5  # m of clear way
-    forward_kick_speed: float = 3.0  # m/s: rolls ~11 m
-    # shots: a flat kick at 7 m/s loses only ~0.6 m/s over 10 m
-    shoot_distance: float = 8.0  # m to the goal, with a clear line
-    pressure_shoot_distance: float = 10.0  # m: shoot from this far when an opponent is close
+    shoot_distance: float = 5.0  # m to the goal
+    pressure_shoot_distance: float = 7.0  # m: shoot from this far when an opponent is close
     pressure_distance: float = 1.0  # m: an opponent this close to the robot presses it
-    close_shot_distance: float = 2.5  # m: this close, shoot even if the line is not clear
-    shot_margin: float = 0.1  # m the ball passes inside a post at least
-    kick_speed: float = 7.0  # m/s (flat kick, 5-7)
+    kick_speed: float = 6.5  # m/s (flat kick, 5-7)
     goal_aim: float = 0.55  # m from the goal centre when aiming at a side
     kick_cooldown: float = 0.6  # s between kicks
     # goalkeeper (paper 5.3)
@@ -186,10 +166,6 @@ class SimplePlay(BehaviorComponent):
         self._avoid_ball = False  # drive around the ball (not through it)
         self._goal_area_ok = False  # field players keep out of the own goal area
         self._dribbling = False  # the ball is in the mouth: forward motion only, gently
-        self._taking = False  # the attacker is on the line through the ball, taking it
-        self._orbit_since: float | None = None  # since when it has been close to the ball, not behind it
-        self._held_since: float | None = None  # since when it has held the ball
-        self._free_dir: float | None = None  # the direction it plays a contested ball
 
     def intention_path(self) -> list[str]:
         return list(self._path)
@@ -275,187 +251,45 @@ class SimplePlay(BehaviorComponent):
         return self._defender(role)
 
     def _attacker(self) -> Goal:
-        """Shoot when the way is clear; when an opponent is at the ball, play it forward past
-        the opponents instead (see `_free_direction`)."""
-        p = self.params
         b = self._b
         if b.ball_possession:
             return self._with_ball_to_goal()
-        self._held_since = None
         aim = self._goal_aim()
-        bx, by = self._ball_ahead()
-        contested = any((ox - bx) ** 2 + (oy - by) ** 2 < (p.contest_distance + r) ** 2 for ox, oy, r in self._opponents())
-        if contested:
-            base = math.atan2(aim[1] - by, aim[0] - bx)
-            if self._clear_line(bx, by, aim[0], aim[1]):
-                free = None
-            else:
-                prefer = self._free_dir if self._free_dir is not None else math.atan2(by - b.y, bx - b.x)
-                free = self._free_direction(bx, by, base, prefer)
-            if free is not None:
-                self._free_dir = free[0]
-                tx, ty = bx + 5.0 * math.cos(free[0]), by + 5.0 * math.sin(free[0])
-                return self._approach(tx, ty, shoot=True, kick_speed=free[1])
-        self._free_dir = None
-        return self._approach(aim[0], aim[1], shoot=True)
+        return self._approach(aim[0], aim[1])
 
-    def _free_direction(self, x0: float, y0: float, base: float, prefer: float) -> tuple[float, float] | None:
-        """A direction to play the ball forward from (x0, y0) past the obstacles: `base` (the way
-        to the goal) turned by one of `free_turns`, not backwards, with a clear line for
-        `free_length`, and room on the field; of those the one nearest to `prefer`. Returns the
-        direction and a kick speed dosed so that the ball stops on the field, or None."""
-        p = self.params
-        best = None
-        for k in p.free_turns:
-            a = base + k
-            c, s = math.cos(a), math.sin(a)
-            if c < p.free_min_forward:
-                continue
-            room = (_HL - x0) / c if c > 1e-6 else math.inf
-            if s > 1e-6:
-                room = min(room, (_HW - y0) / s)
-            elif s < -1e-6:
-                room = min(room, (-_HW - y0) / s)
-            room -= 0.3
-            if room < p.free_length:
-                continue
-            if not self._clear_line(x0, y0, x0 + c * p.free_length, y0 + s * p.free_length):
-                continue
-            cost = abs(_wrap(a - prefer)) + 0.3 * abs(k)
-            if best is None or cost < best[0]:
-                speed = min(p.forward_kick_speed, math.sqrt(2.0 * p.ball_rolling_decel * (room - 0.5)))
-                best = (cost, a, speed)
-        return (best[1], best[2]) if best is not None else None
-
-    def _ball_ahead(self) -> tuple[float, float]:
-        """Where to meet the ball: a rolling ball is led by the time it takes to get there (it
-        slows down by rolling friction), kept on the field."""
+    def _approach(self, tx: float, ty: float) -> Goal:
+        """Go behind the ball as seen from (tx, ty), then take it into the mouth."""
         p = self.params
         b = self._b
         ball = b.ball
+        # lead a rolling ball by the time it takes to get there (it slows down by rolling friction)
+        dist0 = math.hypot(ball.x - b.x, ball.y - b.y)
         bx, by = ball.x, ball.y
         sp = math.hypot(ball.vx, ball.vy)
         if sp > 0.05:
-            dist0 = math.hypot(ball.x - b.x, ball.y - b.y)
-            lead = min(dist0 / p.max_speed, 2.0, sp / p.ball_rolling_decel)
+            lead = min(dist0 / p.max_speed, 2.0)
+            lead = min(lead, sp / p.ball_rolling_decel)
             s_roll = sp * lead - 0.5 * p.ball_rolling_decel * lead * lead
             bx, by = ball.x + ball.vx / sp * s_roll, ball.y + ball.vy / sp * s_roll
-        return _clip(bx, -_HL - 0.2, _HL + 0.2), _clip(by, -_HW - 0.2, _HW + 0.2)
-
-    def _approach(self, tx: float, ty: float, shoot: bool = False, kick_speed: float = 0.0) -> Goal:
-        """Get the ball so that it leaves towards (tx, ty): on a curve around the ball to behind
-        it (fast while far), then along the line through the ball, facing that way; slows down
-        only close to the ball. `shoot`: a flat kick on contact when the heading sends the ball
-        into the goal (`_shot_ok`); `kick_speed` > 0: a flat kick of that speed on contact when
-        the heading is within `kick_tolerance` of the way to (tx, ty). When it has not got behind
-        the ball for `orbit_time`, or an obstacle stands behind the ball, it takes the ball the
-        way it comes if that sends the ball forward enough (within `push_angle`)."""
-        p = self.params
-        b = self._b
-        md = ROBOT.mouth_distance
-        bx, by = self._ball_ahead()
+        bx = _clip(bx, -_HL - 0.2, _HL + 0.2)
+        by = _clip(by, -_HW - 0.2, _HW + 0.2)
         gx, gy = tx - bx, ty - by
         gn = math.hypot(gx, gy) or 1.0
         gx, gy = gx / gn, gy / gn
         rx, ry = b.x - bx, b.y - by
         dist = math.hypot(rx, ry)
         self._dribbler = dist < 1.5
-        # the robot's position relative to the ball: `along` behind it, `across` to the side
-        along = -(rx * gx + ry * gy)
-        across = rx * gy - ry * gx
-        now = b.time
-        R = p.behind_distance
-        # cannot get behind the ball: an obstacle in the place behind it, or too long near it
-        blocked = any(
-            (ox - (bx - gx * R)) ** 2 + (oy - (by - gy * R)) ** 2 < (r + ROBOT.radius * 0.8) ** 2 for ox, oy, r in self._obstacles()
-        )
-        if dist < 1.5 and not self._taking:
-            if self._orbit_since is None:
-                self._orbit_since = now
-        elif dist >= 1.5:
-            self._orbit_since = None
-        stuck = self._orbit_since is not None and now - self._orbit_since > p.orbit_time
-        if (blocked or stuck) and dist > 1e-6:
-            # take the ball the way the robot comes, if that sends it forward enough
-            ux, uy = -rx / dist, -ry / dist
-            if ux * gx + uy * gy > math.cos(p.push_angle):
-                gx, gy = ux, uy
-                along, across = dist, 0.0
-        # in the lane behind the ball (narrower close to it, wider while taking it)
-        lane = p.take_lane + (along - md) * math.tan(p.take_angle) * (1.3 if self._taking else 1.0)
-        heading_g = math.atan2(gy, gx)
-        if along > md * 0.8 and abs(across) < lane:
-            self._taking = True
-            self._orbit_since = None
+        # angle between "robot seen from the ball" and "behind the ball"
+        cos_behind = (-(rx * gx + ry * gy)) / dist if dist > 1e-6 else 1.0
+        heading_to_ball = self._face(bx, by)
+        if dist < p.behind_distance + 0.5 and cos_behind > math.cos(p.take_angle):
+            self._speed_limit = max(p.approach_speed, 0.5 * math.hypot(ball.vx, ball.vy) + p.approach_speed)
             self._avoid_ball = False
-            # a point on the line through the ball, `take_lookahead` ahead of the robot: the
-            # lateral error shrinks on the way, and the robot meets the ball facing along the line
-            s = along - p.take_lookahead
-            T = (bx - gx * s, by - gy * s)
-            contact = p.approach_speed
-            c, sn = math.cos(b.phi), math.sin(b.phi)
-            fx, fy = c * (-rx) + sn * (-ry), -sn * (-rx) + c * (-ry)  # the ball in the robot frame
-            near = fx < md + p.contact_reach and abs(fy) < 0.15
-            name = "take_ball"
-            if shoot and self._shot_ok(self._strategy("kick_speed"), self._shot_reach(), from_ball=(bx, by)):
-                contact = p.contact_speed
-                if near:
-                    self._kick = ("flat", self._strategy("kick_speed"))
-                    name = "shoot"
-            elif kick_speed > 0.0:
-                contact = p.contact_speed
-                if near and abs(_wrap(heading_g - b.phi)) < p.kick_tolerance:
-                    self._kick = ("flat", kick_speed)
-                    name = "kick_forward"
-            bsp = math.hypot(self._b.ball.vx, self._b.ball.vy)
-            self._speed_limit = min(p.max_speed, math.sqrt(contact**2 + 2.0 * p.take_accel * max(along - md, 0.0)) + 0.5 * bsp)
-            return (T[0], T[1], heading_g, name)
-        self._taking = False
+            # drive through the ball centre: the mouth is in front
+            return (bx + gx * 0.1, by + gy * 0.1, heading_to_ball, "take_ball")
         self._avoid_ball = True
-        # around the ball: to the tangent point of a circle about it (radius growing with the
-        # distance, so that the robot curves in), at least `circle_step` of the way round
-        Rt = _clip(0.5 * dist, R, 1.2)
-        delta = math.atan2(across, along)  # 0: behind the ball, +-pi: in front of it
-        tangent = math.acos(Rt / dist) if dist > Rt else 0.0
-        step = max(tangent, p.circle_step)
-        rest = max(abs(delta) - step, 0.0)
-        a = math.atan2(-gy, -gx) + (rest if delta >= 0.0 else -rest)
-        # the target: on the circle, and once the robot is nearly behind, a bit inside it
-        r_t = Rt if rest > 0.0 else max(R, Rt * 0.8)
-        T = (bx + r_t * math.cos(a), by + r_t * math.sin(a))
-        self._speed_limit = p.max_speed if dist > 1.3 else p.circle_speed
-        heading = self._face(bx, by) if dist > 0.3 else heading_g
-        return (T[0], T[1], heading, "go_behind_ball")
-
-    def _shot_reach(self) -> float:
-        p = self.params
-        b = self._b
-        pressed = any(math.hypot(ox - b.x, oy - b.y) < p.pressure_distance + r for ox, oy, r in self._opponents())
-        return p.pressure_shoot_distance if pressed else p.shoot_distance
-
-    def _shot_ok(self, speed: float, reach: float, from_ball: tuple[float, float] | None = None) -> bool:
-        """Whether a flat kick of `speed` now (the robot's heading and motion) sends the ball into
-        the goal: crossing the goal line inside the posts with `shot_margin`, from within
-        `reach`, on a clear line (or from closer than `close_shot_distance`). The ball is where
-        the mouth is, or at `from_ball`."""
-        p = self.params
-        b = self._b
-        c, s = math.cos(b.phi), math.sin(b.phi)
-        if from_ball is None:
-            mx, my = b.x + ROBOT.mouth_distance * c, b.y + ROBOT.mouth_distance * s
-        else:
-            mx, my = from_ball
-        vx, vy = speed * c + b.vx, speed * s + b.vy
-        dx = _HL - mx
-        if vx < 1.0 or dx < 0.2:
-            return False
-        yc = my + vy / vx * dx
-        if abs(yc) > FIELD.goal_width / 2.0 - BALL.radius - FIELD.post_radius - p.shot_margin:
-            return False
-        d = math.hypot(dx, yc - my)
-        if d > reach:
-            return False
-        return d < p.close_shot_distance or self._clear_line(mx, my, _HL, yc)
+        d_behind = p.behind_distance if dist > 1.0 else p.behind_distance + 0.1
+        return (bx - gx * d_behind, by - gy * d_behind, heading_to_ball, "go_behind_ball")
 
     def _goal_aim(self) -> tuple[float, float]:
         """Where to shoot: the side of the goal away from the opponent keeper. Unseen (farther
@@ -481,7 +315,7 @@ class SimplePlay(BehaviorComponent):
             return True
         for ox, oy, r in self._obstacles():
             u = ((ox - x0) * dx + (oy - y0) * dy) / ln2
-            if u <= 0.0 or u > 1.0:
+            if u <= 0.05 or u > 1.0:
                 continue
             if end_margin > 0.0 and (ox - x1) ** 2 + (oy - y1) ** 2 < end_margin * end_margin:
                 continue
@@ -490,10 +324,7 @@ class SimplePlay(BehaviorComponent):
         return True
 
     def _with_ball_to_goal(self) -> Goal:
-        """With the ball in the mouth: shoot when the heading sends it into the goal (see
-        `_shot_ok`), else turn towards the goal (gently: the fingers hold the ball with little
-        force) and dribble towards it; held for `hold_time` without a shot: kick it forward into
-        the clearest direction."""
+        """Dribble towards the opponent goal and shoot when close, aligned and clear."""
         p = self.params
         b = self._b
         self._dribbler = True
@@ -501,28 +332,30 @@ class SimplePlay(BehaviorComponent):
         self._speed_limit = p.dribble_speed
         self._omega_limit = p.dribble_omega
         self._avoid_ball = False
-        self._taking = False
-        if self._held_since is None:
-            self._held_since = b.time
-        ks = self._strategy("kick_speed")
-        if self._shot_ok(ks, self._shot_reach()) and abs(b.omega) < 1.0 and self._can_kick():
-            self._kick = ("flat", ks)
-            return (b.x + math.cos(b.phi), b.y + math.sin(b.phi), b.phi, "shoot")
         aims = [self._goal_aim(), (_HL, 0.0), (_HL, p.goal_aim), (_HL, -p.goal_aim)]
         # the ball sits in front of the robot: check lines from there; first clear aim wins
         mx = b.x + ROBOT.mouth_distance * math.cos(b.phi)
         my = b.y + ROBOT.mouth_distance * math.sin(b.phi)
-        aim = aims[0]
+        aim, clear = aims[0], False
         for a in aims:
             if self._clear_line(mx, my, a[0], a[1]):
-                aim = a
+                aim, clear = a, True
                 break
         dist = math.hypot(aim[0] - b.x, aim[1] - b.y)
         heading = math.atan2(aim[1] - b.y, aim[0] - b.x)
-        if b.time - self._held_since > p.hold_time and math.cos(b.phi) > 0.3 and self._can_kick():
-            # no shot coming: play it forward rather than lose it
-            self._kick = ("flat", p.pass_speed_max)
-            return (b.x + math.cos(b.phi), b.y + math.sin(b.phi), b.phi, "kick_forward")
+        err = abs(_wrap(heading - b.phi))
+        # the kicked ball leaves the mouth along the heading: it must cross the goal line well
+        # inside the posts, and the robot must not be turning fast
+        on_target = False
+        cphi = math.cos(b.phi)
+        if cphi > 0.2:
+            y_cross = my + math.tan(b.phi) * (_HL - mx)
+            on_target = abs(y_cross - aim[1]) < FIELD.goal_width / 2.0 - abs(aim[1]) - BALL.radius - 0.08
+        pressed = any(math.hypot(ox - b.x, oy - b.y) < p.pressure_distance + r for ox, oy, r in self._opponents())
+        reach = p.pressure_shoot_distance if pressed else p.shoot_distance
+        if dist < reach and on_target and abs(b.omega) < 1.0 and (clear or dist < 2.0) and self._can_kick():
+            self._kick = ("flat", self._strategy("kick_speed"))
+            return (aim[0], aim[1], heading, "shoot")
         # dribble (forward only, slower the more the robot must still turn: see _go_to)
         # a point short of the goal line, so the robot turns towards the goal on the way
         tx = min(aim[0] - 1.5, b.x + 2.0) if dist > 2.0 else aim[0] - 0.5
@@ -874,8 +707,7 @@ class SimplePlay(BehaviorComponent):
         om = _clip(om, pom - alpha * self._dt, pom + alpha * self._dt)
         self._v = (vx, vy, om)
         kind, ks = self._kick
-        if kind != "none" and b.ball_possession:
-            # (a kick armed on contact, before the ball is in the mouth, fires only if it gets there)
+        if kind != "none":
             self._last_kick = b.time
         return DriveCommand(c * vx + s * vy, -s * vx + c * vy, om, kind, ks, self._dribbler and kind == "none")
 
