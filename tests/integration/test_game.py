@@ -67,8 +67,9 @@ def test_nothing_was_rejected(report):
 
 def test_beliefs_were_measured_against_truth(report):
     r, _, _ = report
-    errors = sorted(rob["pose_error_m_mean"] for rob in r["robots"])
+    errors = [rob["pose_error_m_mean"] for rob in r["robots"]]
     assert None not in errors
+    errors.sort()
     # the spine's simple world model cannot relocalize: a robot knocked far off may stay lost
     # (issue 3 brings global relocalization), so bound the typical robot, not every one
     assert errors[len(errors) // 2] < 0.3, errors
