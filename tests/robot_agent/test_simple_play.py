@@ -101,10 +101,29 @@ def test_attacker_with_ball_near_goal_kicks():
     # and not twice in a row
     cmd2 = play.decide(belief(5.5, 0.2, phi, b, t=1.0 + DT, possession=True), ctx("attacker"))
     assert cmd2.kick == "none"
-    # facing the near side (where the keeper would be), it turns instead of shooting
+    # facing straight at the keeper it sees, it turns instead of shooting
+    keeper = [(8.4, 0.35)]
+    at_keeper = math.atan2(0.35 - 0.2, 8.4 - 5.5)
     play2 = SimplePlay("blue", 2)
-    near = play2.decide(belief(5.5, 0.2, math.atan2(0.4 - 0.2, 3.5), b, possession=True), ctx("attacker"))
+    near = play2.decide(belief(5.5, 0.2, at_keeper, b, obstacles=keeper, possession=True), ctx("attacker"))
     assert near.kick == "none" and near.omega < 0.0
+
+
+def test_attacker_shoots_from_farther_only_past_the_keeper():
+    """From 5-7 m a shot must beat the keeper (it needs time to react and get there): to the
+    far corner from straight ahead yes, from a wide angle at the near post no."""
+    play = SimplePlay("blue", 2)
+    rx, ry = 3.3, 0.0
+    phi = math.atan2(-0.6 - ry, 9.0 - rx)
+    b = ball(rx + ROBOT.mouth_distance * math.cos(phi), ry + ROBOT.mouth_distance * math.sin(phi))
+    cmd = play.decide(belief(rx, ry, phi, b, obstacles=[(8.4, 0.0)], possession=True), ctx("attacker"))
+    assert cmd.kick == "flat" and play.intention_path()[-1] == "shoot"
+    play2 = SimplePlay("blue", 2)
+    rx, ry = 3.5, 4.0
+    phi = math.atan2(0.6 - ry, 9.0 - rx)
+    b = ball(rx + ROBOT.mouth_distance * math.cos(phi), ry + ROBOT.mouth_distance * math.sin(phi))
+    cmd = play2.decide(belief(rx, ry, phi, b, obstacles=[(8.5, 0.3)], possession=True), ctx("attacker"))
+    assert cmd.kick == "none"
 
 
 def test_attacker_aims_away_from_the_keeper():
