@@ -21,6 +21,7 @@ import json
 import logging
 import math
 import time
+from array import array
 from pathlib import Path
 from typing import Any
 
@@ -48,27 +49,43 @@ def default_role(number: int) -> str:
     return {1: "goalkeeper", 2: "attacker", 3: "defender_left", 4: "defender_right"}.get(number, "supporter")
 
 
+def _percentile(xs: Any, q: float) -> float:
+    """Linear-interpolation percentile (numpy's default) of a short sequence, in plain Python:
+    for the few hundred recent cycles in a state message this is ten times cheaper than numpy."""
+    v = sorted(xs)
+    if not v:
+        return 0.0
+    h = (len(v) - 1) * q / 100.0
+    lo = int(h)
+    return v[lo] if lo + 1 >= len(v) else v[lo] + (h - lo) * (v[lo + 1] - v[lo])
+
+
 class CycleStats:
-    """Compute time per cycle and per component, and deadline misses."""
+    """Compute time per cycle and per component, and deadline misses. Times are kept in
+    compact arrays of doubles (8 bytes a cycle and series: an hour of play is 5 MB)."""
+
+    RECENT = 300  # cycles in the figures of a state message (10 s)
 
     def __init__(self, period: float) -> None:
         self.period = period
         self.cycles = 0
         self.misses = 0
-        self.compute_ms: list[float] = []
-        self.component_ms: dict[str, list[float]] = {c: [] for c in COMPONENTS}
+        self.compute_ms = array("d")
+        self.component_ms: dict[str, array] = {c: array("d") for c in COMPONENTS}
+        self._series = [self.component_ms[c] for c in COMPONENTS]
 
-    def record(self, total_s: float, parts: dict[str, float], late_s: float = 0.0) -> None:
+    def record(self, total_s: float, parts: tuple[float, ...], late_s: float = 0.0) -> None:
+        """`parts`: seconds spent in each of `COMPONENTS`, in that order."""
         self.cycles += 1
         self.compute_ms.append(total_s * 1000.0)
-        for k, v in parts.items():
-            self.component_ms[k].append(v * 1000.0)
+        for series, v in zip(self._series, parts):
+            series.append(v * 1000.0)
         if total_s > self.period or late_s + total_s > self.period:
             self.misses += 1
 
     @staticmethod
-    def pct(xs: list[float], q: float) -> float:
-        return float(np.percentile(xs, q)) if xs else 0.0
+    def pct(xs: Any, q: float) -> float:
+        return float(np.percentile(np.frombuffer(xs, dtype=np.float64) if isinstance(xs, array) else xs, q)) if len(xs) else 0.0
 
     def summary(self) -> dict[str, Any]:
         return {
@@ -82,12 +99,12 @@ class CycleStats:
         }
 
     def message(self, link: dict[str, int]) -> LoopStatsMsg:
-        recent = self.compute_ms[-300:]
+        recent = self.compute_ms[-self.RECENT :]
         return LoopStatsMsg(
             cycles=self.cycles,
             deadline_misses=self.misses,
-            compute_ms_p50=round(self.pct(recent, 50), 3),
-            compute_ms_p99=round(self.pct(recent, 99), 3),
+            compute_ms_p50=round(_percentile(recent, 50), 3),
+            compute_ms_p99=round(_percentile(recent, 99), 3),
             **link,
         )
 
@@ -173,17 +190,8 @@ class RobotAgent:
             self._send_state(data.time, self.world_model.belief(data.time))
         self.coach.tick()
         t7 = pc()
-        self.stats.record(
-            t7 - t0,
-            {
-                "drivers": (t2 - t1) + (t6 - t5),
-                "vision": t3 - t2,
-                "world_model": t4 - t3,
-                "behavior": t5 - t4,
-                "communication": (t1 - t0) + (t7 - t6),
-            },
-            late_s,
-        )
+        # in the order of COMPONENTS
+        self.stats.record(t7 - t0, ((t2 - t1) + (t6 - t5), t3 - t2, t4 - t3, t5 - t4, (t1 - t0) + (t7 - t6)), late_s)
 
     def _send_state(self, t: float, b: WorldBelief) -> None:
         pts: list[tuple[float, float]] = []

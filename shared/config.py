@@ -40,6 +40,9 @@ class SimConfig(_Section):
     encoder_latency_s: float = Field(0.01, ge=0.0, le=1.0)
     actuator_latency_s: float = Field(0.067, ge=0.0, le=1.0, description="command to effect at the wheels")
     step_timeout_s: float = Field(0.2, gt=0.0, description="lock-step: wait at most this long (wall) for a robot")
+    lockstep_lookahead: int = Field(
+        3, ge=0, le=8, description="lock-step: steps the sim may run ahead of the robots' answers (capped by the actuator latency)"
+    )
     start_timeout_s: float = Field(90.0, gt=0.0, description="wait this long (wall) for every robot and coach")
     monitor_hz: float = Field(15.0, gt=0.0, description="truth stream rate, in simulated time")
     set_piece_delay_s: float = Field(2.0, ge=0.0, description="referee: from a set-piece command to START")

@@ -69,7 +69,10 @@ def _d(v: Any, name: str) -> dict[str, Any]:
 
 @dataclass(frozen=True)
 class MotorCommand:
-    """Drivers -> sim, once per cycle. `step` is the sensor frame this answers (-1: hello)."""
+    """Drivers -> sim, once per cycle. `step` is the sensor frame this answers (-1: hello).
+
+    Wire form: one flat list `[team, number, step, mode, w1, w2, w3, kick, kick_speed,
+    dribbler]` (the sim parses ten of these per step)."""
 
     team: str
     number: int
@@ -80,41 +83,36 @@ class MotorCommand:
     kick_speed: float = 0.0  # m/s of the ball leaving the kicker
     dribbler: bool = True
 
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "team": self.team,
-            "number": self.number,
-            "step": self.step,
-            "mode": self.mode,
-            "wheels": list(self.wheels),
-            "kick": self.kick,
-            "kick_speed": self.kick_speed,
-            "dribbler": self.dribbler,
-        }
+    def to_dict(self) -> list[Any]:
+        w = self.wheels
+        return [self.team, self.number, self.step, self.mode, w[0], w[1], w[2], self.kick, self.kick_speed, self.dribbler]
 
     @staticmethod
     def from_dict(d: Any) -> MotorCommand:
-        d = _d(d, "motor command")
-        team = _str(d.get("team"), ("blue", "yellow"), "team")
-        number = _i(d.get("number"), "number")
-        if not 1 <= number <= 15:
-            raise ValueError("number: out of range 1..15")
-        dribbler = d.get("dribbler", True)
-        if not isinstance(dribbler, bool):
+        if type(d) is not list or len(d) != 10:
+            raise ValueError("motor command: expected a list of 10 fields")
+        team, number, step, mode, w0, w1, w2, kick, ks, dribbler = d
+        if team not in _TEAMS:
+            raise ValueError(f"team: expected blue or yellow, got {team!r}")
+        if type(number) is not int or not 1 <= number <= 15:
+            raise ValueError("number: expected an integer in 1..15")
+        if type(step) is not int:
+            raise ValueError("step: expected an integer")
+        if mode not in MOTOR_MODES:
+            raise ValueError(f"mode: expected one of {MOTOR_MODES}, got {mode!r}")
+        if kick not in KICK_KINDS:
+            raise ValueError(f"kick: expected one of {KICK_KINDS}, got {kick!r}")
+        if type(dribbler) is not bool:
             raise ValueError("dribbler: expected a boolean")
-        ks = _f(d.get("kick_speed", 0.0), "kick_speed")
+        wheels = _vec([w0, w1, w2], 3, "wheels")
+        ks = _f(ks, "kick_speed")
         if not 0.0 <= ks <= 20.0:
             raise ValueError("kick_speed: out of range 0..20")
-        return MotorCommand(
-            team=team,
-            number=number,
-            step=_i(d.get("step"), "step"),
-            mode=_str(d.get("mode", "speed"), MOTOR_MODES, "mode"),
-            wheels=_vec(d.get("wheels"), 3, "wheels"),  # type: ignore[arg-type]
-            kick=_str(d.get("kick", "none"), KICK_KINDS, "kick"),
-            kick_speed=ks,
-            dribbler=dribbler,
-        )
+        return MotorCommand(team, number, step, mode, wheels, kick, ks, dribbler)  # type: ignore[arg-type]
+
+
+_TEAMS = ("blue", "yellow")
+MAX_CAMERA_ROBOTS = 40
 
 
 @dataclass(frozen=True)
@@ -122,6 +120,7 @@ class CameraTruth:
     """What the camera of one robot would capture, at `capture_time`, in the team frame.
 
     Only the camera driver reads this; it turns it into an image or detections.
+    Wire form: one flat list `[t, x, y, phi, ball x, y, z, then x, y, phi of each other robot]`.
     """
 
     capture_time: float
@@ -129,26 +128,19 @@ class CameraTruth:
     ball: tuple[float, float, float]  # ball centre (x, y, z)
     robots: tuple[tuple[float, float, float], ...]  # every other robot's pose, team-mates included
 
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "t": self.capture_time,
-            "pose": [_r(v) for v in self.pose],
-            "ball": [_r(v) for v in self.ball],
-            "robots": [[_r(v) for v in r] for r in self.robots],
-        }
+    def to_dict(self) -> list[float]:
+        out = [self.capture_time, *(_r(v) for v in self.pose), *(_r(v) for v in self.ball)]
+        for r in self.robots:
+            out += (_r(v) for v in r)
+        return out
 
     @staticmethod
     def from_dict(d: Any) -> CameraTruth:
-        d = _d(d, "camera")
-        robots = d.get("robots")
-        if not isinstance(robots, list) or len(robots) > 40:
-            raise ValueError("camera.robots: expected a list of at most 40 poses")
-        return CameraTruth(
-            capture_time=_f(d.get("t"), "camera.t"),
-            pose=_vec(d.get("pose"), 3, "camera.pose"),  # type: ignore[arg-type]
-            ball=_vec(d.get("ball"), 3, "camera.ball"),  # type: ignore[arg-type]
-            robots=tuple(_vec(r, 3, "camera.robots[]") for r in robots),  # type: ignore[misc]
-        )
+        if type(d) is not list or len(d) < 7 or (len(d) - 7) % 3 or len(d) > 7 + 3 * MAX_CAMERA_ROBOTS:
+            raise ValueError(f"camera: expected a list of 7 + 3 k numbers, k <= {MAX_CAMERA_ROBOTS}")
+        v = _vec(d, len(d), "camera")
+        it = iter(v[7:])
+        return CameraTruth(v[0], v[1:4], v[4:7], tuple(zip(it, it, it)))  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
@@ -158,6 +150,9 @@ class SensorFrame:
     `time` is the simulation time at which the frame was sent; the encoder readings were sampled
     at `encoder_time` and the camera truth at `camera.capture_time` (both earlier, by the
     configured sensor latencies).
+
+    Wire form: `{"step": int, "v": [time, enc_t, 3 wheel angles, 3 speeds, 3 currents,
+    3 voltages], "cam": CameraTruth wire form or null}` (flat lists: cheap to check).
     """
 
     step: int
@@ -172,27 +167,28 @@ class SensorFrame:
     def to_dict(self) -> dict[str, Any]:
         return {
             "step": self.step,
-            "time": self.time,
-            "enc_t": self.encoder_time,
-            "angle": [round(v, 6) for v in self.wheel_angle],
-            "speed": [_r(v) for v in self.wheel_speed],
-            "current": [_r(v) for v in self.current],
-            "voltage": [_r(v) for v in self.voltage],
-            "camera": self.camera.to_dict() if self.camera is not None else None,
+            "v": [
+                self.time,
+                self.encoder_time,
+                *(round(v, 6) for v in self.wheel_angle),
+                *(_r(v) for v in self.wheel_speed),
+                *(_r(v) for v in self.current),
+                *(_r(v) for v in self.voltage),
+            ],
+            "cam": self.camera.to_dict() if self.camera is not None else None,
         }
 
     @staticmethod
     def from_dict(d: Any) -> SensorFrame:
-        d = _d(d, "sensor frame")
-        cam = d.get("camera")
+        if type(d) is not dict:
+            raise ValueError("sensor frame: expected an object")
+        step = d.get("step")
+        if type(step) is not int:
+            raise ValueError("step: expected an integer")
+        v = _vec(d.get("v"), 14, "v")
+        cam = d.get("cam")
         return SensorFrame(
-            step=_i(d.get("step"), "step"),
-            time=_f(d.get("time"), "time"),
-            encoder_time=_f(d.get("enc_t"), "enc_t"),
-            wheel_angle=_vec(d.get("angle"), 3, "angle"),  # type: ignore[arg-type]
-            wheel_speed=_vec(d.get("speed"), 3, "speed"),  # type: ignore[arg-type]
-            current=_vec(d.get("current"), 3, "current"),  # type: ignore[arg-type]
-            voltage=_vec(d.get("voltage"), 3, "voltage"),  # type: ignore[arg-type]
+            step, v[0], v[1], v[2:5], v[5:8], v[8:11], v[11:14],  # type: ignore[arg-type]
             camera=None if cam is None else CameraTruth.from_dict(cam),
         )
 

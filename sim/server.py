@@ -20,6 +20,7 @@ from __future__ import annotations
 import asyncio
 import json
 import logging
+import math
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -98,6 +99,8 @@ class SimServer:
         self.history: deque = deque(maxlen=64)  # per step: snapshot of truth for latencies
         self._waiting: asyncio.Future | None = None  # lock-step: resolved when every robot answered
         self.timeouts = 0
+        # steps the simulator may run ahead of the slowest robot (see `_needed_step`)
+        self.lookahead = max(0, min(cfg.sim.lockstep_lookahead, math.ceil(cfg.sim.actuator_latency_s / self.dt - 1e-6)))
         self.ball_path = 0.0
         self.robot_path = np.zeros(len(self.slots))
         self.wall_start = 0.0
@@ -127,12 +130,30 @@ class SimServer:
             return  # hello
         slot.commands_received += 1
         rc = RobotCommand(mode=cmd.mode, wheels=cmd.wheels, kick=cmd.kick, kick_speed=cmd.kick_speed, dribbler=cmd.dribbler)
-        slot.commands.append((self.t + self.cfg.sim.actuator_latency_s, rc))
+        if self.mode == "lockstep":
+            # the robot took no simulated time to answer frame `step`: the command acts one
+            # actuator latency after that frame, however late (in wall time) it arrived
+            apply_at = min(cmd.step, self.step) * self.dt + self.cfg.sim.actuator_latency_s
+            slot.commands.append((apply_at, rc))
+            if len(slot.commands) > 1 and slot.commands[-2][0] > apply_at:  # reordered on the way
+                slot.commands = deque(sorted(slot.commands, key=lambda c: c[0]))
+        else:
+            slot.commands.append((self.t + self.cfg.sim.actuator_latency_s, rc))
         if cmd.step > slot.answered_step:
             slot.answered_step = cmd.step
         if self.mode == "lockstep" and self._waiting is not None and not self._waiting.done():
-            if all(s.answered_step >= self.step for s in self.slots if s.addr is not None):
+            if self._all_answered(self._needed_step()):
                 self._waiting.set_result(None)
+
+    def _needed_step(self) -> int:
+        """Lock-step: the newest frame whose answers the next step may apply. A command answering
+        frame k acts from the first step at or after t_k + actuator latency, so the step from t_s
+        needs only the answers up to frame s - ceil(latency / dt); the simulator computes that many steps while the robots think (pipelining;
+        the game is the same as with no lookahead, since no command acts earlier than it would)."""
+        return self.step - self.lookahead
+
+    def _all_answered(self, step: int) -> bool:
+        return all(s.answered_step >= step for s in self.slots if s.addr is not None)
 
     def on_subscribe(self, payload: object, addr: Address) -> None:
         self.subscribers[addr] = time.monotonic()
@@ -196,39 +217,33 @@ class SimServer:
         second = self.referee.second_half
         enabled = self.physics.enabled
         b = cam["ball"]
+        cam_t, enc_t = float(cam["t"]), float(enc["t"])
         by_sign = {}
         for sign in (1.0, -1.0):
             p = cam["pose"].copy()
             if sign < 0:
                 p[:, :2] *= -1.0
                 p[:, 2] = (p[:, 2] + 2.0 * np.pi) % (2.0 * np.pi) - np.pi
-            ball = [round(sign * float(b[0]), 4), round(sign * float(b[1]), 4), round(float(b[2]) + BALL.radius, 4)]
-            by_sign[sign] = (np.round(p, 4).tolist(), ball)
-        angle = np.round(enc["angle"], 6).tolist()
-        speed = np.round(enc["speed"], 4).tolist()
-        current = np.round(enc["current"], 4).tolist()
-        voltage = np.round(enc["voltage"], 4).tolist()
-        cam_t, enc_t = float(cam["t"]), float(enc["t"])
+            poses = np.round(p, 4).tolist()
+            head = [round(sign * float(b[0]), 4), round(sign * float(b[1]), 4), round(float(b[2]) + BALL.radius, 4)]
+            flat: list[float] = []  # every enabled robot's pose, and where robot i's starts in it
+            at = {}
+            for j, pj in enumerate(poses):
+                if enabled[j]:
+                    at[j] = len(flat)
+                    flat += pj
+            by_sign[sign] = (poses, head, flat, at)
+        readings = np.concatenate(
+            (np.round(enc["angle"], 6), np.round(enc["speed"], 4), np.round(enc["current"], 4), np.round(enc["voltage"], 4)), axis=1
+        ).tolist()
         for s in self.slots:
             if s.addr is None:
                 continue
             i = s.index
-            poses, ball = by_sign[team_sign(s.team, second)]
-            frame = {
-                "step": self.step,
-                "time": self.t,
-                "enc_t": enc_t,
-                "angle": angle[i],
-                "speed": speed[i],
-                "current": current[i],
-                "voltage": voltage[i],
-                "camera": {
-                    "t": cam_t,
-                    "pose": poses[i],
-                    "ball": ball,
-                    "robots": [poses[j] for j in range(len(poses)) if j != i and enabled[j]],
-                },
-            }
+            poses, head, flat, at = by_sign[team_sign(s.team, second)]
+            k = at.get(i)
+            others = flat if k is None else flat[:k] + flat[k + 3 :]
+            frame = {"step": self.step, "v": [self.t, enc_t, *readings[i]], "cam": [cam_t, *poses[i], *head, *others]}
             self.endpoint.send_to(self.endpoint.pack(Kind.SENSOR_FRAME, frame), s.addr)
 
     def monitor_frame(self) -> MonitorFrame:
@@ -310,7 +325,7 @@ class SimServer:
                 if end_t is not None and self.t >= end_t + GRACE_S:
                     break
                 if self.mode == "lockstep":
-                    if not all(s.answered_step >= self.step for s in self.slots if s.addr is not None):
+                    if not self._all_answered(self._needed_step()):
                         self._waiting = asyncio.get_running_loop().create_future()
                         done, _ = await asyncio.wait((self._waiting,), timeout=self.cfg.sim.step_timeout_s)
                         if not done:

@@ -84,3 +84,24 @@ def test_referee_and_role_from_the_coach(agent):
     assert agent.coach.malformed == 1
     cmd = motor_commands(agent)[-1]
     assert cmd.wheels == (0.0, 0.0, 0.0)  # stopped robots stand still
+
+
+def test_stats_percentiles_match_numpy():
+    import numpy as np
+
+    from robot_agent.loop import COMPONENTS, CycleStats, _percentile
+
+    rng = np.random.default_rng(3)
+    xs = rng.exponential(1.0, 257).tolist()
+    for q in (0, 1, 50, 99, 100):
+        assert abs(_percentile(xs, q) - float(np.percentile(xs, q))) < 1e-12
+    assert _percentile([], 50) == 0.0 and _percentile([2.0], 99) == 2.0
+    st = CycleStats(1 / 30)
+    for i, x in enumerate(xs):
+        st.record(x / 1000.0, tuple(x / 1000.0 / len(COMPONENTS) for _ in COMPONENTS), late_s=0.05 if i == 0 else 0.0)
+    s = st.summary()
+    assert s["cycles"] == 257 and s["deadline_misses"] == 1 + sum(x > 1000 / 30 for x in xs)
+    assert abs(s["compute_ms_p99"] - float(np.percentile(xs, 99))) < 1e-3
+    assert abs(s["components_ms"]["vision"]["p50"] - float(np.percentile(xs, 50)) / len(COMPONENTS)) < 1e-3
+    m = st.message({"up_sent": 1, "up_dropped": 0, "up_retransmitted": 0, "down_delivered": 2, "down_rejected": 0})
+    assert abs(m.compute_ms_p50 - float(np.percentile(xs[-300:], 50))) < 1e-3

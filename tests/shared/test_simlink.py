@@ -20,13 +20,16 @@ def test_round_trips():
 @pytest.mark.parametrize(
     "mangle",
     [
-        lambda d: d.update(angle=[1, 2]),
-        lambda d: d.update(angle=[1, 2, "x"]),
-        lambda d: d.update(angle=[1, 2, True]),
+        lambda d: d.update(v=d["v"][:-1]),
+        lambda d: d["v"].__setitem__(3, "x"),
+        lambda d: d["v"].__setitem__(3, True),
+        lambda d: d["v"].__setitem__(3, float("nan")),
         lambda d: d.update(step="1"),
-        lambda d: d["camera"].update(robots=[[1, 2]]),
-        lambda d: d["camera"].update(robots="many"),
-        lambda d: d.update(camera=[]),
+        lambda d: d.update(step=True),
+        lambda d: d["cam"].append(1.0),
+        lambda d: d.update(cam="many"),
+        lambda d: d.update(cam=[]),
+        lambda d: d.update(cam=[0.0] * (7 + 3 * 41)),
     ],
 )
 def test_bad_frames_raise_value_error(mangle):
@@ -39,12 +42,18 @@ def test_bad_frames_raise_value_error(mangle):
 @pytest.mark.parametrize(
     "mangle",
     [
-        lambda d: d.update(team="red"),
-        lambda d: d.update(number=99),
-        lambda d: d.update(kick="volley"),
-        lambda d: d.update(kick_speed=100.0),
-        lambda d: d.update(wheels=[float("inf"), 0, 0]),
-        lambda d: d.update(dribbler="yes"),
+        lambda d: d.__setitem__(0, "red"),
+        lambda d: d.__setitem__(1, 99),
+        lambda d: d.__setitem__(1, True),
+        lambda d: d.__setitem__(2, 1.5),
+        lambda d: d.__setitem__(3, "torque"),
+        lambda d: d.__setitem__(7, "volley"),
+        lambda d: d.__setitem__(8, 100.0),
+        lambda d: d.__setitem__(4, float("inf")),
+        lambda d: d.__setitem__(5, "fast"),
+        lambda d: d.__setitem__(9, "yes"),
+        lambda d: d.pop(),
+        lambda d: d.append(0),
     ],
 )
 def test_bad_commands_raise_value_error(mangle):
@@ -52,3 +61,11 @@ def test_bad_commands_raise_value_error(mangle):
     mangle(d)
     with pytest.raises(ValueError):
         MotorCommand.from_dict(d)
+
+
+@pytest.mark.parametrize("payload", [None, 3, "frame", {"step": 1}, {"v": [0.0] * 14}, [1, 2]])
+def test_wrong_shapes_raise_value_error(payload):
+    with pytest.raises(ValueError):
+        SensorFrame.from_dict(payload)
+    with pytest.raises(ValueError):
+        MotorCommand.from_dict(payload)

@@ -99,3 +99,68 @@ async def test_frames_carry_latency_and_the_team_frame():
     # the robot accelerates only after the actuator latency
     moving = [fr for fr in blue.frames if abs(fr.wheel_speed[0]) > 1.0]
     assert moving and moving[0].time >= cfg.sim.actuator_latency_s + cfg.sim.encoder_latency_s
+
+
+class LaggingDrivers(FakeDrivers):
+    """Answers frame k only when frame k + lag has arrived, and records how far the simulator
+    ran ahead of its answers."""
+
+    def __init__(self, *a, lag, **kw):
+        super().__init__(*a, **kw)
+        self.lag, self.answered, self.ahead = lag, -1, []
+
+    def on_datagram(self, dg, addr):
+        f = SensorFrame.from_dict(dg.payload)
+        self.frames.append(f)
+        self.ahead.append(f.step - self.answered)
+        if len(self.frames) > self.lag:
+            self.answered = self.frames[-1 - self.lag].step
+            self.answer(self.answered)
+
+
+def with_lookahead(cfg, n):
+    d = cfg.model_dump()
+    d["sim"]["lockstep_lookahead"] = n
+    return TribotsConfig.model_validate(d)
+
+
+async def test_lookahead_keeps_the_game_the_same():
+    """Commands act one actuator latency after the frame they answer, so the simulator may run
+    ahead of the robots by that much: the trajectories are the same as with no lookahead."""
+    runs = []
+    for n in (0, 3):
+        server, fakes, result = await run_with_fakes(with_lookahead(config(duration=1.5), n), forward=1.5)
+        assert server.lookahead == n and result["step_timeouts"] <= 2
+        runs.append({fr.step: fr.camera.pose for fr in fakes[0].frames})
+    common = sorted(set(runs[0]) & set(runs[1]))
+    assert len(common) > 30
+    assert any(runs[0][k][0] != runs[0][common[0]][0] for k in common)  # it moved
+    assert all(runs[0][k] == runs[1][k] for k in common)
+
+
+async def test_lookahead_lets_slow_answers_through_without_stalling():
+    cfg = with_lookahead(config(duration=1.5), 3)
+    server = SimServer(cfg)
+    task = asyncio.create_task(server.run())
+    while server.endpoint.transport is None:
+        await asyncio.sleep(0.01)
+    sim_addr = server.endpoint.transport.get_extra_info("sockname")[:2]
+    key = key_bytes(cfg.sim.key)
+    fakes = [LaggingDrivers(t, 1, key, sim_addr, forward=1.0, lag=2) for t in ("blue", "yellow")]
+    trs = []
+    for f in fakes:
+        tr, _ = await open_endpoint(f, "127.0.0.1", 0)
+        trs.append(tr)
+        f.answer(-1)
+    result = await asyncio.wait_for(task, 60)
+    for tr in trs:
+        tr.close()
+    # answering two frames late costs nothing with a lookahead of three ...
+    assert result["step_timeouts"] <= 2
+    # ... and the simulator never ran more than the lookahead ahead of the newest answer
+    for f in fakes:
+        assert max(f.ahead[5:]) <= cfg.sim.lockstep_lookahead + 1
+    # a lookahead beyond the actuator latency is capped
+    d = cfg.model_dump()
+    d["sim"].update(actuator_latency_s=0.034, lockstep_lookahead=5)
+    assert SimServer(TribotsConfig.model_validate(d)).lookahead == 2
