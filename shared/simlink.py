@@ -241,15 +241,14 @@ class MonitorFrame:
             raise ValueError("robots: expected a list")
         rs = []
         for r in robots:
-            if not isinstance(r, list) or len(r) != 8:
+            if type(r) is not list or len(r) != 8:
                 raise ValueError("robots[]: expected 8 fields")
-            rs.append(
-                RobotTruth(
-                    team=_str(r[0], ("blue", "yellow"), "robots[].team"),
-                    number=_i(r[1], "robots[].number"),
-                    **{k: _f(v, k) for k, v in zip(("x", "y", "phi", "vx", "vy", "omega"), r[2:])},
-                )
-            )
+            team, number = r[0], r[1]
+            if team not in _TEAMS:
+                raise ValueError(f"robots[].team: expected blue or yellow, got {team!r}")
+            if type(number) is not int:
+                raise ValueError("robots[].number: expected an integer")
+            rs.append(RobotTruth(team, number, *_vec(r[2:], 6, "robots[]")))
         score = _d(d.get("score"), "score")
         return MonitorFrame(
             step=_i(d.get("step"), "step"),

@@ -235,8 +235,8 @@ class Physics:
             raise ValueError(f"mode: expected one of {MOTOR_MODES}, got {cmd.mode!r}")
         if cmd.kick not in KICK_KINDS:
             raise ValueError(f"kick: expected one of {KICK_KINDS}, got {cmd.kick!r}")
-        w = np.asarray(cmd.wheels, dtype=float)
-        if w.shape != (3,) or not np.all(np.isfinite(w)):
+        w = cmd.wheels
+        if len(w) != 3 or not all(map(math.isfinite, w)):
             raise ValueError("wheels: expected 3 finite numbers")
         speed = cmd.mode == "speed"
         if speed != bool(self._speed_mode[i]):
@@ -246,7 +246,7 @@ class Physics:
             self._setpoint[i] = w
         else:
             vm = self.motor.v_max
-            self._vcmd[i] = np.minimum(np.maximum(w, -vm), vm)
+            self._vcmd[i] = [min(max(float(v), -vm), vm) for v in w]
         self._dribbler[i] = bool(cmd.dribbler)
         if cmd.kick != "none":
             ks = min(max(float(cmd.kick_speed), 0.0), self.robot.max_kick_speed)

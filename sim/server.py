@@ -263,11 +263,28 @@ class SimServer:
             phase=self.referee.phase,
         )
 
+    def monitor_wire(self) -> dict:
+        """The wire form of `monitor_frame().to_dict()`, rounded for all robots at once."""
+        p = self.physics
+        rows = np.round(np.concatenate((p.pose, p.vel), axis=1), 4).tolist()
+        b = p.ball_pos
+        ball = np.round([b[0], b[1], b[2] + BALL.radius, *p.ball_vel], 4).tolist()
+        return {
+            "step": self.step,
+            "time": self.t,
+            "ball": ball,
+            "robots": [[s.team, s.number, *rows[s.index]] for s in self.slots],
+            "score": dict(self.referee.score),
+            "second_half": self.referee.second_half,
+            "referee": self.referee.last_command,
+            "phase": self.referee.phase,
+        }
+
     def _send_monitor(self) -> None:
         if not self.subscribers:
             return
         try:
-            data = self.endpoint.pack(Kind.MONITOR_FRAME, self.monitor_frame().to_dict())
+            data = self.endpoint.pack(Kind.MONITOR_FRAME, self.monitor_wire())
         except WireError as e:  # a field too crowded for one datagram: skip this frame
             log.warning("monitor frame not sent: %s", e)
             return

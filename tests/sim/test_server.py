@@ -164,3 +164,17 @@ async def test_lookahead_lets_slow_answers_through_without_stalling():
     d = cfg.model_dump()
     d["sim"].update(actuator_latency_s=0.034, lockstep_lookahead=5)
     assert SimServer(TribotsConfig.model_validate(d)).lookahead == 2
+
+
+def test_monitor_wire_form_is_the_frame_rounded():
+    from shared.simlink import MonitorFrame
+
+    server = SimServer(config())
+    server.physics.place_ball(1.23456, -2.5, 0.3, 1.0, 0.5, 2.0)
+    for _ in range(3):
+        server.advance()
+    wire = server.monitor_wire()
+    assert wire == server.monitor_frame().to_dict()
+    back = MonitorFrame.from_dict(wire)
+    assert back.ball[0] == pytest.approx(server.physics.ball_pos[0], abs=1e-4)
+    assert [(r.team, r.number) for r in back.robots] == [("blue", 1), ("yellow", 1)]
