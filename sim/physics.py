@@ -99,7 +99,7 @@ class MotorParams:
 
 @dataclass(frozen=True)
 class PhysicsParams:
-    substeps: int = 6  # a frame (1/30 s) is split into this many integration steps
+    substeps: int = 4  # a frame (1/30 s) is split into this many integration steps
     gravity: float = 9.81
     # --- robots
     traction_mu: float = 0.6  # wheel-carpet friction coefficient

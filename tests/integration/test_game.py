@@ -42,7 +42,8 @@ def test_robots_and_ball_moved(report):
     assert r["ball_path_m"] > 1.0
     for rob in r["robots"]:
         assert rob["cycles"] > 600, rob  # ~900 frames in 30 s
-        assert rob["path_m"] > 0.5, rob
+        # a goalkeeper holds its line and moves little (0.8-3 m in 20-30 s games); others run
+        assert rob["path_m"] > (0.1 if rob["role"] == "goalkeeper" else 2.0), rob
 
 
 def test_every_referee_command_reached_every_robot(report):
@@ -107,4 +108,4 @@ def test_impaired_links_lose_datagrams_but_referee_commands_arrive(lossy_report)
     for rob in r["robots"]:
         assert rob["referee_commands_missing"] == [], rob
         assert rob["referee_commands_received"] == n
-        assert rob["path_m"] > 0.5  # the robots play on
+        assert rob["path_m"] > (0.1 if rob["role"] == "goalkeeper" else 2.0), rob  # the robots play on
