@@ -5,7 +5,11 @@
    p50/p99, the share of cycles that missed the 33 ms deadline, and for each kind of process its
    CPU share (CPU seconds per wall second, summed over processes of that kind) and peak resident
    memory, and the peak of all processes together.
-2. The same game in lock-step mode: simulated seconds per wall second (the speed-up).
+2. The same game in lock-step mode, `--lockstep-runs` times: simulated seconds per wall second
+   (the speed-up) of each run, their median and best, and CPU milliseconds per simulated step of
+   each kind of process. On a shared machine the speed of a core varies from second to second;
+   `machine_reference_s` (CPU seconds of a fixed pure-Python loop, min of three, taken before
+   and after each run) says how fast this machine was meanwhile.
 
 Goals (issue 2): < 1 % deadline misses, < 1.5 GiB resident for all processes, >= 10x in
 lock-step.
@@ -106,16 +110,42 @@ def run_loop_bench(a: argparse.Namespace) -> dict[str, Any]:
     }
     if not a.no_lockstep:
         d["game"].update(mode="lockstep", duration_s=a.lockstep_duration or a.duration)
-        ls_report, ls_proc = _run(TribotsConfig.model_validate(d), headless=True, sample=False)
+        runs = []
+        for _ in range(max(1, a.lockstep_runs)):
+            ref0 = machine_reference()
+            ls_report, ls_proc = _run(TribotsConfig.model_validate(d), headless=True, sample=False)
+            ref1 = machine_reference()
+            runs.append(
+                {
+                    "simulated_s": ls_report["duration_s"],
+                    "wall_s": ls_report["wall_s"],
+                    "speedup": ls_report["speedup"],
+                    "step_timeouts": ls_report["step_timeouts"],
+                    "score": ls_report["score"],
+                    "cpu_ms_per_step": ls_report.get("cpu_ms_per_step"),
+                    "machine_reference_s": [ref0, ref1],
+                    "processes": ls_proc,
+                }
+            )
+        speeds = [r["speedup"] for r in runs if r["speedup"]]
         result["lockstep"] = {
-            "simulated_s": ls_report["duration_s"],
-            "wall_s": ls_report["wall_s"],
-            "speedup": ls_report["speedup"],
-            "step_timeouts": ls_report["step_timeouts"],
-            "score": ls_report["score"],
-            "processes": ls_proc,
+            "speedup_median": round(float(np.median(speeds)), 2) if speeds else None,
+            "speedup_best": max(speeds) if speeds else None,
+            "runs": runs,
         }
     return result
+
+
+def machine_reference() -> float:
+    """CPU seconds of a fixed pure-Python loop (min of three): how fast a core is right now."""
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.process_time()
+        acc = 0
+        for i in range(1_000_000):
+            acc += i * i % 7
+        best = min(best, time.process_time() - t0)
+    return round(best, 4)
 
 
 def _mean(xs: list[float | None]) -> float | None:

@@ -99,6 +99,7 @@ class CoachServer:
         self.dashboard = dashboard
         self.monitor = MonitorEndpoint(self, key_bytes(cfg.sim.key)) if use_sim else None
         self.truth: deque[MonitorFrame] = deque(maxlen=400)
+        self.cpu_at_first_truth: float | None = None  # CPU seconds used when the game began
         self.truth_times: deque[float] = deque(maxlen=400)
         refbox = self.tc.refbox or f"{cfg.sim.host}:{cfg.sim.refbox_port}"
         host, _, port = refbox.rpartition(":")
@@ -275,6 +276,8 @@ class CoachServer:
 
     # -- truth -------------------------------------------------------------------------------------
     def on_monitor(self, f: MonitorFrame) -> None:
+        if self.cpu_at_first_truth is None:
+            self.cpu_at_first_truth = time.process_time()
         if self.truth and f.time <= self.truth[-1].time:
             return
         self.truth.append(f)
@@ -491,6 +494,7 @@ class CoachServer:
             "refbox": {"connections": self.refbox.connections, "rejected": self.refbox.rejected, "worldstates_sent": self.refbox.worldstates_sent},
             "rejected": {"total": self.link.rejected.total, "by_reason": self.link.rejected.by_reason},
             "role_epochs": self.roles.epoch,
+            "cpu_s_playing": round(time.process_time() - self.cpu_at_first_truth, 3) if self.cpu_at_first_truth is not None else None,
             "robots": robots,
         }
 

@@ -111,6 +111,7 @@ def build_parser() -> argparse.ArgumentParser:
     bl.add_argument("--json", action="store_true", help="print only the JSON")
     bl.add_argument("--lockstep-duration", type=float, default=None, help="simulated seconds of the lock-step run (default: --duration)")
     bl.add_argument("--no-lockstep", action="store_true", help="skip the lock-step speed measurement")
+    bl.add_argument("--lockstep-runs", type=int, default=3, help="lock-step games to run (a shared machine's speed varies)")
 
     sub.add_parser("config", help="print the default configuration as TOML")
     return ap

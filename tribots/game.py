@@ -183,6 +183,14 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
                 "dropped_by_impairment": down.get("dropped_by_impairment", 0),
                 "rejected": rd.get("rejected", 0), "retransmitted": down.get("retransmitted", 0),
             })
+    steps = sim.get("steps") or 0
+    robot_cpu = [(_read(run_dir / f"robot-{t}-{n}.json") or {}).get("cpu_s_playing") for t in TEAMS for n in range(1, cfg.game.team_size + 1)]
+    robot_cpu = [c for c in robot_cpu if c is not None]
+    coach_cpu = [c for c in (coaches[t].get("cpu_s_playing") for t in TEAMS) if c is not None]
+
+    def per_step(xs: list[float]) -> float | None:
+        return round(1000.0 * sum(xs) / steps, 3) if steps and xs else None
+
     return {
         "score": sim.get("score", {"blue": 0, "yellow": 0}),
         "duration_s": sim.get("duration_s", 0.0),
@@ -192,6 +200,12 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
         "wall_s": sim.get("wall_s"),
         "speedup": sim.get("speedup"),
         "step_timeouts": sim.get("step_timeouts"),
+        # CPU milliseconds per simulated step while the game ran, summed over processes of a kind
+        "cpu_ms_per_step": {
+            "sim": per_step([sim["cpu_s_playing"]] if sim.get("cpu_s_playing") is not None else []),
+            "robots": per_step(robot_cpu),
+            "coaches": per_step(coach_cpu),
+        },
         "ball_path_m": sim.get("ball_path_m"),
         "referee_commands": sim.get("referee_commands", []),
         "robots": robots,

@@ -79,6 +79,8 @@ def test_beliefs_were_measured_against_truth(report):
 def test_the_game_ran_faster_than_real_time(report):
     r, _, _ = report
     assert r["speedup"] > 1.0
+    cpu = r["cpu_ms_per_step"]
+    assert all(cpu[k] is not None and cpu[k] > 0.0 for k in ("sim", "robots", "coaches")), cpu
 
 
 @pytest.fixture(scope="module")

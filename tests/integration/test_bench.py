@@ -1,0 +1,27 @@
+"""`tribots bench loop` end to end on a small game: it prints one JSON object with the figures."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.integration
+
+
+def test_bench_loop_prints_its_figures():
+    proc = subprocess.run(
+        [sys.executable, "-m", "tribots.cli", "bench", "loop", "--duration", "4", "--team-size", "1", "--lockstep-runs", "2", "--json"],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    r = json.loads(proc.stdout)
+    rt = r["realtime"]
+    assert rt["cycles"] > 60 and 0.0 <= rt["deadline_miss_share"] <= 1.0
+    assert rt["processes"]["kinds"]["robot"]["processes"] == 2 and rt["processes"]["total_peak_rss_mib"] > 0
+    ls = r["lockstep"]
+    assert len(ls["runs"]) == 2 and ls["speedup_best"] >= ls["speedup_median"] > 1.0
+    for run in ls["runs"]:
+        assert run["simulated_s"] == pytest.approx(4.0, abs=0.1)
+        assert all(v > 0 for v in run["machine_reference_s"])
+        assert run["cpu_ms_per_step"]["robots"] > 0
