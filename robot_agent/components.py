@@ -14,9 +14,11 @@ from typing import Any
 REGISTRY: dict[str, dict[str, str]] = {
     "camera": {
         "detections": "robot_agent.drivers.camera_model:DetectionCamera",
+        "omni": "robot_agent.drivers.omni_camera:OmniCamera",
     },
     "vision": {
         "detections": "robot_agent.vision.detections:DetectionVision",
+        "omni": "robot_agent.vision.omni:OmniVision",
     },
     "world_model": {
         "simple": "robot_agent.world_model.simple:SimpleWorldModel",

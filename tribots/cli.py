@@ -7,6 +7,9 @@
                    [--refbox HOST:PORT] [--no-sim] [--no-dashboard]
     tribots robot  --team blue|yellow --number K [--config FILE] [--coach HOST:PORT] [--sim HOST:PORT]
     tribots bench loop [--duration S] [--json]
+    tribots bench vision|localization|ball|stuck [--seed N] [--json] ...
+    tribots calibrate [--out FILE] [--seed N] [--images N]
+    tribots plot localization-error|velocity [--out PNG] [--seed N]
     tribots config       (print the default configuration as TOML)
 """
 
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import importlib
 import json
 import logging
 import os
@@ -53,7 +57,7 @@ def _impairment_flags(p: argparse.ArgumentParser) -> None:
     g.add_argument("--duplicate", type=float)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="tribots", description="Brainstormers Tribots: robots, coach, simulator, dashboard")
     sub = ap.add_subparsers(dest="cmd", required=True)
 
@@ -113,8 +117,37 @@ def build_parser() -> argparse.ArgumentParser:
     bl.add_argument("--no-lockstep", action="store_true", help="skip the lock-step speed measurement")
     bl.add_argument("--lockstep-runs", type=int, default=3, help="lock-step games to run (a shared machine's speed varies)")
 
+    wanted = argv if argv is not None else sys.argv[1:]
+    for name, (module, _, text) in BENCHES.items():
+        sp = bsub.add_parser(name, help=text)
+        if "bench" in wanted and name in wanted:  # import a benchmark only when it runs
+            importlib.import_module(module).add_arguments(sp)
+
+    c = sub.add_parser("calibrate", help="calibrate the mirror model from pictures of known markers")
+    c.add_argument("--out", help="calibration file to write (default: the one the vision loads)")
+    c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--images", type=int, default=4)
+
+    pl = sub.add_parser("plot", help="pictures of the paper's figures (PNG)")
+    pl.add_argument("what", choices=sorted(PLOTS))
+    pl.add_argument("--out", help="PNG to write (default: <what>.png)")
+    pl.add_argument("--seed", type=int, default=0)
+
     sub.add_parser("config", help="print the default configuration as TOML")
     return ap
+
+
+# benchmark name -> (module, function, help); each module has add_arguments(parser)
+BENCHES = {
+    "vision": ("bench.vision", "run_vision_bench", "omnidirectional camera and image pipeline against truth"),
+    "localization": ("bench.localization", "run_localization_bench", "self-localization accuracy, speed and relocalization"),
+    "ball": ("bench.ball", "run_ball_bench", "ball velocity after kicks, 3D ball with and without monocular observations"),
+    "stuck": ("bench.stuck", "run_stuck_bench", "stuck detection on scripted pushes"),
+}
+PLOTS = {
+    "localization-error": ("bench.plot_localization", "plot_localization_error"),
+    "velocity": ("bench.plot_velocity", "plot_velocity"),
+}
 
 
 def apply_flags(cfg: TribotsConfig, a: argparse.Namespace) -> TribotsConfig:
@@ -180,15 +213,34 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _main(argv: list[str] | None = None) -> int:
-    a = build_parser().parse_args(argv)
+    a = build_parser(argv).parse_args(argv)
     if a.cmd == "config":
         print(dump_toml(TribotsConfig()))
         return 0
     if a.cmd == "bench":
-        from bench.loop import run_loop_bench
+        if a.bench == "loop":
+            from bench.loop import run_loop_bench
 
-        result = run_loop_bench(a)
-        print(json.dumps(result, indent=None if a.json else 1))
+            result = run_loop_bench(a)
+        else:
+            module, fn, _ = BENCHES[a.bench]
+            result = getattr(importlib.import_module(module), fn)(a)
+        print(json.dumps(result, indent=None if getattr(a, "json", False) else 1))
+        return 0
+    if a.cmd == "calibrate":
+        from robot_agent.vision.calibration import run_calibration
+
+        try:
+            report = run_calibration(a.out, seed=a.seed, images=a.images)
+        except ValueError as e:
+            print(f"tribots calibrate: {e}", file=sys.stderr)
+            return 1
+        print(json.dumps(report, indent=1))
+        return 0
+    if a.cmd == "plot":
+        module, fn = PLOTS[a.what]
+        out = a.out or f"{a.what}.png"
+        print(json.dumps(getattr(importlib.import_module(module), fn)(out, seed=a.seed), indent=1, default=str))
         return 0
     try:
         cfg = apply_flags(load(a.config), a)

@@ -25,3 +25,19 @@ def test_bench_loop_prints_its_figures():
         assert run["simulated_s"] == pytest.approx(4.0, abs=0.1)
         assert all(v > 0 for v in run["machine_reference_s"])
         assert run["cpu_ms_per_step"]["robots"] > 0
+
+
+def test_bench_vision_and_calibrate_run(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "tribots.cli", "bench", "vision", "--scenes", "12", "--json"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    r = json.loads(proc.stdout)
+    assert r["frame_ms_p50"] > 0 and r["render_ms_p50"] > 0 and len(r["ball_by_distance"]) == 7
+    assert r["line_points_per_image_mean"] > 20 and r["line_point_error_m_median"] < 0.05
+    out = tmp_path / "mirror.json"
+    proc = subprocess.run([sys.executable, "-m", "tribots.cli", "calibrate", "--out", str(out), "--images", "2"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    rep = json.loads(proc.stdout)
+    assert rep["matched"] == rep["markers"] and rep["residual_px_rms"] < 0.5
+    from robot_agent.vision.mirror import MirrorModel
+
+    assert abs(MirrorModel.load(out).cx - 323.4) < 0.5

@@ -1,0 +1,355 @@
+"""The simulated omnidirectional camera (paper 4.1, Figure 6): renders the 640 x 480 BGR image the
+robot's catadioptric camera would capture, from the camera truth the simulator sends. It lives
+in the drivers, the only place that sees truth; the vision gets nothing but the image.
+
+What is drawn: green carpet with white lines of MSL width (12.5 cm) and the border area, the
+walls beyond; the orange 22 cm ball where a sphere at its height appears through the mirror;
+black robots that hide everything behind them (they are taller than the camera); the goals
+(grey nets, white posts); the robot's own body and the mirror mount's struts (dead angles);
+mixed light (a sunlit patch on the field, baked into the carpet), a brightness and white-balance
+drift from frame to frame, and sensor noise.
+
+How it stays cheap (about 1-2 ms a frame here): everything that depends only on the mirror is
+precomputed. The field is a top-down texture, once at 1.25 cm and once at 5 cm per texel; each
+frame two affine warps cut robot-centred squares out of them (near: +-2.5 m at 1 cm, far:
++-12.5 m at 5 cm) into one buffer, and one `cv2.remap` with fixed maps (pixel -> floor point of
+the true mirror, in fixed point) turns the buffer into the omnidirectional image. The robots,
+goals and the ball are then filled polygons and ellipses in image space, farthest first.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from robot_agent.interfaces import CameraImage
+from robot_agent.vision.mirror import HEIGHT, TRUE_MIRROR, WIDTH, MirrorModel
+from shared.geometry import BALL, FIELD, ROBOT, FieldGeometry
+from shared.simlink import CameraTruth
+
+# colours, BGR
+CARPET = (40, 140, 50)
+LINE = (235, 235, 235)
+WALL = (95, 90, 85)
+BALL_BGR = (20, 105, 235)
+ROBOT_BGR = (28, 28, 30)
+NET = (150, 150, 150)
+POST = (225, 225, 225)
+
+
+@dataclass(frozen=True)
+class OmniCameraParams:
+    mirror: MirrorModel = TRUE_MIRROR
+    strut_angles: tuple[float, ...] = (math.radians(60.0), math.radians(180.0), math.radians(300.0))
+    strut_width: float = math.radians(4.0)
+    noise_sigma: float = 4.0  # grey levels of sensor noise
+    brightness_range: tuple[float, float] = (0.7, 1.25)  # global gain drifts within this
+    white_balance_range: float = 0.12  # per-channel gains drift within 1 +- this
+    drift_per_frame: float = 0.01  # random-walk step of the gains per frame
+    sun: tuple[float, float, float, float] = (-3.0, 4.0, 3.5, 0.45)  # sunlit patch: x, y, radius, extra brightness
+    texture_res_near: float = 0.0125  # m per texel
+    texture_res_far: float = 0.0625
+    near_half: float = 2.5  # m: the near crop covers +-near_half at near_res
+    near_res: float = 0.0125
+    far_half: float = 12.5
+    far_res: float = 0.0625
+    robot_radius: float = ROBOT.radius
+    robot_shade: int = 12  # grey-level variation of robot bodies
+    field: FieldGeometry = field(default=FIELD)
+
+
+@dataclass(frozen=True, eq=False)
+class OmniImage(CameraImage):
+    """A rendered omnidirectional frame: `bgr` (480, 640, 3) uint8, read-only."""
+
+    capture_time: float
+    bgr: np.ndarray
+
+
+def field_texture(fg: FieldGeometry, res: float, sun: tuple[float, float, float, float], extra: float = 2.5) -> tuple[np.ndarray, float, float]:
+    """Top-down BGR image of the field (+x right, +y up) at `res` m per texel, with the
+    sunlit patch baked in; returns (image, x of column 0's left edge, y of row 0's top edge)."""
+    hl, hw = fg.half_length + fg.border + extra, fg.half_width + fg.border + extra
+    w, h = int(math.ceil(2 * hl / res)), int(math.ceil(2 * hw / res))
+    img = np.empty((h, w, 3), np.uint8)
+    img[:] = WALL
+    s = 1.0 / res
+
+    def px(x: float, y: float) -> tuple[int, int]:  # fixed point (4 fractional bits)
+        return int(round(((x + hl) * s - 0.5) * 16)), int(round(((hw - y) * s - 0.5) * 16))
+
+    b = fg.border
+    cv2.rectangle(img, px(-fg.half_length - b, fg.half_width + b), px(fg.half_length + b, -fg.half_width - b), CARPET, -1, cv2.LINE_8, 4)
+    lw = max(1, int(round(fg.line_width * s)))
+    segs, arcs = fg.lines()
+    for sg in segs:
+        cv2.line(img, px(sg.x0, sg.y0), px(sg.x1, sg.y1), LINE, lw, cv2.LINE_AA, 4)
+    for a in arcs:
+        n = max(8, int(abs(a.a1 - a.a0) * a.r / 0.05))
+        t = np.linspace(a.a0, a.a1, n)
+        pts = np.array([px(a.cx + a.r * math.cos(v), a.cy + a.r * math.sin(v)) for v in t], np.int32)
+        cv2.polylines(img, [pts], False, LINE, lw, cv2.LINE_AA, 4)
+    # goal floors (inside the nets)
+    for sgn in (-1.0, 1.0):
+        x0, x1 = sgn * fg.half_length, sgn * (fg.half_length + fg.goal_depth)
+        cv2.rectangle(img, px(min(x0, x1), fg.goal_width / 2), px(max(x0, x1), -fg.goal_width / 2), (60, 110, 60), -1, cv2.LINE_8, 4)
+    # mixed light: a sunlit patch, warmer and brighter
+    sx, sy, sr, gain = sun
+    xs = (np.arange(w) + 0.5) * res - hl
+    ys = hw - (np.arange(h) + 0.5) * res
+    g = 1.0 + gain * np.exp(-(((xs[None, :] - sx) ** 2 + (ys[:, None] - sy) ** 2) / (sr * sr)))
+    tint = np.array([0.92, 1.0, 1.06])  # sunlight is warmer (BGR)
+    lit = img.astype(np.float32) * (1.0 + (g[:, :, None] - 1.0) * tint[None, None, :])
+    return np.clip(lit, 0, 255).astype(np.uint8), -hl, hw
+
+
+class OmniCamera:
+    """Camera component "omni": `capture(truth) -> OmniImage`."""
+
+    def __init__(self, rng: np.random.Generator | None = None, params: OmniCameraParams | dict | None = None) -> None:
+        if isinstance(params, dict):
+            params = OmniCameraParams(**params)
+        self.params = p = params or OmniCameraParams()
+        cv2.setNumThreads(1)  # one process per robot: OpenCV's worker threads would only compete
+        self.rng = rng or np.random.default_rng(0)
+        self.mirror = m = p.mirror
+        self._tex_near, self._tx0, self._ty0 = _texture(p.field, p.texture_res_near, p.sun)
+        self._tex_far, _, _ = _texture(p.field, p.texture_res_far, p.sun)
+        nn, nf = int(round(2 * p.near_half / p.near_res)), int(round(2 * p.far_half / p.far_res))
+        if nn != nf:
+            raise ValueError("the near and far crops must have the same size in texels")
+        self._n = nn
+        self._buf = np.zeros((2 * nn, nn, 3), np.uint8)
+        # fixed maps: omni pixel -> buffer pixel (near crop rows 0..n-1, far crop rows n..2n-1)
+        # only the mirror's bounding box is remapped; the rest of the image stays black
+        self._u0, self._u1 = max(0, int(m.cx - m.rho_max) - 1), min(WIDTH, int(m.cx + m.rho_max) + 2)
+        self._v0, self._v1 = max(0, int(m.cy - m.rho_max) - 1), min(HEIGHT, int(m.cy + m.rho_max) + 2)
+        u, v = np.meshgrid(np.arange(self._u0, self._u1, dtype=np.float64), np.arange(self._v0, self._v1, dtype=np.float64))
+        rho = np.hypot(u - m.cx, v - m.cy)
+        gx, gy = m.ground(u, v)
+        inside = (rho >= m.rho_min) & (rho <= m.rho_max)
+        d = np.hypot(gx, gy)
+        near = inside & (d < p.near_half - 0.1)
+        far = inside & ~near
+        mapx = np.full(u.shape, -100.0, np.float32)
+        mapy = np.full(u.shape, -100.0, np.float32)
+        # crop pixel (c, r) <-> robot frame (x, y): x = half - (r + 0.5) res, y = half - (c + 0.5) res
+        mapx[near] = (p.near_half - gy[near]) / p.near_res - 0.5
+        mapy[near] = (p.near_half - gx[near]) / p.near_res - 0.5
+        mapx[far] = (p.far_half - gy[far]) / p.far_res - 0.5
+        mapy[far] = (p.far_half - gx[far]) / p.far_res - 0.5 + nn
+        self._map1, self._map2 = cv2.convertMaps(mapx, mapy, cv2.CV_16SC2)
+        self._struts = [self._sector(a - p.strut_width / 2, a + p.strut_width / 2, m.rho_min - 2, m.rho_max + 3) for a in p.strut_angles]
+        # sensor noise: a few fixed noise frames, split into what adds and what subtracts
+        noise = self.rng.normal(0.0, p.noise_sigma, (4, self._v1 - self._v0, self._u1 - self._u0, 3)).astype(np.float32)
+        self._noise_add = np.clip(noise, 0, 255).astype(np.uint8)
+        self._noise_sub = np.clip(-noise, 0, 255).astype(np.uint8)
+        self._gain = np.array([1.0, 1.0, 1.0])
+        self._ramp = np.arange(256, dtype=np.float64)
+        self._brightness = 1.0
+        self.frames = 0
+
+    # ------------------------------------------------------------------------------------------
+    def _sector(self, a0: float, a1: float, r0: float, r1: float, n: int = 6) -> np.ndarray:
+        """Image polygon (fixed point, 4 bits) of the annular sector between robot-frame
+        azimuths a0 < a1 and image radii r0 < r1."""
+        m = self.mirror
+        t = np.linspace(a0, a1, n)
+        ui, vi = m.ray_pixels(0.0, np.array([0.0]))  # centre
+        pts = []
+        for r in (r0, r1):
+            img = t - m.theta0
+            pu, pv = m.cx - r * np.sin(img), m.cy - r * np.cos(img)
+            pts.append(np.stack([pu, pv], axis=1))
+        poly = np.concatenate([pts[0], pts[1][::-1]])
+        return np.round(poly * 16).astype(np.int32)
+
+    def _crop_matrix(self, px: float, py: float, phi: float, half: float, res: float, tres: float) -> np.ndarray:
+        """Affine map from crop pixel (c, r) to texture pixel, for WARP_INVERSE_MAP."""
+        c, s = math.cos(phi), math.sin(phi)
+        # robot frame: xr = half - (r + .5) res, yr = half - (c + .5) res
+        # world: X = px + c xr - s yr, Y = py + s xr + c yr
+        # texture: tc = (X - tx0) / tres - .5, tr = (ty0 - Y) / tres - .5
+        k = res / tres
+        # d X / d col = s res, d X / d row = -c res; d Y / d col = -c res, d Y / d row = -s res
+        x_at0 = px + c * (half - 0.5 * res) - s * (half - 0.5 * res)
+        y_at0 = py + s * (half - 0.5 * res) + c * (half - 0.5 * res)
+        return np.array(
+            [
+                [s * k, -c * k, (x_at0 - self._tx0) / tres - 0.5],
+                [c * k, s * k, (self._ty0 - y_at0) / tres - 0.5],
+            ]
+        )
+
+    def _drift(self) -> tuple[float, float, float]:
+        p = self.params
+        step = p.drift_per_frame
+        lo, hi = p.brightness_range
+        self._brightness = float(np.clip(self._brightness * (1.0 + step * self.rng.normal()), lo, hi))
+        wb = p.white_balance_range
+        self._gain = np.clip(self._gain * (1.0 + 0.5 * step * self.rng.normal(size=3)), 1.0 - wb, 1.0 + wb)
+        g = self._brightness * self._gain
+        return float(g[0]), float(g[1]), float(g[2])
+
+    # ------------------------------------------------------------------------------------------
+    def capture(self, truth: CameraTruth) -> OmniImage:
+        return OmniImage(truth.capture_time, self.render(truth))
+
+    def render(self, truth: CameraTruth, markers: tuple[tuple[float, float], ...] = ()) -> np.ndarray:
+        """The image of `truth`; `markers`: extra balls lying on the floor at these robot-frame
+        places (the calibration scene of `tribots calibrate`)."""
+        p, m = self.params, self.mirror
+        px, py, phi = truth.pose
+        n = self._n
+        flags = cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP
+        cv2.warpAffine(self._tex_near, self._crop_matrix(px, py, phi, p.near_half, p.near_res, p.texture_res_near), (n, n),
+                       dst=self._buf[:n], flags=flags, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
+        cv2.warpAffine(self._tex_far, self._crop_matrix(px, py, phi, p.far_half, p.far_res, p.texture_res_far), (n, n),
+                       dst=self._buf[n:], flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
+        img = np.zeros((HEIGHT, WIDTH, 3), np.uint8)
+        cv2.remap(self._buf, self._map1, self._map2, cv2.INTER_LINEAR, dst=img[self._v0 : self._v1, self._u0 : self._u1],
+                  borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0))
+
+        c, s = math.cos(phi), math.sin(phi)
+
+        def rel(x: float, y: float) -> tuple[float, float]:
+            dx, dy = x - px, y - py
+            return c * dx + s * dy, -s * dx + c * dy
+
+        items: list[tuple[float, str, tuple]] = []
+        for k, (rx, ry, _) in enumerate(truth.robots):
+            x, y = rel(rx, ry)
+            d = math.hypot(x, y)
+            if 0.3 < d < m.max_distance + 1.0:
+                items.append((d, "robot", (x, y, k)))
+        bx, by, bz = truth.ball
+        x, y = rel(bx, by)
+        d = math.hypot(x, y)
+        if d > 0.05:
+            items.append((d, "ball", (x, y, bz)))
+        for mx, my in markers:
+            items.append((math.hypot(mx, my), "ball", (mx, my, BALL.radius)))
+        fg = p.field
+        for sgn in (-1.0, 1.0):
+            # the back net and the posts of each goal, as seen from here
+            xb = sgn * (fg.half_length + fg.goal_depth)
+            gy = fg.goal_width / 2.0 + fg.post_radius
+            for (ax, ay), kind in (((xb, 0.0), "net"), ((sgn * fg.half_length, gy), "post"), ((sgn * fg.half_length, -gy), "post")):
+                x, y = rel(ax, ay)
+                items.append((math.hypot(x, y), kind, (x, y, sgn)))
+        items.sort(key=lambda it: -it[0])
+        for d, kind, (x, y, extra) in items:
+            if kind == "robot":
+                shade = ROBOT_BGR[0] + int(extra * 7919) % (2 * p.robot_shade + 1) - p.robot_shade
+                self._occluder(img, x, y, p.robot_radius, (shade, shade, shade + 2))
+            elif kind == "post":
+                self._occluder(img, x, y, fg.post_radius, POST)
+            elif kind == "net":
+                self._net(img, truth, extra, rel)
+            else:
+                self._ball(img, x, y, extra)
+        for poly in self._struts:
+            cv2.fillPoly(img, [poly], (8, 8, 8), cv2.LINE_8, 4)
+        # light and the sensor
+        roi = img[self._v0 : self._v1, self._u0 : self._u1]
+        lut = np.clip(self._ramp[:, None] * np.array(self._drift())[None, :], 0, 255).astype(np.uint8)
+        cv2.LUT(roi, lut.reshape(256, 1, 3), dst=roi)
+        k = self.frames % 4
+        cv2.add(roi, self._noise_add[k], dst=roi)
+        cv2.subtract(roi, self._noise_sub[(k + 1) % 4], dst=roi)
+        self.frames += 1
+        img.setflags(write=False)
+        return img
+
+    def _occluder(self, img: np.ndarray, x: float, y: float, radius: float, colour: tuple) -> None:
+        """A vertical cylinder taller than the camera: hides the floor from its near side out."""
+        m = self.mirror
+        d = math.hypot(x, y)
+        if d <= radius + 0.05:
+            return
+        az = math.atan2(y, x) - m.theta0
+        half = math.asin(radius / d)
+        cx, cy, rmax, a, rh = m.cx, m.cy, m.rho_max, m.a, m.rho_h
+        inner, outer = [], []
+        ro = rmax + 4.0
+        r2 = radius * radius
+        for i in range(7):
+            t = -half + i * half / 3.0
+            st = d * math.sin(t)
+            near = d * math.cos(t) - math.sqrt(max(r2 - st * st, 0.0))  # the near surface
+            rho = rh * near / (a + near) if near > 0.0 else 0.0
+            if rho > rmax + 2.0:
+                rho = rmax + 2.0
+            sa, ca = math.sin(az + t), math.cos(az + t)
+            inner.append((int((cx - rho * sa) * 16.0), int((cy - rho * ca) * 16.0)))
+            outer.append((int((cx - ro * sa) * 16.0), int((cy - ro * ca) * 16.0)))
+        if rh * (d - radius) / (a + d - radius) >= rmax:
+            return
+        cv2.fillPoly(img, [np.array(inner + outer[::-1], np.int32)], colour, cv2.LINE_AA, 4)
+
+    def _net(self, img: np.ndarray, truth: CameraTruth, sgn: float, rel) -> None:
+        """The goal's back net (1 m high, taller than the camera): hides what is behind it."""
+        fg, m = self.params.field, self.mirror
+        xb = sgn * (fg.half_length + fg.goal_depth)
+        gw = fg.goal_width / 2.0 + fg.post_radius
+        ys = np.linspace(-gw, gw, 9)
+        pts = [rel(xb, y) for y in ys]
+        near = [math.hypot(x, y) for x, y in pts]
+        az = [math.atan2(y, x) for x, y in pts]
+        # seen from the front only (the net faces the field)
+        if (pts[0][0] * 0 + (truth.pose[0] - xb) * sgn) > 0:
+            return
+        rho_in = np.minimum(m.radius(np.array(near)), m.rho_max + 2)
+        if rho_in.min() >= m.rho_max:
+            return
+        ang = np.array(az) - m.theta0
+        inner = np.stack([m.cx - rho_in * np.sin(ang), m.cy - rho_in * np.cos(ang)], axis=1)
+        ro = m.rho_max + 4
+        outer = np.stack([m.cx - ro * np.sin(ang[::-1]), m.cy - ro * np.cos(ang[::-1])], axis=1)
+        poly = np.round(np.concatenate([inner, outer]) * 16).astype(np.int32)
+        cv2.fillPoly(img, [poly], NET, cv2.LINE_AA, 4)
+
+    def _ball(self, img: np.ndarray, x: float, y: float, zc: float) -> None:
+        """The ball, a sphere of radius r with its centre at height zc, through the mirror."""
+        m = self.mirror
+        r = BALL.radius
+        dh = math.hypot(x, y)
+        h = m.height
+        if zc >= h - 0.02:
+            return  # above the viewpoint: the mirror does not see it
+        dist3 = math.hypot(dh, h - zc)
+        delta = math.asin(min(1.0, r / dist3))
+        beta = math.atan2(dh, h - zc)  # from the vertical
+        b0, b1 = beta - delta, beta + delta
+        if b1 >= math.pi / 2 - 1e-3:
+            b1 = math.pi / 2 - 1e-3
+        r0 = float(m.radius(h * math.tan(max(b0, 0.0))))
+        r1 = float(m.radius(h * math.tan(b1)))
+        if r0 >= m.rho_max or r1 <= m.rho_min:
+            return
+        rc = 0.5 * (r0 + r1)
+        tang = max(0.6, rc * math.asin(min(1.0, r / max(dh, r))))
+        az = math.atan2(y, x) - m.theta0
+        cu, cv = m.cx - rc * math.sin(az), m.cy - rc * math.cos(az)
+        # OpenCV's ellipse angle: of the first axis from the image x axis, degrees
+        ang = math.degrees(math.atan2(-math.cos(az), -math.sin(az)))  # radial direction in the image
+        axes = (int(round(max(0.6, 0.5 * (r1 - r0)) * 16)), int(round(tang * 16)))
+        centre = (int(round(cu * 16)), int(round(cv * 16)))
+        cv2.ellipse(img, centre, axes, ang, 0, 360, BALL_BGR, -1, cv2.LINE_AA, 4)
+        # the lit top: a smaller, brighter spot towards the centre of the image
+        if axes[0] > 24 and axes[1] > 24:
+            hu, hv = m.cx - (rc - 0.25 * (r1 - r0)) * math.sin(az), m.cy - (rc - 0.25 * (r1 - r0)) * math.cos(az)
+            cv2.ellipse(img, (int(round(hu * 16)), int(round(hv * 16))), (axes[0] // 3, axes[1] // 3), ang, 0, 360, (70, 160, 250), -1, cv2.LINE_AA, 4)
+
+
+_TEXTURES: dict = {}
+
+
+def _texture(fg: FieldGeometry, res: float, sun: tuple) -> tuple[np.ndarray, float, float]:
+    key = (fg, res, sun)
+    if key not in _TEXTURES:
+        _TEXTURES[key] = field_texture(fg, res, sun)
+    return _TEXTURES[key]

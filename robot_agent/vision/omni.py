@@ -1,0 +1,333 @@
+"""The paper's image pipeline for the omnidirectional camera (4.1): colour classes in HSI space,
+adaptive exposure and white balance, white line points along radial scan lines, the ball and the
+obstacles, each projected to robocentric ground coordinates through the calibrated mirror model.
+
+Per frame (about 1 ms here):
+1. Samples along `rays` radial scan lines, one per image pixel of radius (precomputed flat
+   indices into the image); the scan lines skip the dead angles of the mirror mount, and start
+   just after one, so that no blob is cut by the seam of the polar grid.
+2. Auto white balance and exposure: the mean colour of the samples classified as carpet is
+   compared with the carpet's reference colour; per-channel gains follow it smoothly.
+3. Colour classes from a lookup table over 32 x 32 x 32 colour cells, computed in HSI space
+   for the current gains (rebuilt when the gains have moved by more than a few per cent):
+   carpet (green), line (white), ball (orange), obstacle (black), other.
+4. Line points: runs of white along a scan line with carpet on both sides, no longer than a
+   line of MSL width crossed obliquely at that distance; the point is the run's centre.
+5. Ball: connected orange regions on the (scan line x radius) grid. A ball on the floor seen
+   at viewing angles beta_near..beta_far from the vertical has its centre at
+   beta_c = (beta_near + beta_far) / 2, so D = (height - r) tan(beta_c). Heuristics on shape
+   and size (radial and angular extent against what a 22 cm ball at that distance gives), the
+   position relative to obstacles (not inside one) and consistency with the last frame remove
+   false balls; a ball in the air looks too long radially and is flagged with lower confidence.
+6. Obstacles: connected black regions that reach the rim of the mirror (robots are taller than
+   the camera and hide everything behind them); the near edge gives the distance, the angular
+   extent the width.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from robot_agent.interfaces import BallObservation, CameraImage, ObstacleObservation, Vision, VisualObservation
+from robot_agent.vision.mirror import HEIGHT, WIDTH, MirrorModel, calibrated_mirror
+from shared.geometry import BALL, FIELD, ROBOT
+
+GREEN, WHITE, ORANGE, BLACK, OTHER = 1, 2, 3, 4, 0
+CLASS_NAMES = {GREEN: "carpet", WHITE: "line", ORANGE: "ball", BLACK: "obstacle", OTHER: "other"}
+
+
+@dataclass(frozen=True)
+class OmniVisionParams:
+    rays: int = 120
+    strut_angles: tuple[float, ...] = (math.radians(60.0), math.radians(180.0), math.radians(300.0))
+    strut_margin: float = math.radians(3.5)  # half width of the dead angle, with a margin
+    rho_start: float = 4.0  # px beyond the mirror's inner radius where scanning starts
+    rho_stop: float = 3.0  # px before its rim
+    # HSI classes (on white-balanced colours, 0..255 intensity, hue in degrees)
+    black_max_intensity: float = 60.0
+    white_max_saturation: float = 0.22
+    white_min_intensity: float = 165.0
+    orange_hue: tuple[float, float] = (4.0, 42.0)
+    orange_min_saturation: float = 0.55
+    orange_min_intensity: float = 55.0
+    green_hue: tuple[float, float] = (75.0, 170.0)
+    green_min_saturation: float = 0.25
+    # adaptive exposure and white balance
+    carpet_reference: tuple[float, float, float] = (40.0, 140.0, 50.0)  # BGR the carpet should have
+    gain_smoothing: float = 0.2
+    lut_rebuild: float = 0.03  # rebuild the table when a gain moved by more than this share
+    gain_limits: tuple[float, float] = (0.5, 2.0)
+    # line points
+    line_width: float = FIELD.line_width
+    line_max_obliquity: float = 3.0  # runs up to this many times the perpendicular width
+    line_max_distance: float = 7.0  # m
+    # ball
+    ball_radius: float = BALL.radius
+    ball_size_tolerance: tuple[float, float] = (0.35, 2.2)  # radial extent / expected
+    ball_angular_tolerance: tuple[float, float] = (0.3, 2.5)  # pixel area / expected
+    ball_max_distance: float = 7.0
+    ball_in_obstacle: float = 0.8  # drop balls closer than this * width / 2 to an obstacle centre
+    track_gate: float = 1.0  # m: a ball this close to last frame's is the same ball
+    track_memory: float = 0.5  # s
+    jump_confidence: float = 0.5
+    # obstacles
+    obstacle_min_rays: int = 2
+    obstacle_rim_margin: int = 4  # samples: a robot's blob reaches the rim within this
+    robot_radius: float = ROBOT.radius
+    mirror_file: str | None = None  # a calibration file; default: the shipped calibration
+
+
+class OmniVision(Vision):
+    """Vision component "omni": accepts `OmniImage` (the omnidirectional camera driver)."""
+
+    def __init__(self, params: OmniVisionParams | dict | None = None, mirror: MirrorModel | None = None) -> None:
+        if isinstance(params, dict):
+            params = OmniVisionParams(**params)
+        self.params = p = params or OmniVisionParams()
+        cv2.setNumThreads(1)  # one process per robot: OpenCV's worker threads would only compete
+        self.mirror = m = mirror or (MirrorModel.load(p.mirror_file) if p.mirror_file else calibrated_mirror())
+        # scan lines: azimuths outside the dead angles, starting just after the first strut
+        step = 2.0 * math.pi / p.rays
+        start = min(p.strut_angles) + p.strut_margin + 0.5 * step
+        alphas = []
+        for k in range(p.rays):
+            a = (start + k * step) % (2.0 * math.pi)
+            if all(abs((a - s + math.pi) % (2.0 * math.pi) - math.pi) > p.strut_margin for s in p.strut_angles):
+                alphas.append(a)
+        self.alphas = np.array(alphas)
+        # a gap in the azimuths (a strut) separates blobs; consecutive rays are neighbours
+        gaps = np.diff(np.unwrap(self.alphas)) > 1.5 * step
+        self._gap_after = np.concatenate([gaps, [True]])
+        rho = np.arange(m.rho_min + p.rho_start, m.rho_max - p.rho_stop, 1.0)
+        self.rho = rho
+        self.dist = np.asarray(m.distance(rho))
+        self.beta = np.arctan2(self.dist, m.height)  # viewing angle from the vertical
+        u, v = m.ray_pixels(0.0, rho)  # placeholder for shape
+        U = np.empty((len(alphas), len(rho)))
+        V = np.empty_like(U)
+        for k, a in enumerate(alphas):
+            U[k], V[k] = m.ray_pixels(a, rho)
+        ui = np.clip(np.round(U).astype(np.int64), 0, WIDTH - 1)
+        vi = np.clip(np.round(V).astype(np.int64), 0, HEIGHT - 1)
+        self._flat = (vi * WIDTH + ui).ravel()
+        self._shape = U.shape
+        self._cos, self._sin = np.cos(self.alphas), np.sin(self.alphas)
+        # expected run length of a line crossed perpendicularly, per sample (px)
+        mpp = np.array([m.metres_per_pixel(r) for r in rho])
+        self._line_max_len = np.maximum(2.0, p.line_max_obliquity * p.line_width / mpp + 1.0)
+        self._close_kernel = np.ones((1, 5), np.uint8)  # bridges gaps of up to 3 samples along a scan line
+        self._gain = np.ones(3)
+        self._lut_gain = None
+        self._lut = None
+        self._build_lut()
+        self._last_ball: tuple[float, float, float] | None = None
+        self.dropped = {"balls": 0, "obstacles": 0, "line_runs": 0}
+        self.frames = 0
+        self.last_classes: np.ndarray | None = None
+
+    # -- colour classes --------------------------------------------------------------------------
+    def _build_lut(self) -> None:
+        """Class of every 32 x 32 x 32 colour cell (index b >> 3 << 10 | g >> 3 << 5 | r >> 3)
+        after the current white balance, from its HSI coordinates."""
+        p = self.params
+        q = (np.arange(32) * 8 + 4).astype(np.float64)
+        b, g, r = np.meshgrid(q, q, q, indexing="ij")
+        b, g, r = b * self._gain[0], g * self._gain[1], r * self._gain[2]
+        i = (r + g + b) / 3.0
+        mn = np.minimum(np.minimum(r, g), b)
+        s = np.where(i > 0, 1.0 - mn / np.maximum(i, 1e-9), 0.0)
+        num = 0.5 * ((r - g) + (r - b))
+        den = np.sqrt((r - g) ** 2 + (r - b) * (g - b)) + 1e-9
+        h = np.degrees(np.arccos(np.clip(num / den, -1.0, 1.0)))
+        h = np.where(b > g, 360.0 - h, h)
+        cls = np.full(b.shape, OTHER, np.uint8)
+        cls[(h >= p.green_hue[0]) & (h <= p.green_hue[1]) & (s >= p.green_min_saturation) & (i > p.black_max_intensity)] = GREEN
+        cls[(h >= p.orange_hue[0]) & (h <= p.orange_hue[1]) & (s >= p.orange_min_saturation) & (i >= p.orange_min_intensity)] = ORANGE
+        cls[(s <= p.white_max_saturation) & (i >= p.white_min_intensity)] = WHITE
+        cls[i <= p.black_max_intensity] = BLACK
+        self._lut = cls.ravel()
+        self._lut_gain = self._gain.copy()
+
+    def classify(self, samples: np.ndarray) -> np.ndarray:
+        """Colour classes of BGR samples (..., 3) uint8 with the current table."""
+        s = samples.astype(np.int32) >> 3
+        idx = (s[..., 0] << 10) | (s[..., 1] << 5) | s[..., 2]
+        return self._lut[idx]
+
+    def _adapt(self, samples: np.ndarray, cls: np.ndarray) -> None:
+        """Auto white balance and exposure from the carpet's colour (paper 4.1)."""
+        p = self.params
+        green = samples[cls == GREEN]
+        if len(green) < 200:
+            return
+        mean = green[:: max(1, len(green) // 2000)].mean(axis=0)
+        target = np.asarray(p.carpet_reference) / np.maximum(mean, 1.0)
+        lo, hi = p.gain_limits
+        self._gain = np.clip((1.0 - p.gain_smoothing) * self._gain + p.gain_smoothing * target, lo, hi)
+        if np.max(np.abs(self._gain / self._lut_gain - 1.0)) > p.lut_rebuild:
+            self._build_lut()
+
+    # -- the pipeline ------------------------------------------------------------------------------
+    def process(self, image: CameraImage) -> VisualObservation:
+        bgr = getattr(image, "bgr", None)
+        if bgr is None or bgr.shape != (HEIGHT, WIDTH, 3):
+            raise TypeError(f"OmniVision accepts OmniImage (640 x 480 BGR), not {type(image).__name__}")
+        t = image.capture_time
+        samples = bgr.reshape(-1, 3).take(self._flat, axis=0).reshape(*self._shape, 3)
+        cls = self.classify(samples)
+        self._adapt(samples, cls)
+        self.last_classes = cls
+        self.frames += 1
+        obstacles = self._obstacles(cls)
+        balls = self._balls(bgr, cls, obstacles, t)
+        lines = self._line_points(cls)
+        return VisualObservation(capture_time=t, balls=balls, line_points=lines, obstacles=tuple(obstacles))
+
+    def _line_points(self, cls: np.ndarray) -> np.ndarray:
+        p = self.params
+        white = cls == WHITE
+        K, S = white.shape
+        pad = np.zeros((K, S + 2), np.int8)
+        pad[:, 1:-1] = white
+        d = np.diff(pad, axis=1)
+        ks, s0 = np.nonzero(d == 1)  # run starts (first white sample)
+        _, s1 = np.nonzero(d == -1)  # run ends (first sample after)
+        if not len(ks):
+            return np.zeros((0, 2))
+        green = cls == GREEN
+        before = np.maximum(s0 - 1, 0)
+        after = np.minimum(s1, S - 1)
+        before2 = np.maximum(s0 - 2, 0)
+        after2 = np.minimum(s1 + 1, S - 1)
+        ok = (s0 > 0) & (s1 < S)
+        ok &= green[ks, before] | green[ks, before2]
+        ok &= green[ks, after] | green[ks, after2]
+        centre = 0.5 * (s0 + s1 - 1)
+        ci = np.clip(centre.astype(np.int64), 0, S - 1)
+        ok &= (s1 - s0) <= self._line_max_len[ci]
+        self.dropped["line_runs"] += int(len(ok) - np.count_nonzero(ok))
+        ks, centre = ks[ok], centre[ok]
+        dist = np.interp(centre, np.arange(S), self.dist)
+        near = dist <= p.line_max_distance
+        ks, dist = ks[near], dist[near]
+        return np.stack([dist * self._cos[ks], dist * self._sin[ks]], axis=1)
+
+    def _blobs(self, mask: np.ndarray) -> list[tuple[int, int, int, int, int, float, float]]:
+        """Connected regions of a (rays x samples) mask: (k0, k1, s0, s1, area, mean k, mean s)."""
+        n, labels, stats, cent = cv2.connectedComponentsWithStats(mask.view(np.uint8), connectivity=8)
+        out = []
+        for j in range(1, n):
+            x, y, w, h, area = stats[j]
+            out.append((int(y), int(y + h - 1), int(x), int(x + w - 1), int(area), float(cent[j][1]), float(cent[j][0])))
+        return out
+
+    def _alpha_at(self, k: float) -> float:
+        k0 = int(math.floor(k))
+        k1 = min(k0 + 1, len(self.alphas) - 1)
+        f = k - k0
+        a0, a1 = self.alphas[k0], self.alphas[k1]
+        da = (a1 - a0 + math.pi) % (2.0 * math.pi) - math.pi
+        return a0 + f * da
+
+    def _obstacles(self, cls: np.ndarray) -> list[ObstacleObservation]:
+        p = self.params
+        black = cls == BLACK
+        S = black.shape[1]
+        out = []
+        step = 2.0 * math.pi / p.rays
+        for k0, k1, s0, s1, area, km, sm in self._blobs(black):
+            if s1 < S - 1 - p.obstacle_rim_margin or k1 - k0 + 1 < p.obstacle_min_rays:
+                self.dropped["obstacles"] += 1
+                continue
+            near = float(self.dist[s0])
+            if not math.isfinite(near):
+                continue
+            width = (k1 - k0 + 1) * step * (near + p.robot_radius)
+            d = near + p.robot_radius
+            a = self._alpha_at(0.5 * (k0 + k1))
+            out.append(ObstacleObservation(d * math.cos(a), d * math.sin(a), width))
+        return out
+
+    def _refine(self, bgr: np.ndarray, k: float, s0: int, s1: int) -> tuple[float, float, float, int] | None:
+        """The ball's blob in the image around a scan-line seed (region growing in a window):
+        its radial extent rho_near..rho_far and mean azimuth, from every orange pixel."""
+        m = self.mirror
+        a = self._alpha_at(k)
+        r_mid = 0.5 * (self.rho[s0] + self.rho[s1])
+        u, v = m.ray_pixels(a, np.array([r_mid]))
+        half = int(min(40, max(5, 0.9 * (self.rho[s1] - self.rho[s0]) + 5)))
+        uc, vc = int(round(u[0])), int(round(v[0]))
+        u0, u1 = max(0, uc - half), min(WIDTH, uc + half + 1)
+        v0, v1 = max(0, vc - half), min(HEIGHT, vc + half + 1)
+        win = bgr[v0:v1, u0:u1]
+        mask = (self.classify(win) == ORANGE).view(np.uint8)
+        n, labels = cv2.connectedComponents(mask, connectivity=8)
+        if n <= 1:
+            return None
+        lab = labels[min(vc - v0, labels.shape[0] - 1), min(uc - u0, labels.shape[1] - 1)]
+        if lab == 0:  # the seed fell on an edge pixel: take the biggest region
+            lab = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
+        vv, uu = np.nonzero(labels == lab)
+        du, dv = uu + u0 - m.cx, vv + v0 - m.cy
+        rho = np.hypot(du, dv)
+        az = np.arctan2(-du, -dv) + m.theta0
+        ca, sa = float(np.cos(az).mean()), float(np.sin(az).mean())
+        return float(rho.min()) - 0.5, float(rho.max()) + 0.5, math.atan2(sa, ca), int(len(rho))
+
+    def _balls(self, bgr: np.ndarray, cls: np.ndarray, obstacles: list[ObstacleObservation], t: float) -> tuple[BallObservation, ...]:
+        p = self.params
+        m = self.mirror
+        rb, h = p.ball_radius, m.height
+        cands = []
+        orange = cv2.morphologyEx((cls == ORANGE).view(np.uint8), cv2.MORPH_CLOSE, self._close_kernel)
+        for k0, k1, s0, s1, area, km, sm in self._blobs(orange):
+            ref = self._refine(bgr, km, s0, s1)
+            if ref is None:
+                self.dropped["balls"] += 1
+                continue
+            rho0, rho1, a, npx = ref
+            b0 = math.atan2(float(m.distance(max(rho0, 0.0))), h)
+            b1 = math.atan2(float(m.distance(min(rho1, m.rho_h - 1.0))), h)
+            bc = 0.5 * (b0 + b1)
+            D = (h - rb) * math.tan(bc)
+            if not 0.2 < D <= p.ball_max_distance:
+                self.dropped["balls"] += 1
+                continue
+            # what a ball on the floor at D would look like
+            delta = math.asin(min(1.0, rb / math.hypot(D, h - rb)))
+            exp_rad = max(1.0, float(m.radius(h * math.tan(min(bc + delta, 1.55)))) - float(m.radius(h * math.tan(max(bc - delta, 0.0)))))
+            got_rad = rho1 - rho0
+            exp_px = math.pi / 4.0 * exp_rad * max(1.0, 0.5 * (rho0 + rho1) * 2.0 * math.asin(min(1.0, rb / D)))
+            lo, hi = p.ball_size_tolerance
+            alo, ahi = p.ball_angular_tolerance
+            size_ok = lo <= got_rad / exp_rad <= hi
+            area_ok = alo <= npx / max(exp_px, 1.0) <= ahi
+            if not area_ok or got_rad / exp_rad < lo:
+                self.dropped["balls"] += 1
+                continue
+            x, y = D * math.cos(a), D * math.sin(a)
+            inside = any((x - o.x) ** 2 + (y - o.y) ** 2 < (0.5 * p.ball_in_obstacle * o.width) ** 2 for o in obstacles)
+            if inside:
+                self.dropped["balls"] += 1
+                continue
+            score = abs(math.log(max(got_rad, 0.5) / exp_rad)) + 0.5 * abs(math.log(max(npx, 1) / max(exp_px, 1.0)))
+            cands.append((score, x, y, size_ok))
+        if not cands:
+            return ()
+        last = self._last_ball if self._last_ball is not None and t - self._last_ball[2] <= p.track_memory else None
+        if last is not None:
+            best = min(cands, key=lambda c: (c[1] - last[0]) ** 2 + (c[2] - last[1]) ** 2 + c[0])
+            jump = math.hypot(best[1] - last[0], best[2] - last[1])
+            conf = 1.0 if jump <= p.track_gate else p.jump_confidence
+        else:
+            best = min(cands)
+            conf = p.jump_confidence
+        if not best[3]:
+            conf = min(conf, p.jump_confidence)  # radially too long: in the air, or two balls
+        self.dropped["balls"] += len(cands) - 1
+        self._last_ball = (best[1], best[2], t)
+        return (BallObservation(best[1], best[2], None, conf),)

@@ -1,0 +1,206 @@
+"""The omnidirectional camera, its mirror model, the image pipeline and the calibration, on
+rendered images of known scenes (paper 4.1)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from robot_agent.drivers.omni_camera import BALL_BGR, OmniCamera
+from robot_agent.vision.calibration import default_markers, detect_markers, fit, predict_centroids
+from robot_agent.vision.mirror import NOMINAL_MIRROR, TRUE_MIRROR, MirrorModel, calibrated_mirror
+from robot_agent.vision.omni import BLACK, GREEN, ORANGE, WHITE, OmniVision
+from shared.geometry import BALL, FIELD
+from shared.simlink import CameraTruth
+
+
+def robot_frame(pose, x, y):
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    dx, dy = x - pose[0], y - pose[1]
+    return c * dx + s * dy, -s * dx + c * dy
+
+
+def marking_distance(x, y):
+    segs, arcs = FIELD.lines()
+    best = math.inf
+    for g in segs:
+        ex, ey = g.x1 - g.x0, g.y1 - g.y0
+        t = max(0.0, min(1.0, ((x - g.x0) * ex + (y - g.y0) * ey) / (ex * ex + ey * ey)))
+        best = min(best, math.hypot(x - g.x0 - t * ex, y - g.y0 - t * ey))
+    for a in arcs:
+        ang = math.atan2(y - a.cy, x - a.cx) % (2 * math.pi)
+        if a.a0 <= ang <= a.a1 or a.a1 - a.a0 >= 2 * math.pi - 1e-9:
+            best = min(best, abs(math.hypot(x - a.cx, y - a.cy) - a.r))
+    return best
+
+
+# ---------------------------------------------------------------------------------------------
+def test_mirror_maps_round_trip():
+    m = TRUE_MIRROR
+    d = np.array([0.3, 1.0, 2.0, 5.0, 9.0])
+    assert np.allclose(m.distance(m.radius(d)), d)
+    x, y = np.array([1.0, -2.0, 0.5, 3.0]), np.array([0.0, 1.0, -4.0, 3.0])
+    u, v = m.pixel(x, y)
+    gx, gy = m.ground(u, v)
+    assert np.allclose(gx, x, atol=1e-9) and np.allclose(gy, y, atol=1e-9)
+    # forward is up in the image, left is left
+    u, v = m.pixel(2.0, 0.0)
+    assert v < m.cy - 100 and abs(u - m.cx) < 10
+    u, v = m.pixel(0.0, 2.0)
+    assert u < m.cx - 100
+    # resolution falls with distance; a ball is still several pixels wide at 5 m
+    assert m.metres_per_pixel(float(m.radius(1.0))) < 0.03 < m.metres_per_pixel(float(m.radius(5.0)))
+    assert float(m.radius(5.0 + BALL.radius)) - float(m.radius(5.0 - BALL.radius)) > 1.5
+
+
+def test_mirror_files(tmp_path):
+    p = tmp_path / "m.json"
+    p.write_text(TRUE_MIRROR.to_json())
+    assert MirrorModel.load(p) == TRUE_MIRROR
+    p.write_text('{"cx": 1, "focal": 3}')
+    with pytest.raises(ValueError, match="focal"):
+        MirrorModel.load(p)
+    # the shipped calibration is close to the robots' true mirror, the nominal one is not
+    cal = calibrated_mirror()
+    u, v = TRUE_MIRROR.pixel(4.0, 1.0)
+    assert math.dist(cal.ground(u, v), (4.0, 1.0)) < 0.02
+    assert math.dist(NOMINAL_MIRROR.ground(u, v), (4.0, 1.0)) > 0.1
+
+
+# ---------------------------------------------------------------------------------------------
+POSE = (-3.0, 1.0, 0.3)
+ROBOTS = ((-1.0, 0.0, 0.0), (-4.5, 3.0, 1.0), (-6.5, -1.0, 0.0))
+
+
+def scene(ball=(-1.5, 1.6, BALL.radius), pose=POSE, robots=ROBOTS):
+    return CameraTruth(0.0, pose, ball, robots)
+
+
+def test_render_draws_what_is_there():
+    cam = OmniCamera(np.random.default_rng(1))
+    img = cam.render(scene())
+    assert img.shape == (480, 640, 3) and img.dtype == np.uint8
+    m = cam.mirror
+    vis = OmniVision(mirror=m)
+    cls = lambda u, v: int(vis.classify(img[int(round(v)), int(round(u))][None])[0])  # noqa: E731
+    # the ball is orange where the mirror shows it
+    bx, by = robot_frame(POSE, -1.5, 1.6)
+    assert cls(*m.pixel(bx, by, BALL.radius)) == ORANGE
+    # a robot is black, and hides the floor behind it
+    rx, ry = robot_frame(POSE, -1.0, 0.0)
+    assert cls(*m.pixel(rx, ry)) == BLACK
+    assert cls(*m.pixel(rx * 2.0, ry * 2.0)) == BLACK
+    # open carpet is green; the halfway line ... seen from here, a point on it is white
+    assert cls(*m.pixel(*robot_frame(POSE, -2.0, -2.5))) == GREEN
+    assert cls(*m.pixel(*robot_frame(POSE, -4.75, 3.25))) == WHITE or cls(*m.pixel(*robot_frame(POSE, -6.75, 3.25))) == WHITE
+    # outside the mirror and inside the own body: black
+    assert (img[0:5, 0:5] == 0).all() and (img[int(m.cy), int(m.cx)] < 20).all()
+
+
+def test_lighting_drifts_within_its_bounds():
+    cam = OmniCamera(np.random.default_rng(2))
+    means = []
+    for _ in range(200):
+        img = cam.render(scene())
+        means.append(img[100:380, 200:440].reshape(-1, 3).mean(axis=0))
+    means = np.array(means)
+    lo, hi = cam.params.brightness_range
+    assert means[:, 1].max() / means[:, 1].min() > 1.05  # it does drift
+    assert means[:, 1].max() / means[:, 1].min() < hi / lo * 1.3
+
+
+# ---------------------------------------------------------------------------------------------
+def observe(truth, frames=4, mirror=TRUE_MIRROR, seed=3, brightness=None):
+    cam = OmniCamera(np.random.default_rng(seed))
+    if brightness is not None:
+        cam._brightness = brightness
+        cam.params = type(cam.params)(**{**cam.params.__dict__, "brightness_range": (brightness, brightness)})
+    vis = OmniVision(mirror=mirror)
+    for _ in range(frames):
+        obs = vis.process(cam.capture(truth))
+    return obs, vis
+
+
+@pytest.mark.parametrize("brightness", [None, 0.7, 1.25])
+def test_vision_finds_lines_ball_and_robots(brightness):
+    obs, vis = observe(scene(), frames=12, brightness=brightness)
+    # white points lie on the field's markings
+    c, s = math.cos(POSE[2]), math.sin(POSE[2])
+    pts = obs.line_points
+    assert len(pts) > 40
+    errs = [marking_distance(POSE[0] + c * x - s * y, POSE[1] + s * x + c * y) for x, y in pts]
+    assert np.median(errs) < 0.04 and np.percentile(errs, 90) < 0.15
+    # the ball, within a few centimetres
+    assert len(obs.balls) == 1
+    bx, by = robot_frame(POSE, -1.5, 1.6)
+    assert math.hypot(obs.balls[0].x - bx, obs.balls[0].y - by) < 0.08
+    assert obs.balls[0].confidence == 1.0
+    # every robot within 4 m, at its centre
+    for rx, ry, _ in ROBOTS:
+        x, y = robot_frame(POSE, rx, ry)
+        if math.hypot(x, y) < 4.0:
+            assert min(math.hypot(o.x - x, o.y - y) for o in obs.obstacles) < 0.25, (x, y, obs.obstacles)
+
+
+def test_vision_does_not_see_a_hidden_or_far_ball():
+    # hidden right behind a robot
+    rx, ry, _ = ROBOTS[0]
+    hidden = (POSE[0] + 1.6 * (rx - POSE[0]), POSE[1] + 1.6 * (ry - POSE[1]), BALL.radius)
+    obs, _ = observe(scene(ball=hidden))
+    assert obs.balls == ()
+    # 9 m away: too small to be recognised
+    obs, _ = observe(scene(ball=(6.0, 1.0, BALL.radius), robots=()))
+    assert obs.balls == ()
+
+
+def test_a_ball_at_five_metres_is_still_seen():
+    pose = (0.0, 0.0, 0.0)
+    obs, _ = observe(scene(ball=(4.8, -1.0, BALL.radius), pose=pose, robots=()), frames=6)
+    assert len(obs.balls) == 1
+    assert math.hypot(obs.balls[0].x - 4.8, obs.balls[0].y + 1.0) < 0.35
+
+
+def test_uncalibrated_mirror_projects_worse():
+    good, _ = observe(scene())
+    bad, _ = observe(scene(), mirror=NOMINAL_MIRROR)
+    bx, by = robot_frame(POSE, -1.5, 1.6)
+    e_good = math.hypot(good.balls[0].x - bx, good.balls[0].y - by)
+    e_bad = math.hypot(bad.balls[0].x - bx, bad.balls[0].y - by) if bad.balls else math.inf
+    assert e_bad > 2 * e_good
+
+
+def test_vision_refuses_other_images():
+    from robot_agent.drivers.camera_model import DetectionImage
+
+    with pytest.raises(TypeError):
+        OmniVision().process(DetectionImage(0.0, np.zeros((0, 3)), np.zeros((0, 2)), np.zeros((0, 3))))
+
+
+# ---------------------------------------------------------------------------------------------
+def test_calibration_recovers_the_true_mirror():
+    cam = OmniCamera(np.random.default_rng(5))
+    pics, layouts = [], []
+    for k in range(2):
+        markers = np.array(default_markers(rotation_deg=7.5 * k))
+        truth = CameraTruth(0.0, (0.2, -0.3, 0.4 + k), (20.0, 20.0, BALL.radius), ())
+        pics.append(cam.render(truth, markers=tuple(map(tuple, markers))))
+        layouts.append(markers)
+    found = detect_markers(pics[0])
+    assert len(found) == len(layouts[0])
+    # the predicted centroids of the true mirror match the blobs to a pixel
+    pred = predict_centroids(TRUE_MIRROR, layouts[0])
+    assert np.median(np.min(np.hypot(*(pred[:, None, :] - found[None, :, :]).transpose(2, 0, 1)), axis=1)) < 1.0
+    model, report = fit(pics, layouts, initial=NOMINAL_MIRROR)
+    assert report["matched"] == sum(len(x) for x in layouts)
+    assert report["residual_px_rms"] < 0.5
+    assert abs(model.cx - TRUE_MIRROR.cx) < 0.3 and abs(model.cy - TRUE_MIRROR.cy) < 0.3
+    assert abs(model.theta0 - TRUE_MIRROR.theta0) < math.radians(0.2)
+    u, v = TRUE_MIRROR.pixel(5.0, 0.0)
+    assert math.dist(model.ground(u, v), (5.0, 0.0)) < 0.03
+
+
+def test_calibration_refuses_images_without_markers():
+    cam = OmniCamera(np.random.default_rng(6))
+    img = cam.render(CameraTruth(0.0, (0.0, 0.0, 0.0), (20.0, 20.0, BALL.radius), ()))
+    with pytest.raises(ValueError, match="matched"):
+        fit([img], [np.array(default_markers())])
