@@ -342,6 +342,7 @@ class CoachServer:
                 behavior=s.behavior, captain=self.captain == n, ball_possession=s.ball_possession,
                 active=self.active(n), age_s=max(0.0, now - (r.heard or now)), pose_quality=s.pose_quality,
                 believed_ball=bb, truth=truth_pose.get((self.team, n)),
+                line_points=[(px, py) if sign > 0 else (-px, -py) for px, py in s.line_points],
                 cycles=st.cycles if st else 0, deadline_misses=st.deadline_misses if st else 0,
                 compute_ms_p50=st.compute_ms_p50 if st else 0.0, compute_ms_p99=st.compute_ms_p99 if st else 0.0,
             ))

@@ -71,6 +71,9 @@ class RobotView(_Model):
     pose_quality: float = Field(description="self-localization quality, 0..1")
     believed_ball: BallView | None = Field(default=None, description="the ball as this robot believes it")
     truth: PoseView | None = Field(default=None, description="the simulator's true pose, when one is attached")
+    line_points: list[tuple[float, float]] = Field(
+        default_factory=list, description="a sample of the white points the robot saw, projected with its believed pose, field frame, m"
+    )
     cycles: int = Field(description="control cycles run")
     deadline_misses: int = Field(description="cycles that overran their deadline")
     compute_ms_p50: float = Field(description="median compute time of a cycle, ms")

@@ -385,6 +385,13 @@
     drawField(f, snapshot);
     if (!snapshot) return;
 
+    // the white points each robot saw, where its believed pose puts them
+    ctx.fillStyle = "rgba(120,220,255,0.85)";
+    for (const robot of snapshot.robots) {
+      if (!robot.active || !robot.line_points) continue;
+      for (const [x, y] of robot.line_points) ctx.fillRect(px(x) - 1.5, py(y) - 1.5, 3, 3);
+    }
+
     // each robot's own idea of the ball: faint dots
     for (const robot of snapshot.robots) {
       const b = robot.believed_ball;

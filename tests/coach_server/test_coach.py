@@ -90,3 +90,16 @@ def test_worldstate_follows_the_schema_keys():
     for k in ("type", "teamName", "intention", "robots", "balls", "obstacles", "ageMs"):
         assert k in ws
     assert ws["type"] == "worldstate" and ws["robots"][0]["id"] == 1
+
+
+def test_snapshot_shows_each_robots_white_points_in_the_field_frame():
+    for team, sign in (("blue", 1.0), ("yellow", -1.0)):
+        d = TribotsConfig().model_dump()
+        d["game"]["team_size"] = 2
+        c = CoachServer(TribotsConfig.model_validate(d), team, use_sim=False, dashboard=False)
+        msg = RobotStateMsg(number=2, time=1.0, x=1.0, y=2.0, phi=0.0, pose_quality=0.9, line_points=[(3.0, 6.0), (-9.0, 0.5)])
+        feed(c, 2, "robot_state", dump(msg))
+        c.exchange()
+        view = next(r for r in c.snapshot().robots if r.number == 2)
+        assert view.line_points == [(3.0 * sign, 6.0 * sign), (-9.0 * sign, 0.5 * sign)]
+        assert (view.x, view.y) == (1.0 * sign, 2.0 * sign)
