@@ -122,6 +122,8 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
         sp = bsub.add_parser(name, help=text)
         if "bench" in wanted and name in wanted:  # import a benchmark only when it runs
             importlib.import_module(module).add_arguments(sp)
+            if "--json" not in sp._option_string_actions:  # noqa: SLF001 - argparse has no public query
+                sp.add_argument("--json", action="store_true", help="print only the JSON")
 
     c = sub.add_parser("calibrate", help="calibrate the mirror model from pictures of known markers")
     c.add_argument("--out", help="calibration file to write (default: the one the vision loads)")

@@ -59,14 +59,17 @@ class OmniCameraParams:
     robot_radius: float = ROBOT.radius
     robot_shade: int = 12  # grey-level variation of robot bodies
     field: FieldGeometry = field(default=FIELD)
+    stereo_numbers: tuple[int, ...] = (1,)  # robots that carry the forward perspective camera (the goalkeeper)
 
 
 @dataclass(frozen=True, eq=False)
 class OmniImage(CameraImage):
-    """A rendered omnidirectional frame: `bgr` (480, 640, 3) uint8, read-only."""
+    """A rendered omnidirectional frame: `bgr` (480, 640, 3) uint8, read-only; on a robot with
+    the stereo pair also the perspective camera's frame of the same instant."""
 
     capture_time: float
     bgr: np.ndarray
+    perspective: np.ndarray | None = None
 
 
 def field_texture(fg: FieldGeometry, res: float, sun: tuple[float, float, float, float], extra: float = 2.5) -> tuple[np.ndarray, float, float]:
@@ -109,7 +112,7 @@ def field_texture(fg: FieldGeometry, res: float, sun: tuple[float, float, float,
 class OmniCamera:
     """Camera component "omni": `capture(truth) -> OmniImage`."""
 
-    def __init__(self, rng: np.random.Generator | None = None, params: OmniCameraParams | dict | None = None) -> None:
+    def __init__(self, rng: np.random.Generator | None = None, params: OmniCameraParams | dict | None = None, number: int | None = None) -> None:
         if isinstance(params, dict):
             params = OmniCameraParams(**params)
         self.params = p = params or OmniCameraParams()
@@ -150,7 +153,13 @@ class OmniCamera:
         self._gain = np.array([1.0, 1.0, 1.0])
         self._ramp = np.arange(256, dtype=np.float64)
         self._brightness = 1.0
+        self._last_gains = (1.0, 1.0, 1.0)
         self.frames = 0
+        self.perspective = None
+        if number is not None and number in p.stereo_numbers:
+            from robot_agent.drivers.perspective_camera import PerspectiveCamera
+
+            self.perspective = PerspectiveCamera(np.random.default_rng(self.rng.integers(1 << 31)), sun=p.sun)
 
     # ------------------------------------------------------------------------------------------
     def _sector(self, a0: float, a1: float, r0: float, r1: float, n: int = 6) -> np.ndarray:
@@ -196,7 +205,9 @@ class OmniCamera:
 
     # ------------------------------------------------------------------------------------------
     def capture(self, truth: CameraTruth) -> OmniImage:
-        return OmniImage(truth.capture_time, self.render(truth))
+        omni = self.render(truth)
+        persp = self.perspective.render(truth, self._last_gains) if self.perspective is not None else None
+        return OmniImage(truth.capture_time, omni, persp)
 
     def render(self, truth: CameraTruth, markers: tuple[tuple[float, float], ...] = ()) -> np.ndarray:
         """The image of `truth`; `markers`: extra balls lying on the floor at these robot-frame
@@ -255,7 +266,8 @@ class OmniCamera:
             cv2.fillPoly(img, [poly], (8, 8, 8), cv2.LINE_8, 4)
         # light and the sensor
         roi = img[self._v0 : self._v1, self._u0 : self._u1]
-        lut = np.clip(self._ramp[:, None] * np.array(self._drift())[None, :], 0, 255).astype(np.uint8)
+        self._last_gains = self._drift()
+        lut = np.clip(self._ramp[:, None] * np.array(self._last_gains)[None, :], 0, 255).astype(np.uint8)
         cv2.LUT(roi, lut.reshape(256, 1, 3), dst=roi)
         k = self.frames % 4
         cv2.add(roi, self._noise_add[k], dst=roi)

@@ -127,7 +127,12 @@ class OmniVision(Vision):
         self._last_ball: tuple[float, float, float] | None = None
         self.dropped = {"balls": 0, "obstacles": 0, "line_runs": 0}
         self.frames = 0
+        self.stereo_hits = 0
         self.last_classes: np.ndarray | None = None
+        self._ball_ray: tuple[float, float] | None = None
+        from robot_agent.drivers.perspective_camera import PerspectiveModel
+
+        self.perspective_model = PerspectiveModel()  # calibrated once, like the mirror
 
     # -- colour classes --------------------------------------------------------------------------
     def _build_lut(self) -> None:
@@ -183,7 +188,19 @@ class OmniVision(Vision):
         self.last_classes = cls
         self.frames += 1
         obstacles = self._obstacles(cls)
-        balls = self._balls(bgr, cls, obstacles, t)
+        self._ball_ray = None
+        self._ball_mono_ok = True
+        persp = getattr(image, "perspective", None)
+        balls = self._balls(bgr, cls, obstacles, t, stereo=persp is not None)
+        if persp is not None and balls and self._ball_ray is not None:
+            b3 = self._stereo(persp, *self._ball_ray)
+            if b3 is not None:
+                self.stereo_hits += 1
+                conf = 1.0 if self._ball_mono_ok or b3[2] > 2.0 * self.params.ball_radius else balls[0].confidence
+                balls = (BallObservation(b3[0], b3[1], b3[2], conf),)
+                self._last_ball = (b3[0], b3[1], t)
+            elif not self._ball_mono_ok:
+                balls = ()  # neither a ball on the floor nor confirmed by the second camera
         lines = self._line_points(cls)
         return VisualObservation(capture_time=t, balls=balls, line_points=lines, obstacles=tuple(obstacles))
 
@@ -252,6 +269,49 @@ class OmniVision(Vision):
             out.append(ObstacleObservation(d * math.cos(a), d * math.sin(a), width))
         return out
 
+    def _stereo(self, img: np.ndarray, alpha: float, beta: float) -> tuple[float, float, float] | None:
+        """The ball's 3D position from the stereo pair (4.1): its blob in the perspective image,
+        found on a coarse grid and measured at full resolution, gives a second viewing ray; the
+        midpoint of the shortest segment between it and the omni camera's ray is the ball, if
+        the rays nearly meet (the epipolar check) in front of both cameras."""
+        pm = self.perspective_model
+        sub = img[2::4, 2::4]
+        mask = (self.classify(sub) == ORANGE).view(np.uint8)
+        n, labels, stats, cent = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        if n <= 1:
+            return None
+        m = self.mirror
+        o1 = np.array([0.0, 0.0, m.height])
+        d1 = np.array([math.sin(beta) * math.cos(alpha), math.sin(beta) * math.sin(alpha), -math.cos(beta)])
+        best = None
+        for j in range(1, n):
+            cx, cy = cent[j]
+            uc, vc = 4.0 * cx + 2.0, 4.0 * cy + 2.0
+            half = int(min(60, 4 * max(stats[j][2], stats[j][3]) + 4))
+            u0, u1 = max(0, int(uc) - half), min(img.shape[1], int(uc) + half + 1)
+            v0, v1 = max(0, int(vc) - half), min(img.shape[0], int(vc) + half + 1)
+            w = (self.classify(img[v0:v1, u0:u1]) == ORANGE)
+            vv, uu = np.nonzero(w)
+            if len(uu) < 3:
+                continue
+            o2, d2 = pm.ray(float(uu.mean() + u0), float(vv.mean() + v0))
+            # closest points of the two rays o1 + s d1, o2 + t d2
+            w0 = o1 - o2
+            b = float(d1 @ d2)
+            dd, e = float(d1 @ w0), float(d2 @ w0)
+            den = 1.0 - b * b
+            if den < 1e-6:
+                continue
+            s1, s2 = (b * e - dd) / den, (e - b * dd) / den
+            if s1 <= 0.0 or s2 <= 0.0:
+                continue
+            p1, p2 = o1 + s1 * d1, o2 + s2 * d2
+            gap = float(np.linalg.norm(p1 - p2))
+            if gap < 0.25 and (best is None or gap < best[0]):
+                mid = 0.5 * (p1 + p2)
+                best = (gap, float(mid[0]), float(mid[1]), float(max(mid[2], self.params.ball_radius)))
+        return None if best is None else best[1:]
+
     def _refine(self, bgr: np.ndarray, k: float, s0: int, s1: int) -> tuple[float, float, float, int] | None:
         """The ball's blob in the image around a scan-line seed (region growing in a window):
         its radial extent rho_near..rho_far and mean azimuth, from every orange pixel."""
@@ -278,7 +338,11 @@ class OmniVision(Vision):
         ca, sa = float(np.cos(az).mean()), float(np.sin(az).mean())
         return float(rho.min()) - 0.5, float(rho.max()) + 0.5, math.atan2(sa, ca), int(len(rho))
 
-    def _balls(self, bgr: np.ndarray, cls: np.ndarray, obstacles: list[ObstacleObservation], t: float) -> tuple[BallObservation, ...]:
+    def _balls(self, bgr: np.ndarray, cls: np.ndarray, obstacles: list[ObstacleObservation], t: float, stereo: bool = False) -> tuple[BallObservation, ...]:
+        """The ball (at most one). With a stereo pair, candidates that do not look like a ball
+        on the floor (a flying ball looks farther and larger) are kept for the stereo check;
+        `self._ball_ray` holds the chosen one's viewing ray and `self._ball_mono_ok` whether it
+        passed the floor-ball checks."""
         p = self.params
         m = self.mirror
         rb, h = p.ball_radius, m.height
@@ -294,7 +358,8 @@ class OmniVision(Vision):
             b1 = math.atan2(float(m.distance(min(rho1, m.rho_h - 1.0))), h)
             bc = 0.5 * (b0 + b1)
             D = (h - rb) * math.tan(bc)
-            if not 0.2 < D <= p.ball_max_distance:
+            dist_ok = 0.2 < D <= p.ball_max_distance
+            if not dist_ok and not (stereo and D > 0.2):
                 self.dropped["balls"] += 1
                 continue
             # what a ball on the floor at D would look like
@@ -306,16 +371,17 @@ class OmniVision(Vision):
             alo, ahi = p.ball_angular_tolerance
             size_ok = lo <= got_rad / exp_rad <= hi
             area_ok = alo <= npx / max(exp_px, 1.0) <= ahi
-            if not area_ok or got_rad / exp_rad < lo:
+            if got_rad / exp_rad < lo or (not area_ok and not (stereo and npx / max(exp_px, 1.0) > ahi)):
                 self.dropped["balls"] += 1
                 continue
+            mono_ok = dist_ok and area_ok
             x, y = D * math.cos(a), D * math.sin(a)
             inside = any((x - o.x) ** 2 + (y - o.y) ** 2 < (0.5 * p.ball_in_obstacle * o.width) ** 2 for o in obstacles)
             if inside:
                 self.dropped["balls"] += 1
                 continue
             score = abs(math.log(max(got_rad, 0.5) / exp_rad)) + 0.5 * abs(math.log(max(npx, 1) / max(exp_px, 1.0)))
-            cands.append((score, x, y, size_ok))
+            cands.append((score + (0.0 if mono_ok else 5.0), x, y, size_ok and mono_ok, a, bc, mono_ok))
         if not cands:
             return ()
         last = self._last_ball if self._last_ball is not None and t - self._last_ball[2] <= p.track_memory else None
@@ -330,4 +396,6 @@ class OmniVision(Vision):
             conf = min(conf, p.jump_confidence)  # radially too long: in the air, or two balls
         self.dropped["balls"] += len(cands) - 1
         self._last_ball = (best[1], best[2], t)
+        self._ball_ray = (best[4], best[5])
+        self._ball_mono_ok = best[6]
         return (BallObservation(best[1], best[2], None, conf),)

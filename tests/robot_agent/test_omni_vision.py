@@ -204,3 +204,27 @@ def test_calibration_refuses_images_without_markers():
     img = cam.render(CameraTruth(0.0, (0.0, 0.0, 0.0), (20.0, 20.0, BALL.radius), ()))
     with pytest.raises(ValueError, match="matched"):
         fit([img], [np.array(default_markers())])
+
+
+# ---------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("ball,z_tol", [((-5.5, -0.5, BALL.radius), 0.03), ((-5.9, 0.5, 0.35), 0.05), ((-5.2, 0.4, 0.5), 0.08)])
+def test_goalkeeper_stereo_pair_gives_the_balls_height(ball, z_tol):
+    keeper = (-7.5, 0.3, 0.2)
+    cam = OmniCamera(np.random.default_rng(4), number=1)
+    assert OmniCamera(np.random.default_rng(4), number=3).perspective is None  # field players: omni only
+    vis = OmniVision(mirror=TRUE_MIRROR)
+    truth = CameraTruth(0.0, keeper, ball, ((-4.0, -1.0, 0.0),))
+    for _ in range(3):
+        img = cam.capture(truth)
+        obs = vis.process(img)
+    assert img.perspective is not None and img.perspective.shape == (480, 640, 3)
+    assert len(obs.balls) == 1 and obs.balls[0].z is not None
+    bx, by = robot_frame(keeper, ball[0], ball[1])
+    b = obs.balls[0]
+    assert abs(b.z - ball[2]) < z_tol
+    assert math.hypot(b.x - bx, b.y - by) < 0.15
+    # the omni camera alone would have put a flying ball far too far away
+    mono = OmniVision(mirror=TRUE_MIRROR)
+    m_obs = mono.process(type(img)(img.capture_time, img.bgr))
+    if ball[2] > 0.2 and m_obs.balls:
+        assert math.hypot(m_obs.balls[0].x, m_obs.balls[0].y) > math.hypot(bx, by) + 0.3
