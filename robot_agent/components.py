@@ -22,6 +22,7 @@ REGISTRY: dict[str, dict[str, str]] = {
     },
     "world_model": {
         "simple": "robot_agent.world_model.simple:SimpleWorldModel",
+        "tribots": "robot_agent.world_model.tribots:TribotsWorldModel",
     },
     "behavior": {
         "simple_play": "robot_agent.behavior.simple_play:SimplePlay",

@@ -123,7 +123,7 @@ class RobotAgent:
         def build(kind: str, name: str, **extra: Any) -> Any:
             return components.create(kind, name, **{**extra, **kw.get(kind, {})})
 
-        self.camera = build("camera", rc.camera, rng=rng)
+        self.camera = build("camera", rc.camera, rng=rng, number=number)
         self.vision = build("vision", rc.vision)
         self.world_model = build("world_model", rc.world_model, rng=np.random.default_rng(seed + 7), number=number)
         self.behavior = build("behavior", rc.behavior, team=team, number=number)

@@ -282,6 +282,7 @@ class DetectionCamera:
         rng: np.random.Generator,
         params: CameraModelParams | dict = CameraModelParams(),
         field: FieldGeometry = FIELD,
+        number: int | None = None,  # the robot's number (this camera is the same on every robot)
     ) -> None:
         if isinstance(params, dict):  # from a configuration file
             params = CameraModelParams(**{k: tuple(v) if isinstance(v, list) else v for k, v in params.items()})
