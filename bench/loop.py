@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 import psutil
 
-from shared.config import TribotsConfig
+from shared.config import TribotsConfig, load
 from tribots.game import Game, build_report, prepare
 
 
@@ -80,7 +80,7 @@ def _run(cfg: TribotsConfig, headless: bool, sample: bool) -> tuple[dict[str, An
 
 
 def run_loop_bench(a: argparse.Namespace) -> dict[str, Any]:
-    base = TribotsConfig()
+    base = load(a.config) if getattr(a, "config", None) else TribotsConfig()
     d = base.model_dump()
     d["game"].update(team_size=a.team_size, seed=a.seed, mode="realtime", duration_s=a.duration)
     rt_report, rt_proc = _run(TribotsConfig.model_validate(d), headless=False, sample=True)

@@ -109,6 +109,18 @@ class CycleStats:
         )
 
 
+def _release_free_memory() -> None:
+    """Hand the memory that building the components needed only for a moment (image maps,
+    textures, distance transforms: some 100 MB of temporaries) back to the system; glibc keeps
+    freed memory otherwise, and ten robots would hold a gigabyte they do not use."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):  # not glibc: nothing to do
+        pass
+
+
 class RobotAgent:
     def __init__(self, cfg: TribotsConfig, team: str, number: int, stats_path: str | None = None) -> None:
         self.cfg, self.team, self.number = cfg, team, number
@@ -144,6 +156,7 @@ class RobotAgent:
         self.last_frame_wall = 0.0
         self.cycle_errors = 0
         self.reset_pose()
+        _release_free_memory()
 
     def reset_pose(self) -> None:
         self.world_model.reset_pose(*start_pose(self.number))

@@ -48,16 +48,16 @@ class OmniCameraParams:
     noise_sigma: float = 4.0  # grey levels of sensor noise
     brightness_range: tuple[float, float] = (0.7, 1.25)  # global gain drifts within this
     white_balance_range: float = 0.12  # per-channel gains drift within 1 +- this
-    drift_per_frame: float = 0.01  # random-walk step of the gains per frame
+    drift_per_frame: float = 0.003  # random-walk step of the gains per frame (clouds, lamps)
+    gain_step: float = 0.03  # the textures are re-lit when a gain has moved by this much
     sun: tuple[float, float, float, float] = (-3.0, 4.0, 3.5, 0.45)  # sunlit patch: x, y, radius, extra brightness
-    texture_res_near: float = 0.0125  # m per texel
+    texture_res_near: float = 0.02  # m per texel
     texture_res_far: float = 0.0625
     near_half: float = 2.5  # m: the near crop covers +-near_half at near_res
     near_res: float = 0.0125
     far_half: float = 12.5
     far_res: float = 0.0625
     robot_radius: float = ROBOT.radius
-    robot_shade: int = 12  # grey-level variation of robot bodies
     field: FieldGeometry = field(default=FIELD)
     stereo_numbers: tuple[int, ...] = (1,)  # robots that carry the forward perspective camera (the goalkeeper)
 
@@ -152,6 +152,9 @@ class OmniCamera:
         self._noise_sub = np.clip(-noise, 0, 255).astype(np.uint8)
         self._gain = np.array([1.0, 1.0, 1.0])
         self._ramp = np.arange(256, dtype=np.float64)
+        self._lit_gains = None  # the gains the lit textures were made with
+        self._lit_near = self._tex_near
+        self._lit_far = self._tex_far
         self._brightness = 1.0
         self._last_gains = (1.0, 1.0, 1.0)
         self.frames = 0
@@ -203,6 +206,21 @@ class OmniCamera:
         g = self._brightness * self._gain
         return float(g[0]), float(g[1]), float(g[2])
 
+    def _relight(self, gains: tuple[float, float, float]) -> None:
+        """The light of this frame: the textures scaled per channel, redone only when a gain has
+        moved by `gain_step` (light changes slowly; a full-image pass per frame costs more)."""
+        g = np.asarray(gains)
+        if self._lit_gains is not None and np.max(np.abs(g / self._lit_gains - 1.0)) < self.params.gain_step:
+            return
+        self._lit_gains = g
+        lut = np.clip(self._ramp[:, None] * g[None, :], 0, 255).astype(np.uint8).reshape(256, 1, 3)
+        self._lit_near = cv2.LUT(self._tex_near, lut)
+        self._lit_far = cv2.LUT(self._tex_far, lut)
+
+    def _lit(self, colour: tuple) -> tuple:
+        g = self._lit_gains
+        return tuple(min(255, int(c * k)) for c, k in zip(colour, g))
+
     # ------------------------------------------------------------------------------------------
     def capture(self, truth: CameraTruth) -> OmniImage:
         omni = self.render(truth)
@@ -215,10 +233,12 @@ class OmniCamera:
         p, m = self.params, self.mirror
         px, py, phi = truth.pose
         n = self._n
+        self._last_gains = gains = self._drift()
+        self._relight(gains)
         flags = cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP
-        cv2.warpAffine(self._tex_near, self._crop_matrix(px, py, phi, p.near_half, p.near_res, p.texture_res_near), (n, n),
+        cv2.warpAffine(self._lit_near, self._crop_matrix(px, py, phi, p.near_half, p.near_res, p.texture_res_near), (n, n),
                        dst=self._buf[:n], flags=flags, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
-        cv2.warpAffine(self._tex_far, self._crop_matrix(px, py, phi, p.far_half, p.far_res, p.texture_res_far), (n, n),
+        cv2.warpAffine(self._lit_far, self._crop_matrix(px, py, phi, p.far_half, p.far_res, p.texture_res_far), (n, n),
                        dst=self._buf[n:], flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
         img = np.zeros((HEIGHT, WIDTH, 3), np.uint8)
         cv2.remap(self._buf, self._map1, self._map2, cv2.INTER_LINEAR, dst=img[self._v0 : self._v1, self._u0 : self._u1],
@@ -252,23 +272,30 @@ class OmniCamera:
                 x, y = rel(ax, ay)
                 items.append((math.hypot(x, y), kind, (x, y, sgn)))
         items.sort(key=lambda it: -it[0])
+        robot_col, post_col = self._lit(ROBOT_BGR), self._lit(POST)
+        batch: list[np.ndarray] = []  # consecutive robots (one colour): one fillPoly
         for d, kind, (x, y, extra) in items:
             if kind == "robot":
-                shade = ROBOT_BGR[0] + int(extra * 7919) % (2 * p.robot_shade + 1) - p.robot_shade
-                self._occluder(img, x, y, p.robot_radius, (shade, shade, shade + 2))
-            elif kind == "post":
-                self._occluder(img, x, y, fg.post_radius, POST)
+                poly = self._occluder_poly(x, y, p.robot_radius)
+                if poly is not None:
+                    batch.append(poly)
+                continue
+            if batch:
+                cv2.fillPoly(img, batch, robot_col, cv2.LINE_AA, 4)
+                batch = []
+            if kind == "post":
+                poly = self._occluder_poly(x, y, fg.post_radius)
+                if poly is not None:
+                    cv2.fillPoly(img, [poly], post_col, cv2.LINE_AA, 4)
             elif kind == "net":
                 self._net(img, truth, extra, rel)
             else:
                 self._ball(img, x, y, extra)
-        for poly in self._struts:
-            cv2.fillPoly(img, [poly], (8, 8, 8), cv2.LINE_8, 4)
-        # light and the sensor
+        if batch:
+            cv2.fillPoly(img, batch, robot_col, cv2.LINE_AA, 4)
+        cv2.fillPoly(img, self._struts, (8, 8, 8), cv2.LINE_8, 4)
+        # the sensor's noise
         roi = img[self._v0 : self._v1, self._u0 : self._u1]
-        self._last_gains = self._drift()
-        lut = np.clip(self._ramp[:, None] * np.array(self._last_gains)[None, :], 0, 255).astype(np.uint8)
-        cv2.LUT(roi, lut.reshape(256, 1, 3), dst=roi)
         k = self.frames % 4
         cv2.add(roi, self._noise_add[k], dst=roi)
         cv2.subtract(roi, self._noise_sub[(k + 1) % 4], dst=roi)
@@ -276,12 +303,13 @@ class OmniCamera:
         img.setflags(write=False)
         return img
 
-    def _occluder(self, img: np.ndarray, x: float, y: float, radius: float, colour: tuple) -> None:
-        """A vertical cylinder taller than the camera: hides the floor from its near side out."""
+    def _occluder_poly(self, x: float, y: float, radius: float) -> np.ndarray | None:
+        """Image polygon (fixed point) of a vertical cylinder taller than the camera: it hides
+        the floor from its near side out to the rim of the mirror."""
         m = self.mirror
         d = math.hypot(x, y)
         if d <= radius + 0.05:
-            return
+            return None
         az = math.atan2(y, x) - m.theta0
         half = math.asin(radius / d)
         cx, cy, rmax, a, rh = m.cx, m.cy, m.rho_max, m.a, m.rho_h
@@ -299,8 +327,8 @@ class OmniCamera:
             inner.append((int((cx - rho * sa) * 16.0), int((cy - rho * ca) * 16.0)))
             outer.append((int((cx - ro * sa) * 16.0), int((cy - ro * ca) * 16.0)))
         if rh * (d - radius) / (a + d - radius) >= rmax:
-            return
-        cv2.fillPoly(img, [np.array(inner + outer[::-1], np.int32)], colour, cv2.LINE_AA, 4)
+            return None
+        return np.array(inner + outer[::-1], np.int32)
 
     def _net(self, img: np.ndarray, truth: CameraTruth, sgn: float, rel) -> None:
         """The goal's back net (1 m high, taller than the camera): hides what is behind it."""
@@ -322,7 +350,7 @@ class OmniCamera:
         ro = m.rho_max + 4
         outer = np.stack([m.cx - ro * np.sin(ang[::-1]), m.cy - ro * np.cos(ang[::-1])], axis=1)
         poly = np.round(np.concatenate([inner, outer]) * 16).astype(np.int32)
-        cv2.fillPoly(img, [poly], NET, cv2.LINE_AA, 4)
+        cv2.fillPoly(img, [poly], self._lit(NET), cv2.LINE_AA, 4)
 
     def _ball(self, img: np.ndarray, x: float, y: float, zc: float) -> None:
         """The ball, a sphere of radius r with its centre at height zc, through the mirror."""
@@ -350,11 +378,11 @@ class OmniCamera:
         ang = math.degrees(math.atan2(-math.cos(az), -math.sin(az)))  # radial direction in the image
         axes = (int(round(max(0.6, 0.5 * (r1 - r0)) * 16)), int(round(tang * 16)))
         centre = (int(round(cu * 16)), int(round(cv * 16)))
-        cv2.ellipse(img, centre, axes, ang, 0, 360, BALL_BGR, -1, cv2.LINE_AA, 4)
+        cv2.ellipse(img, centre, axes, ang, 0, 360, self._lit(BALL_BGR), -1, cv2.LINE_AA, 4)
         # the lit top: a smaller, brighter spot towards the centre of the image
         if axes[0] > 24 and axes[1] > 24:
             hu, hv = m.cx - (rc - 0.25 * (r1 - r0)) * math.sin(az), m.cy - (rc - 0.25 * (r1 - r0)) * math.cos(az)
-            cv2.ellipse(img, (int(round(hu * 16)), int(round(hv * 16))), (axes[0] // 3, axes[1] // 3), ang, 0, 360, (70, 160, 250), -1, cv2.LINE_AA, 4)
+            cv2.ellipse(img, (int(round(hu * 16)), int(round(hv * 16))), (axes[0] // 3, axes[1] // 3), ang, 0, 360, self._lit((70, 160, 250)), -1, cv2.LINE_AA, 4)
 
 
 _TEXTURES: dict = {}

@@ -166,10 +166,11 @@ class OmniVision(Vision):
     def _adapt(self, samples: np.ndarray, cls: np.ndarray) -> None:
         """Auto white balance and exposure from the carpet's colour (paper 4.1)."""
         p = self.params
-        green = samples[cls == GREEN]
-        if len(green) < 200:
+        sub, csub = samples.reshape(-1, 3)[::7], cls.ravel()[::7]  # a sparse, spread-out sample
+        green = sub[csub == GREEN]
+        if len(green) < 100:
             return
-        mean = green[:: max(1, len(green) // 2000)].mean(axis=0)
+        mean = green.mean(axis=0)
         target = np.asarray(p.carpet_reference) / np.maximum(mean, 1.0)
         lo, hi = p.gain_limits
         self._gain = np.clip((1.0 - p.gain_smoothing) * self._gain + p.gain_smoothing * target, lo, hi)

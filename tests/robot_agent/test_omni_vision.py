@@ -98,7 +98,9 @@ def test_render_draws_what_is_there():
 
 
 def test_lighting_drifts_within_its_bounds():
-    cam = OmniCamera(np.random.default_rng(2))
+    from robot_agent.drivers.omni_camera import OmniCameraParams
+
+    cam = OmniCamera(np.random.default_rng(2), params=OmniCameraParams(drift_per_frame=0.01))
     means = []
     for _ in range(200):
         img = cam.render(scene())
