@@ -49,6 +49,22 @@ def _game_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--half-length", type=float, help="seconds per half (default: 15 min, or half the duration)")
 
 
+PIPELINES = {  # --pipeline: camera, vision and world model together
+    "detections": ("detections", "detections", "simple"),
+    "paper": ("omni", "omni", "tribots"),
+}
+
+
+def _component_flags(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("robot components (by name, see robot_agent/components.py)")
+    g.add_argument("--pipeline", choices=sorted(PIPELINES), help="detections: the fast sensor model and simple world model; "
+                   "paper: rendered omnidirectional images, the image pipeline and the paper's world model")
+    g.add_argument("--camera")
+    g.add_argument("--vision")
+    g.add_argument("--world-model")
+    g.add_argument("--behavior")
+
+
 def _impairment_flags(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("impairment of every coach-robot link")
     g.add_argument("--loss", type=float, help="loss probability 0..1")
@@ -65,6 +81,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     _common(g)
     _game_flags(g)
     _impairment_flags(g)
+    _component_flags(g)
     g.add_argument("--headless", action="store_true", help="no dashboards")
     g.add_argument("--report", help="write the JSON report here")
     g.add_argument("--run-dir", help="where the processes' configuration, logs and statistics go")
@@ -98,6 +115,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     r = sub.add_parser("robot", help="one robot's perception-action loop")
     _common(r)
     _impairment_flags(r)
+    _component_flags(r)
     r.add_argument("--team", required=True, choices=("blue", "yellow"))
     r.add_argument("--number", required=True, type=int)
     r.add_argument("--mode", choices=("realtime", "lockstep"))
@@ -161,6 +179,19 @@ def apply_flags(cfg: TribotsConfig, a: argparse.Namespace) -> TribotsConfig:
         v = getattr(a, flag, None)
         if v is not None:
             g[key] = v
+    rc = d["robot"]
+    pipe = getattr(a, "pipeline", None)
+    if pipe:
+        rc["camera"], rc["vision"], rc["world_model"] = PIPELINES[pipe]
+    for flag in ("camera", "vision", "world_model", "behavior"):
+        v = getattr(a, flag, None)
+        if v is not None:
+            rc[flag] = v
+    from robot_agent import components
+
+    for kind in ("camera", "vision", "world_model", "behavior"):
+        if rc[kind] not in components.names(kind):
+            raise ValueError(f"robot.{kind}: no implementation named {rc[kind]!r}; known: {', '.join(components.names(kind))}")
     imp = d["impairment"]
     for flag, key in (("loss", "loss"), ("delay_ms", "delay_ms"), ("jitter_ms", "jitter_ms"), ("duplicate", "duplicate")):
         v = getattr(a, flag, None)

@@ -111,3 +111,31 @@ def test_impaired_links_lose_datagrams_but_referee_commands_arrive(lossy_report)
         assert rob["referee_commands_missing"] == [], rob
         assert rob["referee_commands_received"] == n
         assert rob["path_m"] > (0.1 if rob["role"] == "goalkeeper" else 2.0), rob  # the robots play on
+
+
+@pytest.fixture(scope="module")
+def paper_report(tmp_path_factory):
+    d = tmp_path_factory.mktemp("paper")
+    path = d / "report.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "tribots.cli", "game", "--headless", "--mode", "lockstep", "--duration", "20",
+         "--team-size", "3", "--seed", "5", "--pipeline", "paper", "--report", str(path), "--run-dir", str(d / "run")],
+        capture_output=True, text=True, timeout=900,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return json.loads(path.read_text())
+
+
+def test_paper_pipeline_keeps_every_robot_within_the_localization_goal(paper_report):
+    """Rendered images, the image pipeline and the paper's world model in every robot: the mean
+    pose error of each robot against the simulator's truth is within the benchmark's goal
+    (issue 3: 0.08 m), and the ball is where the field players believe it."""
+    r = paper_report
+    for rob in r["robots"]:
+        assert rob["cycles"] > 400 and rob["pose_error_m_mean"] is not None, rob
+        assert rob["pose_error_m_mean"] < 0.08, rob
+        assert rob["path_m"] > (0.1 if rob["role"] == "goalkeeper" else 2.0), rob
+    field = [rob["ball_error_m_mean"] for rob in r["robots"] if rob["role"] != "goalkeeper" and rob["ball_error_m_mean"] is not None]
+    assert field and sorted(field)[len(field) // 2] < 0.3, field
+    for link in r["links"]:
+        assert link["rejected"] == 0
