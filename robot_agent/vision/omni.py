@@ -65,6 +65,7 @@ class OmniVisionParams:
     line_width: float = FIELD.line_width
     line_max_obliquity: float = 3.0  # runs up to this many times the perpendicular width
     line_max_distance: float = 7.0  # m
+    line_confirm_samples: int = 4  # a neighbouring scan line's run within this many samples confirms a point
     # ball
     ball_radius: float = BALL.radius
     ball_size_tolerance: tuple[float, float] = (0.35, 2.2)  # radial extent / expected
@@ -120,6 +121,7 @@ class OmniVision(Vision):
         mpp = np.array([m.metres_per_pixel(r) for r in rho])
         self._line_max_len = np.maximum(2.0, p.line_max_obliquity * p.line_width / mpp + 1.0)
         self._close_kernel = np.ones((1, 5), np.uint8)  # bridges gaps of up to 3 samples along a scan line
+        self._confirm_kernel = np.ones((1, 2 * p.line_confirm_samples + 1), np.uint8)
         self._gain = np.ones(3)
         self._lut_gain = None
         self._lut = None
@@ -227,8 +229,21 @@ class OmniVision(Vision):
         centre = 0.5 * (s0 + s1 - 1)
         ci = np.clip(centre.astype(np.int64), 0, S - 1)
         ok &= (s1 - s0) <= self._line_max_len[ci]
-        self.dropped["line_runs"] += int(len(ok) - np.count_nonzero(ok))
-        ks, centre = ks[ok], centre[ok]
+        ks, centre, ci = ks[ok], centre[ok], ci[ok]
+        # a line crosses neighbouring scan lines at nearly the same radius; the long edge of a
+        # white object that runs along a scan line (a post, a line pointing at the robot)
+        # flickers between classes and leaves isolated short runs: keep confirmed ones only
+        if len(ks):
+            grid = np.zeros((K, S), np.uint8)
+            grid[ks, ci] = 1
+            grid = cv2.dilate(grid, self._confirm_kernel)
+            prev_ok = (ks > 0) & ~self._gap_after[np.maximum(ks - 1, 0)]
+            next_ok = (ks < K - 1) & ~self._gap_after[ks]
+            conf = np.zeros(len(ks), bool)
+            conf |= prev_ok & (grid[np.maximum(ks - 1, 0), ci] > 0)
+            conf |= next_ok & (grid[np.minimum(ks + 1, K - 1), ci] > 0)
+            ks, centre = ks[conf], centre[conf]
+        self.dropped["line_runs"] += int(len(ok) - len(ks))
         dist = np.interp(centre, np.arange(S), self.dist)
         near = dist <= p.line_max_distance
         ks, dist = ks[near], dist[near]

@@ -230,3 +230,20 @@ def test_goalkeeper_stereo_pair_gives_the_balls_height(ball, z_tol):
     m_obs = mono.process(type(img)(img.capture_time, img.bgr))
     if ball[2] > 0.2 and m_obs.balls:
         assert math.hypot(m_obs.balls[0].x, m_obs.balls[0].y) > math.hypot(bx, by) + 0.3
+
+
+def test_goal_posts_do_not_make_line_points():
+    """A white post hides the floor behind it: its long radial edge must not leave white
+    points behind the goal line (seen from a goalkeeper, who stands next to the posts)."""
+    vis = OmniVision(mirror=TRUE_MIRROR)
+    cam = OmniCamera(np.random.default_rng(1))
+    behind = 0
+    for x0, y0 in ((-8.7, -0.8), (-8.7, 0.8), (-8.3, 0.0)):
+        for ph in np.linspace(-math.pi, math.pi, 9)[:-1]:
+            truth = CameraTruth(0.0, (x0, y0, float(ph)), (-3.0, 1.0, BALL.radius), ((-5.0, 1.0, 0.0),))
+            for _ in range(2):
+                obs = vis.process(cam.capture(truth))
+            c, s = math.cos(ph), math.sin(ph)
+            wx = x0 + c * obs.line_points[:, 0] - s * obs.line_points[:, 1]
+            behind += int(np.count_nonzero(wx < -9.15))
+    assert behind == 0
