@@ -8,7 +8,9 @@ adaptive white balance and the ball's frame-to-frame consistency work as in play
 is measured.
 
 Figures (process CPU time, one core, OpenCV single-threaded as in a robot process):
-`render_ms_p50/p99` (truth to image), `frame_ms_p50/p99` (whole image to objects), ball
+`render_ms_p50/p99` (truth to the whole image), `frame_ms_p50/p99` (whole image to objects),
+`robot_camera_ms_p50/p99` (truth to objects as a robot pays for it: the frame is rendered only
+where the vision reads it, see `OmniImage`), ball
 detection rate and position error by distance band (rate among scenes where the ball is in
 view: not hidden behind a robot or in a dead angle of the mirror mount, by the truth's
 geometry), false balls (a ball reported more than 1 m from the true one), line points per
@@ -26,7 +28,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from robot_agent.drivers.omni_camera import OmniCamera
+from robot_agent.drivers.omni_camera import OmniCamera, OmniImage
 from robot_agent.vision.omni import OmniVision
 from shared.geometry import BALL, FIELD, ROBOT
 from shared.simlink import CameraTruth
@@ -77,6 +79,8 @@ def run_vision_bench(a: argparse.Namespace) -> dict[str, Any]:
     rng = np.random.default_rng(a.seed)
     cam = OmniCamera(np.random.default_rng(a.seed + 1))
     vis = OmniVision()
+    vis_check = OmniVision()  # the same pipeline on whole rendered images, for frame_ms
+    robot_ms: list[float] = []
     render_ms, frame_ms, n_lines, line_err, found_obstacles, near_robots = [], [], [], [], 0, 0
     per_band = {b: {"in_view": 0, "detected": 0, "errors": []} for b in BANDS}
     false_balls = 0
@@ -105,9 +109,14 @@ def run_vision_bench(a: argparse.Namespace) -> dict[str, Any]:
         for k in range(3):  # a few frames: white balance and the ball track settle as in play
             t0 = time.process_time()
             img = cam.capture(CameraTruth(k / 30.0, truth.pose, truth.ball, truth.robots))
+            obs = vis.process(img)  # as a robot does it: only the pixels the vision reads are rendered
             t1 = time.process_time()
-            obs = vis.process(img)
-            t2 = time.process_time()
+        robot_ms.append((t1 - t0) * 1e3)
+        t0 = time.process_time()
+        whole = OmniImage(img.capture_time, cam.render(truth))
+        t1 = time.process_time()
+        vis_check.process(whole)
+        t2 = time.process_time()
         render_ms.append((t1 - t0) * 1e3)
         frame_ms.append((t2 - t1) * 1e3)
         pts = obs.line_points
@@ -132,7 +141,6 @@ def run_vision_bench(a: argparse.Namespace) -> dict[str, Any]:
             if good:
                 per_band[band]["detected"] += 1
                 per_band[band]["errors"].append(min(good))
-    vis.process(img)
 
     def pct(xs: list[float], q: float) -> float | None:
         return round(float(np.percentile(xs, q)), 4) if xs else None
@@ -154,6 +162,8 @@ def run_vision_bench(a: argparse.Namespace) -> dict[str, Any]:
         "render_ms_p99": pct(render_ms, 99),
         "frame_ms_p50": pct(frame_ms, 50),
         "frame_ms_p99": pct(frame_ms, 99),
+        "robot_camera_ms_p50": pct(robot_ms, 50),
+        "robot_camera_ms_p99": pct(robot_ms, 99),
         "ball_by_distance": bands,
         "false_ball_share": round(false_balls / max(1, a.scenes - flying), 4),
         "line_points_per_image_mean": round(float(np.mean(n_lines)), 1),

@@ -62,14 +62,75 @@ class OmniCameraParams:
     stereo_numbers: tuple[int, ...] = (1,)  # robots that carry the forward perspective camera (the goalkeeper)
 
 
-@dataclass(frozen=True, eq=False)
 class OmniImage(CameraImage):
-    """A rendered omnidirectional frame: `bgr` (480, 640, 3) uint8, read-only; on a robot with
-    the stereo pair also the perspective camera's frame of the same instant."""
+    """An omnidirectional frame: `bgr` (480, 640, 3) uint8, read-only; on a robot with the stereo
+    pair also `perspective`, the perspective camera's frame of the same instant.
 
-    capture_time: float
-    bgr: np.ndarray
-    perspective: np.ndarray | None = None
+    A frame from the simulated camera is rendered when it is looked at: `bgr` renders the whole
+    image (once), `sample(indices)` only the pixels asked for, with the same scene, light and
+    noise (a vision that reads a few ten thousand pixels along its scan lines does not pay for
+    the other quarter million). Frames from real cameras simply carry their pixels."""
+
+    def __init__(self, capture_time: float, bgr: np.ndarray | None = None, perspective: np.ndarray | None = None, *, frame: "_Frame | None" = None) -> None:
+        if bgr is None and frame is None:
+            raise ValueError("an OmniImage needs its pixels or a frame to render them from")
+        self.capture_time = capture_time
+        self._bgr = bgr
+        self._persp = perspective
+        self._frame = frame
+
+    @property
+    def bgr(self) -> np.ndarray:
+        if self._bgr is None:
+            self._bgr = self._frame.full()  # type: ignore[union-attr]
+        return self._bgr
+
+    @property
+    def perspective(self) -> np.ndarray | None:
+        if self._persp is None and self._frame is not None:
+            self._persp = self._frame.perspective()
+        return self._persp
+
+    def sample(self, flat: np.ndarray) -> np.ndarray:
+        """BGR values (N, 3) uint8 of the pixels with flat indices `flat` (v * 640 + u)."""
+        if self._bgr is not None or self._frame is None:
+            return self.bgr.reshape(-1, 3).take(flat, axis=0)
+        return self._frame.sample(flat)
+
+    def window(self, v0: int, v1: int, u0: int, u1: int) -> np.ndarray:
+        """The pixels of rows v0..v1-1 and columns u0..u1-1, (v1 - v0, u1 - u0, 3)."""
+        if self._bgr is not None or self._frame is None:
+            return self.bgr[v0:v1, u0:u1]
+        vv, uu = np.mgrid[v0:v1, u0:u1]
+        return self._frame.sample((vv * WIDTH + uu).ravel()).reshape(v1 - v0, u1 - u0, 3)
+
+
+@dataclass
+class _Scene:
+    pose: tuple[float, float, float]
+    gains: tuple[float, float, float]
+    lit_near: np.ndarray
+    lit_far: np.ndarray
+    items: list  # (kind, geometry, colour), farthest first
+    noise: int  # which noise frame
+
+
+class _Frame:
+    """What a lazily rendered frame needs: the camera, its scene and the truth (for the
+    perspective camera)."""
+
+    def __init__(self, camera: "OmniCamera", scene: _Scene, truth: CameraTruth) -> None:
+        self.camera, self.scene, self.truth = camera, scene, truth
+
+    def full(self) -> np.ndarray:
+        return self.camera._full(self.scene)
+
+    def sample(self, flat: np.ndarray) -> np.ndarray:
+        return self.camera._sparse(self.scene, flat)
+
+    def perspective(self) -> np.ndarray | None:
+        cam = self.camera.perspective
+        return cam.render(self.truth, self.scene.gains) if cam is not None else None
 
 
 def field_texture(fg: FieldGeometry, res: float, sun: tuple[float, float, float, float], extra: float = 2.5) -> tuple[np.ndarray, float, float]:
@@ -146,6 +207,11 @@ class OmniCamera:
         mapy[far] = (p.far_half - gx[far]) / p.far_res - 0.5 + nn
         self._map1, self._map2 = cv2.convertMaps(mapx, mapy, cv2.CV_16SC2)
         self._struts = [self._sector(a - p.strut_width / 2, a + p.strut_width / 2, m.rho_min - 2, m.rho_max + 3) for a in p.strut_angles]
+        self._strut_mask = np.zeros((HEIGHT, WIDTH), np.uint8)
+        cv2.fillPoly(self._strut_mask, self._struts, 1, cv2.LINE_8, 4)
+        self._strut_mask = self._strut_mask.astype(bool)
+        self._pix_cache: dict = {}
+        self._pix_all: dict | None = None
         # sensor noise: a few fixed noise frames, split into what adds and what subtracts
         noise = self.rng.normal(0.0, p.noise_sigma, (4, self._v1 - self._v0, self._u1 - self._u0, 3)).astype(np.float32)
         self._noise_add = np.clip(noise, 0, 255).astype(np.uint8)
@@ -223,83 +289,106 @@ class OmniCamera:
 
     # ------------------------------------------------------------------------------------------
     def capture(self, truth: CameraTruth) -> OmniImage:
-        omni = self.render(truth)
-        persp = self.perspective.render(truth, self._last_gains) if self.perspective is not None else None
-        return OmniImage(truth.capture_time, omni, persp)
+        """The frame of `truth`, rendered when it is looked at (see `OmniImage`)."""
+        return OmniImage(truth.capture_time, frame=_Frame(self, self._scene(truth), truth))
 
     def render(self, truth: CameraTruth, markers: tuple[tuple[float, float], ...] = ()) -> np.ndarray:
-        """The image of `truth`; `markers`: extra balls lying on the floor at these robot-frame
-        places (the calibration scene of `tribots calibrate`)."""
+        """The whole image of `truth`; `markers`: extra balls lying on the floor at these
+        robot-frame places (the calibration scene of `tribots calibrate`)."""
+        return self._full(self._scene(truth, markers))
+
+    def _scene(self, truth: CameraTruth, markers: tuple[tuple[float, float], ...] = ()) -> _Scene:
+        """This frame's light, noise and objects, in the robot frame, farthest first."""
         p, m = self.params, self.mirror
         px, py, phi = truth.pose
-        n = self._n
         self._last_gains = gains = self._drift()
         self._relight(gains)
-        flags = cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP
-        cv2.warpAffine(self._lit_near, self._crop_matrix(px, py, phi, p.near_half, p.near_res, p.texture_res_near), (n, n),
-                       dst=self._buf[:n], flags=flags, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
-        cv2.warpAffine(self._lit_far, self._crop_matrix(px, py, phi, p.far_half, p.far_res, p.texture_res_far), (n, n),
-                       dst=self._buf[n:], flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
-        img = np.zeros((HEIGHT, WIDTH, 3), np.uint8)
-        cv2.remap(self._buf, self._map1, self._map2, cv2.INTER_LINEAR, dst=img[self._v0 : self._v1, self._u0 : self._u1],
-                  borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0))
-
         c, s = math.cos(phi), math.sin(phi)
 
         def rel(x: float, y: float) -> tuple[float, float]:
             dx, dy = x - px, y - py
             return c * dx + s * dy, -s * dx + c * dy
 
-        items: list[tuple[float, str, tuple]] = []
-        for k, (rx, ry, _) in enumerate(truth.robots):
+        raw: list[tuple[float, str, tuple]] = []
+        for rx, ry, _ in truth.robots:
             x, y = rel(rx, ry)
             d = math.hypot(x, y)
             if 0.3 < d < m.max_distance + 1.0:
-                items.append((d, "robot", (x, y, k)))
+                raw.append((d, "robot", (x, y)))
         bx, by, bz = truth.ball
         x, y = rel(bx, by)
-        d = math.hypot(x, y)
-        if d > 0.05:
-            items.append((d, "ball", (x, y, bz)))
+        if math.hypot(x, y) > 0.05:
+            raw.append((math.hypot(x, y), "ball", (x, y, bz)))
         for mx, my in markers:
-            items.append((math.hypot(mx, my), "ball", (mx, my, BALL.radius)))
+            raw.append((math.hypot(mx, my), "ball", (mx, my, BALL.radius)))
         fg = p.field
         for sgn in (-1.0, 1.0):
             # the back net and the posts of each goal, as seen from here
             xb = sgn * (fg.half_length + fg.goal_depth)
             gy = fg.goal_width / 2.0 + fg.post_radius
-            for (ax, ay), kind in (((xb, 0.0), "net"), ((sgn * fg.half_length, gy), "post"), ((sgn * fg.half_length, -gy), "post")):
-                x, y = rel(ax, ay)
-                items.append((math.hypot(x, y), kind, (x, y, sgn)))
-        items.sort(key=lambda it: -it[0])
-        robot_col, post_col = self._lit(ROBOT_BGR), self._lit(POST)
-        batch: list[np.ndarray] = []  # consecutive robots (one colour): one fillPoly
-        for d, kind, (x, y, extra) in items:
+            if (px - xb) * sgn < 0:  # the net faces the field: seen from the front only
+                x, y = rel(xb, 0.0)
+                raw.append((math.hypot(x, y), "net", (sgn,)))
+            for ay in (gy, -gy):
+                x, y = rel(sgn * fg.half_length, ay)
+                raw.append((math.hypot(x, y), "post", (x, y)))
+        raw.sort(key=lambda it: -it[0])
+        items = []
+        for _, kind, g in raw:
             if kind == "robot":
-                poly = self._occluder_poly(x, y, p.robot_radius)
+                items.append(("cylinder", (g[0], g[1], p.robot_radius), self._lit(ROBOT_BGR)))
+            elif kind == "post":
+                items.append(("cylinder", (g[0], g[1], fg.post_radius), self._lit(POST)))
+            elif kind == "net":
+                items.append(("net", (g[0],), self._lit(NET)))
+            else:
+                geo = self._ball_geometry(*g)
+                if geo is not None:
+                    items.append(("ball", geo, (self._lit(BALL_BGR), self._lit((70, 160, 250)))))
+        k = self.frames % 4
+        self.frames += 1
+        return _Scene((px, py, phi), gains, self._lit_near, self._lit_far, items, k)
+
+    def _full(self, sc: _Scene) -> np.ndarray:
+        p = self.params
+        px, py, phi = sc.pose
+        n = self._n
+        flags = cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP
+        buf = self._buf
+        cv2.warpAffine(sc.lit_near, self._crop_matrix(px, py, phi, p.near_half, p.near_res, p.texture_res_near), (n, n),
+                       dst=buf[:n], flags=flags, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
+        cv2.warpAffine(sc.lit_far, self._crop_matrix(px, py, phi, p.far_half, p.far_res, p.texture_res_far), (n, n),
+                       dst=buf[n:], flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
+        img = np.zeros((HEIGHT, WIDTH, 3), np.uint8)
+        cv2.remap(buf, self._map1, self._map2, cv2.INTER_LINEAR, dst=img[self._v0 : self._v1, self._u0 : self._u1],
+                  borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0))
+        batch: list[np.ndarray] = []  # consecutive robots (one colour): one fillPoly
+        batch_col = None
+        for kind, g, col in sc.items:
+            if kind == "cylinder" and g[2] == p.robot_radius:
+                poly = self._occluder_poly(*g)
                 if poly is not None:
                     batch.append(poly)
+                    batch_col = col
                 continue
             if batch:
-                cv2.fillPoly(img, batch, robot_col, cv2.LINE_AA, 4)
+                cv2.fillPoly(img, batch, batch_col, cv2.LINE_AA, 4)
                 batch = []
-            if kind == "post":
-                poly = self._occluder_poly(x, y, fg.post_radius)
+            if kind == "cylinder":
+                poly = self._occluder_poly(*g)
                 if poly is not None:
-                    cv2.fillPoly(img, [poly], post_col, cv2.LINE_AA, 4)
+                    cv2.fillPoly(img, [poly], col, cv2.LINE_AA, 4)
             elif kind == "net":
-                self._net(img, truth, extra, rel)
+                self._net(img, sc.pose, g[0], col)
             else:
-                self._ball(img, x, y, extra)
+                self._ball(img, g, col)
         if batch:
-            cv2.fillPoly(img, batch, robot_col, cv2.LINE_AA, 4)
+            cv2.fillPoly(img, batch, batch_col, cv2.LINE_AA, 4)
         cv2.fillPoly(img, self._struts, (8, 8, 8), cv2.LINE_8, 4)
         # the sensor's noise
         roi = img[self._v0 : self._v1, self._u0 : self._u1]
-        k = self.frames % 4
-        cv2.add(roi, self._noise_add[k], dst=roi)
-        cv2.subtract(roi, self._noise_sub[(k + 1) % 4], dst=roi)
-        self.frames += 1
+        cv2.add(roi, self._noise_add[sc.noise], dst=roi)
+        cv2.subtract(roi, self._noise_sub[(sc.noise + 1) % 4], dst=roi)
         img.setflags(write=False)
         return img
 
@@ -330,36 +419,41 @@ class OmniCamera:
             return None
         return np.array(inner + outer[::-1], np.int32)
 
-    def _net(self, img: np.ndarray, truth: CameraTruth, sgn: float, rel) -> None:
-        """The goal's back net (1 m high, taller than the camera): hides what is behind it."""
-        fg, m = self.params.field, self.mirror
+    def _net_line(self, pose: tuple[float, float, float], sgn: float) -> tuple[np.ndarray, np.ndarray]:
+        """Robot-frame points along the goal's back net (x = +-9.5 m, |y| <= 1.06 m)."""
+        fg = self.params.field
+        px, py, phi = pose
         xb = sgn * (fg.half_length + fg.goal_depth)
         gw = fg.goal_width / 2.0 + fg.post_radius
         ys = np.linspace(-gw, gw, 9)
-        pts = [rel(xb, y) for y in ys]
-        near = [math.hypot(x, y) for x, y in pts]
-        az = [math.atan2(y, x) for x, y in pts]
-        # seen from the front only (the net faces the field)
-        if (pts[0][0] * 0 + (truth.pose[0] - xb) * sgn) > 0:
-            return
-        rho_in = np.minimum(m.radius(np.array(near)), m.rho_max + 2)
+        c, s = math.cos(phi), math.sin(phi)
+        dx, dy = xb - px, ys - py
+        return c * dx + s * dy, -s * dx + c * dy
+
+    def _net(self, img: np.ndarray, pose: tuple[float, float, float], sgn: float, colour: tuple) -> None:
+        """The goal's back net (1 m high, taller than the camera): hides what is behind it."""
+        m = self.mirror
+        x, y = self._net_line(pose, sgn)
+        rho_in = np.minimum(m.radius(np.hypot(x, y)), m.rho_max + 2)
         if rho_in.min() >= m.rho_max:
             return
-        ang = np.array(az) - m.theta0
+        ang = np.arctan2(y, x) - m.theta0
         inner = np.stack([m.cx - rho_in * np.sin(ang), m.cy - rho_in * np.cos(ang)], axis=1)
         ro = m.rho_max + 4
         outer = np.stack([m.cx - ro * np.sin(ang[::-1]), m.cy - ro * np.cos(ang[::-1])], axis=1)
         poly = np.round(np.concatenate([inner, outer]) * 16).astype(np.int32)
-        cv2.fillPoly(img, [poly], self._lit(NET), cv2.LINE_AA, 4)
+        cv2.fillPoly(img, [poly], colour, cv2.LINE_AA, 4)
 
-    def _ball(self, img: np.ndarray, x: float, y: float, zc: float) -> None:
-        """The ball, a sphere of radius r with its centre at height zc, through the mirror."""
+    def _ball_geometry(self, x: float, y: float, zc: float) -> tuple | None:
+        """The ball (a sphere of radius r, centre at height zc) through the mirror: its image
+        ellipse (centre u, v, half axes radial and tangential, angle of the radial axis in
+        degrees) and the highlight's, or None where the mirror does not show it."""
         m = self.mirror
         r = BALL.radius
         dh = math.hypot(x, y)
         h = m.height
         if zc >= h - 0.02:
-            return  # above the viewpoint: the mirror does not see it
+            return None  # above the viewpoint: the mirror does not see it
         dist3 = math.hypot(dh, h - zc)
         delta = math.asin(min(1.0, r / dist3))
         beta = math.atan2(dh, h - zc)  # from the vertical
@@ -369,21 +463,157 @@ class OmniCamera:
         r0 = float(m.radius(h * math.tan(max(b0, 0.0))))
         r1 = float(m.radius(h * math.tan(b1)))
         if r0 >= m.rho_max or r1 <= m.rho_min:
-            return
+            return None
         rc = 0.5 * (r0 + r1)
         tang = max(0.6, rc * math.asin(min(1.0, r / max(dh, r))))
         az = math.atan2(y, x) - m.theta0
         cu, cv = m.cx - rc * math.sin(az), m.cy - rc * math.cos(az)
-        # OpenCV's ellipse angle: of the first axis from the image x axis, degrees
-        ang = math.degrees(math.atan2(-math.cos(az), -math.sin(az)))  # radial direction in the image
-        axes = (int(round(max(0.6, 0.5 * (r1 - r0)) * 16)), int(round(tang * 16)))
-        centre = (int(round(cu * 16)), int(round(cv * 16)))
-        cv2.ellipse(img, centre, axes, ang, 0, 360, self._lit(BALL_BGR), -1, cv2.LINE_AA, 4)
-        # the lit top: a smaller, brighter spot towards the centre of the image
-        if axes[0] > 24 and axes[1] > 24:
-            hu, hv = m.cx - (rc - 0.25 * (r1 - r0)) * math.sin(az), m.cy - (rc - 0.25 * (r1 - r0)) * math.cos(az)
-            cv2.ellipse(img, (int(round(hu * 16)), int(round(hv * 16))), (axes[0] // 3, axes[1] // 3), ang, 0, 360, self._lit((70, 160, 250)), -1, cv2.LINE_AA, 4)
+        ang = math.degrees(math.atan2(-math.cos(az), -math.sin(az)))  # the radial direction in the image
+        a_rad, a_tan = max(0.6, 0.5 * (r1 - r0)), tang
+        hl = None
+        if a_rad > 1.5 and a_tan > 1.5:  # the lit top: a smaller, brighter spot towards the image centre
+            hr = rc - 0.25 * (r1 - r0)
+            hl = (m.cx - hr * math.sin(az), m.cy - hr * math.cos(az), a_rad / 3.0, a_tan / 3.0)
+        return (cu, cv, a_rad, a_tan, ang, hl)
 
+    def _ball(self, img: np.ndarray, g: tuple, colours: tuple) -> None:
+        cu, cv, a_rad, a_tan, ang, hl = g
+        f = lambda v: int(round(v * 16))  # noqa: E731 - fixed point, 4 bits
+        cv2.ellipse(img, (f(cu), f(cv)), (f(a_rad), f(a_tan)), ang, 0, 360, colours[0], -1, cv2.LINE_AA, 4)
+        if hl is not None:
+            cv2.ellipse(img, (f(hl[0]), f(hl[1])), (f(hl[2]), f(hl[3])), ang, 0, 360, colours[1], -1, cv2.LINE_AA, 4)
+
+    # -- sparse rendering ------------------------------------------------------------------------
+    def _pixels(self, flat: np.ndarray) -> dict:
+        """Per-pixel constants of a set of pixels, gathered from whole-image tables (built on
+        first use); the set a vision asks for every frame is kept."""
+        key = (flat.ctypes.data, flat.size)
+        got = self._pix_cache.get(key)
+        if got is not None and got["flat"] is flat:
+            return got
+        if self._pix_all is None:
+            m, p = self.mirror, self.params
+            v, u = np.divmod(np.arange(WIDTH * HEIGHT), WIDTH)
+            uf, vf = u.astype(np.float64), v.astype(np.float64)
+            rho = np.hypot(uf - m.cx, vf - m.cy)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                gx, gy = m.ground(uf, vf)
+            inside = (rho >= m.rho_min) & (rho <= m.rho_max)
+            near = inside & (np.hypot(gx, gy) < p.near_half - 0.1)
+            in_roi = (u >= self._u0) & (u < self._u1) & (v >= self._v0) & (v < self._v1)
+            self._pix_all = {
+                "u": uf.astype(np.float32), "v": vf.astype(np.float32), "rho": rho.astype(np.float32),
+                "alpha": m.azimuth(uf, vf).astype(np.float32),
+                "gx": np.where(inside, gx, 0.0).astype(np.float32), "gy": np.where(inside, gy, 0.0).astype(np.float32),
+                "inside": inside, "near": near, "strut": self._strut_mask.ravel(), "in_roi": in_roi,
+                "roi_flat": np.where(in_roi, (v - self._v0) * (self._u1 - self._u0) + (u - self._u0), 0),
+            }
+        got = {k: a.take(flat) for k, a in self._pix_all.items()}
+        got["flat"] = flat
+        got["near_idx"] = np.nonzero(got["near"])[0]
+        got["far_idx"] = np.nonzero(got["inside"] & ~got["near"])[0]
+        got["strut_idx"] = np.nonzero(got["strut"])[0]
+        got["outside_idx"] = np.nonzero(~got["inside"])[0]
+        if flat.size > 4096:  # a scan set, asked for every frame (small windows are not kept)
+            self._pix_cache = {key: got}
+        return got
+
+    def _span(self, P: dict, a0: float, a1: float) -> np.ndarray:
+        """Indices (into the pixel set) of the pixels with azimuth in [a0, a1] (a1 - a0 < 2 pi)."""
+        srt, order = P["alpha_sorted"], P["order"]
+        lo = (a0 + math.pi) % (2 * math.pi) - math.pi
+        hi = lo + (a1 - a0)
+        i0 = np.searchsorted(srt, lo)
+        if hi <= math.pi:
+            return order[i0 : np.searchsorted(srt, hi, side="right")]
+        i1 = np.searchsorted(srt, hi - 2 * math.pi, side="right")
+        return np.concatenate([order[i0:], order[:i1]])
+
+    def _sparse(self, sc: _Scene, flat: np.ndarray) -> np.ndarray:
+        """`_full(sc)` at the pixels `flat` only: the floor by bilinear look-ups straight from the
+        lit textures (`cv2.remap` over the list of pixels), objects by exact per-pixel tests on
+        the pixels within their azimuth span instead of filled polygons, the same noise."""
+        P = self._pixels(flat)
+        if "order" not in P:
+            a = (P["alpha"].astype(np.float64) + math.pi) % (2 * math.pi) - math.pi
+            P["order"] = np.argsort(a, kind="stable")
+            P["alpha_sorted"] = a[P["order"]]
+            P["alpha_w"] = a
+            for name in ("near", "far"):
+                sel = P[name + "_idx"]
+                P[name + "_g"] = np.stack([P["gx"][sel], P["gy"][sel]], axis=1).astype(np.float32).reshape(-1, 1, 2)
+            rf, roi = P["roi_flat"], P["in_roi"][:, None]
+            P["noise"] = [
+                (np.where(roi, self._noise_add[k].reshape(-1, 3).take(rf, axis=0), 0).astype(np.uint8).reshape(-1, 1, 3),
+                 np.where(roi, self._noise_sub[(k + 1) % 4].reshape(-1, 3).take(rf, axis=0), 0).astype(np.uint8).reshape(-1, 1, 3))
+                for k in range(4)
+            ]
+        px, py, phi = sc.pose
+        c, s = math.cos(phi), math.sin(phi)
+        p = self.params
+        out = np.zeros((flat.size, 3), np.uint8)
+        for name, tex, res in (("near", sc.lit_near, p.texture_res_near), ("far", sc.lit_far, p.texture_res_far)):
+            sel = P[name + "_idx"]
+            if sel.size:
+                M = np.array([[c / res, -s / res, (px - self._tx0) / res - 0.5], [-s / res, -c / res, (self._ty0 - py) / res - 0.5]], np.float32)
+                coords = cv2.transform(P[name + "_g"], M)
+                out[sel] = cv2.remap(tex, coords, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL).reshape(-1, 3)
+        m = self.mirror
+        alpha, rho = P["alpha_w"], P["rho"]
+        for kind, g, col in sc.items:
+            if kind == "cylinder":
+                x, y, r = g
+                d = math.hypot(x, y)
+                if d <= r + 0.05:
+                    continue
+                half = math.asin(r / d)
+                az = math.atan2(y, x)
+                cand = self._span(P, az - half, az + half)
+                if not cand.size:
+                    continue
+                t = (alpha[cand] - az + math.pi) % (2 * math.pi) - math.pi
+                st = d * np.sin(t)
+                nd = d * np.cos(t) - np.sqrt(np.maximum(r * r - st * st, 0.0))
+                rin = m.rho_h * nd / (m.a + nd)
+                out[cand[rho[cand] >= rin]] = col
+            elif kind == "net":
+                xs, ys = self._net_line(sc.pose, g[0])
+                azs = np.arctan2(ys, xs)
+                a0 = float(azs[0])
+                span = float((azs[-1] - a0 + math.pi) % (2 * math.pi) - math.pi)
+                lo, hi = (a0, a0 + span) if span >= 0 else (a0 + span, a0)
+                cand = self._span(P, lo, hi)
+                if not cand.size:
+                    continue
+                fg = self.params.field
+                xb = g[0] * (fg.half_length + fg.goal_depth)
+                th = phi + alpha[cand]
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    tt = (xb - px) / np.cos(th)
+                rin = np.where(tt > 0, m.rho_h * tt / (m.a + tt), np.inf)
+                out[cand[rho[cand] >= rin]] = col
+            else:
+                cu, cv, a_rad, a_tan, ang, hl = g
+                rc = math.hypot(cu - m.cx, cv - m.cy)
+                az = math.atan2(-(cu - m.cx), -(cv - m.cy)) + m.theta0
+                half = (a_tan + 2.0) / max(rc, 1.0)
+                cand = self._span(P, az - half, az + half)
+                if not cand.size:
+                    continue
+                ca, sa = math.cos(math.radians(ang)), math.sin(math.radians(ang))
+                uu, vv = P["u"][cand], P["v"][cand]
+                shapes = [((cu, cv, a_rad, a_tan), col[0])] + ([(hl, col[1])] if hl is not None else [])
+                for (eu, ev, ea, eb), colour in shapes:
+                    du, dv = uu - eu, vv - ev
+                    q1, q2 = (du * ca + dv * sa) / (ea + 0.5), (-du * sa + dv * ca) / (eb + 0.5)
+                    out[cand[q1 * q1 + q2 * q2 <= 1.0]] = colour
+        out[P["strut_idx"]] = 8
+        out[P["outside_idx"]] = 0
+        add, sub = P["noise"][sc.noise]
+        o = out.reshape(-1, 1, 3)
+        cv2.add(o, add, dst=o)
+        cv2.subtract(o, sub, dst=o)
+        return out
 
 _TEXTURES: dict = {}
 

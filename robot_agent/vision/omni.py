@@ -181,11 +181,11 @@ class OmniVision(Vision):
 
     # -- the pipeline ------------------------------------------------------------------------------
     def process(self, image: CameraImage) -> VisualObservation:
-        bgr = getattr(image, "bgr", None)
-        if bgr is None or bgr.shape != (HEIGHT, WIDTH, 3):
+        if not hasattr(image, "sample") or not hasattr(image, "window"):
             raise TypeError(f"OmniVision accepts OmniImage (640 x 480 BGR), not {type(image).__name__}")
         t = image.capture_time
-        samples = bgr.reshape(-1, 3).take(self._flat, axis=0).reshape(*self._shape, 3)
+        bgr = image  # pixels are read through sample() and window(): a simulated frame renders only those
+        samples = image.sample(self._flat).reshape(*self._shape, 3)
         cls = self.classify(samples)
         self._adapt(samples, cls)
         self.last_classes = cls
@@ -328,7 +328,7 @@ class OmniVision(Vision):
                 best = (gap, float(mid[0]), float(mid[1]), float(max(mid[2], self.params.ball_radius)))
         return None if best is None else best[1:]
 
-    def _refine(self, bgr: np.ndarray, k: float, s0: int, s1: int) -> tuple[float, float, float, int] | None:
+    def _refine(self, bgr, k: float, s0: int, s1: int) -> tuple[float, float, float, int] | None:
         """The ball's blob in the image around a scan-line seed (region growing in a window):
         its radial extent rho_near..rho_far and mean azimuth, from every orange pixel."""
         m = self.mirror
@@ -339,7 +339,7 @@ class OmniVision(Vision):
         uc, vc = int(round(u[0])), int(round(v[0]))
         u0, u1 = max(0, uc - half), min(WIDTH, uc + half + 1)
         v0, v1 = max(0, vc - half), min(HEIGHT, vc + half + 1)
-        win = bgr[v0:v1, u0:u1]
+        win = bgr.window(v0, v1, u0, u1)
         mask = (self.classify(win) == ORANGE).view(np.uint8)
         n, labels = cv2.connectedComponents(mask, connectivity=8)
         if n <= 1:
@@ -354,7 +354,7 @@ class OmniVision(Vision):
         ca, sa = float(np.cos(az).mean()), float(np.sin(az).mean())
         return float(rho.min()) - 0.5, float(rho.max()) + 0.5, math.atan2(sa, ca), int(len(rho))
 
-    def _balls(self, bgr: np.ndarray, cls: np.ndarray, obstacles: list[ObstacleObservation], t: float, stereo: bool = False) -> tuple[BallObservation, ...]:
+    def _balls(self, bgr, cls: np.ndarray, obstacles: list[ObstacleObservation], t: float, stereo: bool = False) -> tuple[BallObservation, ...]:
         """The ball (at most one). With a stereo pair, candidates that do not look like a ball
         on the floor (a flying ball looks farther and larger) are kept for the stereo check;
         `self._ball_ray` holds the chosen one's viewing ray and `self._ball_mono_ok` whether it

@@ -247,3 +247,27 @@ def test_goal_posts_do_not_make_line_points():
             wx = x0 + c * obs.line_points[:, 0] - s * obs.line_points[:, 1]
             behind += int(np.count_nonzero(wx < -9.15))
     assert behind == 0
+
+
+def test_a_frame_rendered_sparsely_is_the_frame_rendered_whole():
+    """The vision reads a simulated frame through sample()/window(), which render only those
+    pixels: they must be the whole image's pixels, up to anti-aliased edges."""
+    cam = OmniCamera(np.random.default_rng(7))
+    vis = OmniVision()
+    truth = scene(robots=ROBOTS + ((0.0, -1.0, 0.0), (-2.0, 3.0, 0.0)))
+    img = cam.capture(truth)
+    sparse = img.sample(vis._flat).astype(int)
+    win = img.window(150, 200, 300, 340).astype(int)
+    full = img.bgr  # now rendered whole, from the same scene, light and noise
+    d = np.abs(sparse - full.reshape(-1, 3).take(vis._flat, axis=0).astype(int)).max(axis=1)
+    assert np.mean(d <= 12) > 0.97 and np.median(d) <= 3
+    dw = np.abs(win - full[150:200, 300:340].astype(int)).max(axis=2)
+    assert np.mean(dw <= 12) > 0.97
+    # and the vision sees the same things in both
+    a = OmniVision(mirror=vis.mirror).process(cam.capture(truth))
+    from robot_agent.drivers.omni_camera import OmniImage
+
+    b = OmniVision(mirror=vis.mirror).process(OmniImage(0.0, cam.render(truth)))
+    assert len(a.balls) == len(b.balls) == 1
+    assert math.hypot(a.balls[0].x - b.balls[0].x, a.balls[0].y - b.balls[0].y) < 0.05
+    assert abs(len(a.line_points) - len(b.line_points)) <= 0.15 * len(b.line_points)
