@@ -66,7 +66,8 @@ class Localizer(Protocol):
     def lost(self) -> bool: ...
 
 
-DEFAULTS = {"seed": 0, "duration": 60.0, "kidnaps": 20, "settle": 1.5, "kidnap_window": 2.0, "pf_particles": ParticleFilterParams().particles}
+DEFAULTS = {"seed": 0, "duration": 60.0, "kidnaps": 20, "settle": 1.5, "kidnap_window": 2.0, "pf_particles": ParticleFilterParams().particles,
+            "no_goals": False}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -78,6 +79,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--settle", type=float, default=DEFAULTS["settle"], help="s of driving before each kidnapping")
     parser.add_argument("--kidnap-window", type=float, default=DEFAULTS["kidnap_window"], help="s watched after each kidnapping")
     parser.add_argument("--pf-particles", type=int, default=DEFAULTS["pf_particles"], help="particle count of the particle filter")
+    parser.add_argument("--no-goals", action="store_true", help="white points only: do not tell the minimiser where the coloured goals are seen")
 
 
 class _World:
@@ -150,8 +152,10 @@ class _World:
             ph.place_ball(float(self.rng.uniform(-4, 4)), float(self.rng.uniform(-3, 3)), vx=float(self.rng.uniform(-1, 1)), vy=float(self.rng.uniform(-1, 1)))
         pose = tuple(ph.pose[0].tolist())
         others = tuple(tuple(r) for r in ph.pose[1:].tolist())
-        truth = CameraTruth(ph.time, pose, (bx, by, bz + BALL.radius), others)  # team frame = global (blue, 1st half)
-        return self.vis.process(self.cam.capture(truth)).line_points
+        truth = CameraTruth(ph.time, pose, (bx, by, bz + BALL.radius), others, own_goal_blue=True)  # team frame = global (blue, 1st half)
+        obs = self.vis.process(self.cam.capture(truth))
+        self.goals = [(g.colour == "blue", g.bearing) for g in obs.goals]  # (is the own goal, bearing)
+        return obs.line_points
 
     def odometry(self) -> tuple[float, float, float]:
         return KINEMATICS.forward(self.ph.mean_wheel_speed[0])
@@ -220,6 +224,7 @@ def run_localization_bench(args: argparse.Namespace | None = None) -> dict[str, 
     opt = {k: getattr(args, k, v) if args is not None else v for k, v in DEFAULTS.items()}
     seed, duration, kidnaps = int(opt["seed"]), float(opt["duration"]), int(opt["kidnaps"])
     settle, window = float(opt["settle"]), float(opt["kidnap_window"])
+    use_goals = not bool(opt["no_goals"])
     world = _World(seed)
     ll = LineLocalizer(rng=np.random.default_rng(seed + 3))
     pf = ParticleFilterLocalizer({"particles": int(opt["pf_particles"])}, rng=np.random.default_rng(seed + 4))
@@ -251,7 +256,10 @@ def run_localization_bench(args: argparse.Namespace | None = None) -> dict[str, 
             loc.predict(t, *odo)
             was_lost = loc.lost
             c0 = time.process_time_ns()
-            loc.correct(t, pts)
+            if name == "line" and use_goals:
+                loc.correct(t, pts, world.goals)
+            else:
+                loc.correct(t, pts)
             dt_ms = (time.process_time_ns() - c0) * 1e-6
             (ms_lost if (was_lost or loc.lost) else ms)[name].append(dt_ms)
             if not track:
@@ -323,6 +331,7 @@ def run_localization_bench(args: argparse.Namespace | None = None) -> dict[str, 
 
     return {
         "seed": seed,
+        "coloured_goals_used": use_goals,
         "duration_s": duration,
         "kidnaps": kidnaps,
         "kidnap_window_s": window,

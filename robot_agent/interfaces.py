@@ -81,11 +81,18 @@ class ObstacleObservation:
 
 
 @dataclass(frozen=True)
+class GoalObservation:
+    colour: str  # "blue" or "yellow" (the MSL goals of the paper's time were coloured)
+    bearing: float  # robot frame azimuth of the goal's centre, rad
+
+
+@dataclass(frozen=True)
 class VisualObservation:
     capture_time: float
     balls: tuple[BallObservation, ...]
     line_points: np.ndarray  # (N, 2) robocentric white line points, m
     obstacles: tuple[ObstacleObservation, ...]
+    goals: tuple[GoalObservation, ...] = ()
 
 
 # ----------------------------------------------------------------------------------------------
@@ -230,6 +237,11 @@ class WorldModel(ABC):
     @abstractmethod
     def belief(self, time: float) -> WorldBelief:
         """The picture predicted to `time`."""
+
+    def note_own_goal(self, colour: str) -> None:
+        """Which colour the own goal has ("blue" or "yellow"; the teams change ends at half
+        time). A world model that uses the coloured goals to tell its pose from the twin pose
+        of the symmetric field listens; others need not."""
 
 
 class BehaviorComponent(ABC):

@@ -36,7 +36,7 @@ from shared.clock import make_clock
 from shared.config import TribotsConfig
 from shared.process import on_stop_signal
 from shared.formation import start_pose
-from shared.geometry import wrap_angle
+from shared.geometry import own_goal_colour, wrap_angle
 from shared.messages import LoopStatsMsg, RobotStateMsg
 
 log = logging.getLogger(__name__)
@@ -156,6 +156,7 @@ class RobotAgent:
         self.last_frame_wall = 0.0
         self.cycle_errors = 0
         self.reset_pose()
+        self.world_model.note_own_goal(own_goal_colour(team, second_half=False))
         _release_free_memory()
 
     def reset_pose(self) -> None:
@@ -169,6 +170,7 @@ class RobotAgent:
             self.referee.on_command(r.command, r.target, now)
             if r.command == "SECOND_HALF":
                 self.reset_pose()  # people carried the robot to its start spot
+                self.world_model.note_own_goal(own_goal_colour(self.team, second_half=True))
         if role is not None:
             self.context.role = role.role
         self.context.orders = [t.text for t in texts]

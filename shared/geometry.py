@@ -158,6 +158,12 @@ def team_sign(team: str, second_half: bool) -> float:
     return -s if second_half else s
 
 
+def own_goal_colour(team: str, second_half: bool) -> str:
+    """The colour of the goal `team` defends: the MSL goals of the paper's time were coloured, the
+    blue one at global x = -9 and the yellow one at +9."""
+    return "blue" if team_sign(team, second_half) > 0 else "yellow"
+
+
 def to_team_frame(sign: float, x: float, y: float, phi: float) -> tuple[float, float, float]:
     """Global pose -> team pose (and back: the map is its own inverse)."""
     if sign > 0:

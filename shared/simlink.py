@@ -127,6 +127,9 @@ class CameraTruth:
     pose: tuple[float, float, float]  # the robot's own true pose (x, y, phi)
     ball: tuple[float, float, float]  # ball centre (x, y, z)
     robots: tuple[tuple[float, float, float], ...]  # every other robot's pose, team-mates included
+    # which goal is which colour (the MSL goals of the paper's time: one blue, one yellow): whether
+    # the goal behind the robot's own team (team frame x = -9) is the blue one; None: not known
+    own_goal_blue: bool | None = None
 
     def to_dict(self) -> list[float]:
         out = [self.capture_time, *(_r(v) for v in self.pose), *(_r(v) for v in self.ball)]
@@ -152,7 +155,8 @@ class SensorFrame:
     configured sensor latencies).
 
     Wire form: `{"step": int, "v": [time, enc_t, 3 wheel angles, 3 speeds, 3 currents,
-    3 voltages], "cam": CameraTruth wire form or null}` (flat lists: cheap to check).
+    3 voltages], "cam": CameraTruth wire form or null, "g": 1 if the own goal is the blue one,
+    -1 if the yellow one (optional)}` (flat lists: cheap to check).
     """
 
     step: int
@@ -176,6 +180,7 @@ class SensorFrame:
                 *(_r(v) for v in self.voltage),
             ],
             "cam": self.camera.to_dict() if self.camera is not None else None,
+            **({"g": 1 if self.camera.own_goal_blue else -1} if self.camera is not None and self.camera.own_goal_blue is not None else {}),
         }
 
     @staticmethod
@@ -187,10 +192,15 @@ class SensorFrame:
             raise ValueError("step: expected an integer")
         v = _vec(d.get("v"), 14, "v")
         cam = d.get("cam")
-        return SensorFrame(
-            step, v[0], v[1], v[2:5], v[5:8], v[8:11], v[11:14],  # type: ignore[arg-type]
-            camera=None if cam is None else CameraTruth.from_dict(cam),
-        )
+        g = d.get("g")
+        if g is not None and (type(g) is not int or g not in (1, -1)):
+            raise ValueError("g: expected 1 or -1")
+        camera = None
+        if cam is not None:
+            camera = CameraTruth.from_dict(cam)
+            if g is not None:
+                camera = CameraTruth(camera.capture_time, camera.pose, camera.ball, camera.robots, g == 1)
+        return SensorFrame(step, v[0], v[1], v[2:5], v[5:8], v[8:11], v[11:14], camera=camera)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)

@@ -95,6 +95,11 @@ class CameraModelParams:
     false_ball_rate: float = 0.02  # probability per frame of a spurious ball
     false_line_points_mean: float = 2.0  # Poisson mean of spurious line points per frame
     false_obstacle_rate: float = 0.02  # probability per frame of a spurious obstacle
+    # the coloured goals (their centres at team frame x = -+goal_x): bearing of the visible part
+    goal_x: float = FIELD.half_length + FIELD.goal_depth / 2.0
+    goal_max_range: float = 13.0
+    goal_detection_prob: float = 0.95
+    goal_bearing_noise: float = 0.03
     # geometry
     camera_height: float = ROBOT.camera_height
     ball_radius: float = BALL.radius
@@ -114,6 +119,7 @@ class DetectionImage(CameraImage):
     balls: np.ndarray
     line_points: np.ndarray
     obstacles: np.ndarray
+    goals: tuple[tuple[str, float], ...] = ()  # (colour, bearing) of each coloured goal in view
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -486,11 +492,25 @@ class DetectionCamera:
             aa = next(un) * _TWO_PI
             obstacles += (rr * math.cos(aa), rr * math.sin(aa), 0.05 + 0.55 * next(un))
 
+        goals: tuple[tuple[str, float], ...] = ()
+        if truth.own_goal_blue is not None:
+            g = []
+            for gx, own in ((-p.goal_x, True), (p.goal_x, False)):
+                dx, dy = gx - px, -py
+                d = math.hypot(dx, dy)
+                if d <= p.goal_max_range:
+                    bearing = math.atan2(c * dy - s * dx, c * dx + s * dy) % _TWO_PI
+                    vis, _ = self._visible(bearing, math.atan2(1.0, max(d, 0.5)), occ, d)
+                    if vis > 0.05 and self.rng.random() < p.goal_detection_prob:
+                        colour = "blue" if own == truth.own_goal_blue else "yellow"
+                        g.append((colour, float(bearing + p.goal_bearing_noise * self.rng.standard_normal())))
+            goals = tuple(g)
         return DetectionImage(
             capture_time=truth.capture_time,
             balls=_readonly(np.array(balls)) if balls else self._empty3,
             line_points=self._line_points(px, py, c, s, tmax),
             obstacles=_readonly(np.array(obstacles).reshape(-1, 3)) if obstacles else self._empty3,
+            goals=goals,
         )
 
     # ------------------------------------------------------------------------------------------

@@ -36,7 +36,9 @@ LINE = (235, 235, 235)
 WALL = (95, 90, 85)
 BALL_BGR = (20, 105, 235)
 ROBOT_BGR = (28, 28, 30)
-NET = (150, 150, 150)
+NET = (150, 150, 150)  # a goal whose colour is not known
+BLUE_GOAL = (200, 90, 20)
+YELLOW_GOAL = (30, 210, 235)
 POST = (225, 225, 225)
 
 
@@ -328,7 +330,11 @@ class OmniCamera:
             gy = fg.goal_width / 2.0 + fg.post_radius
             if (px - xb) * sgn < 0:  # the net faces the field: seen from the front only
                 x, y = rel(xb, 0.0)
-                raw.append((math.hypot(x, y), "net", (sgn,)))
+                if truth.own_goal_blue is None:
+                    colour = NET
+                else:  # sgn < 0: the own goal
+                    colour = BLUE_GOAL if (sgn < 0) == truth.own_goal_blue else YELLOW_GOAL
+                raw.append((math.hypot(x, y), "net", (sgn, colour)))
             for ay in (gy, -gy):
                 x, y = rel(sgn * fg.half_length, ay)
                 raw.append((math.hypot(x, y), "post", (x, y)))
@@ -340,7 +346,7 @@ class OmniCamera:
             elif kind == "post":
                 items.append(("cylinder", (g[0], g[1], fg.post_radius), self._lit(POST)))
             elif kind == "net":
-                items.append(("net", (g[0],), self._lit(NET)))
+                items.append(("net", (g[0],), self._lit(g[1])))
             else:
                 geo = self._ball_geometry(*g)
                 if geo is not None:

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robot_agent.drivers.camera_model import DetectionCamera, DetectionImage
+from robot_agent.interfaces import GoalObservation
 from robot_agent.interfaces import BallObservation, CameraImage, ObstacleObservation, Vision, VisualObservation
 from shared.geometry import BALL, ROBOT
 
@@ -127,7 +128,8 @@ class DetectionVision(Vision):
                 pts = pts[keep]
         else:
             pts = self._empty
-        return VisualObservation(capture_time=t, balls=balls, line_points=pts, obstacles=tuple(obstacles))
+        goals = tuple(GoalObservation(colour, bearing) for colour, bearing in image.goals)
+        return VisualObservation(capture_time=t, balls=balls, line_points=pts, obstacles=tuple(obstacles), goals=goals)
 
 
 def time_process(frames: int = 2000, seed: int = 0) -> float:

@@ -32,12 +32,12 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from robot_agent.interfaces import BallObservation, CameraImage, ObstacleObservation, Vision, VisualObservation
+from robot_agent.interfaces import BallObservation, CameraImage, GoalObservation, ObstacleObservation, Vision, VisualObservation
 from robot_agent.vision.mirror import HEIGHT, WIDTH, MirrorModel, calibrated_mirror
 from shared.geometry import BALL, FIELD, ROBOT
 
-GREEN, WHITE, ORANGE, BLACK, OTHER = 1, 2, 3, 4, 0
-CLASS_NAMES = {GREEN: "carpet", WHITE: "line", ORANGE: "ball", BLACK: "obstacle", OTHER: "other"}
+GREEN, WHITE, ORANGE, BLACK, BLUE, YELLOW, OTHER = 1, 2, 3, 4, 5, 6, 0
+CLASS_NAMES = {GREEN: "carpet", WHITE: "line", ORANGE: "ball", BLACK: "obstacle", BLUE: "blue goal", YELLOW: "yellow goal", OTHER: "other"}
 
 
 @dataclass(frozen=True)
@@ -56,6 +56,11 @@ class OmniVisionParams:
     orange_min_intensity: float = 55.0
     green_hue: tuple[float, float] = (75.0, 170.0)
     green_min_saturation: float = 0.25
+    blue_hue: tuple[float, float] = (190.0, 250.0)
+    yellow_hue: tuple[float, float] = (45.0, 70.0)
+    goal_min_saturation: float = 0.5
+    goal_min_intensity: float = 70.0
+    goal_min_samples: int = 12  # samples of a goal colour on the scan lines to report the goal
     # adaptive exposure and white balance
     carpet_reference: tuple[float, float, float] = (40.0, 140.0, 50.0)  # BGR the carpet should have
     gain_smoothing: float = 0.2
@@ -154,6 +159,9 @@ class OmniVision(Vision):
         cls = np.full(b.shape, OTHER, np.uint8)
         cls[(h >= p.green_hue[0]) & (h <= p.green_hue[1]) & (s >= p.green_min_saturation) & (i > p.black_max_intensity)] = GREEN
         cls[(h >= p.orange_hue[0]) & (h <= p.orange_hue[1]) & (s >= p.orange_min_saturation) & (i >= p.orange_min_intensity)] = ORANGE
+        goal = (s >= p.goal_min_saturation) & (i >= p.goal_min_intensity)
+        cls[goal & (h >= p.blue_hue[0]) & (h <= p.blue_hue[1])] = BLUE
+        cls[goal & (h >= p.yellow_hue[0]) & (h <= p.yellow_hue[1])] = YELLOW
         cls[(s <= p.white_max_saturation) & (i >= p.white_min_intensity)] = WHITE
         cls[i <= p.black_max_intensity] = BLACK
         self._lut = cls.ravel()
@@ -205,7 +213,17 @@ class OmniVision(Vision):
             elif not self._ball_mono_ok:
                 balls = ()  # neither a ball on the floor nor confirmed by the second camera
         lines = self._line_points(cls)
-        return VisualObservation(capture_time=t, balls=balls, line_points=lines, obstacles=tuple(obstacles))
+        return VisualObservation(capture_time=t, balls=balls, line_points=lines, obstacles=tuple(obstacles), goals=self._goals(cls))
+
+    def _goals(self, cls: np.ndarray) -> tuple[GoalObservation, ...]:
+        """The coloured goals: the mean azimuth of each goal colour's samples on the scan lines."""
+        out = []
+        for code, colour in ((BLUE, "blue"), (YELLOW, "yellow")):
+            ks = np.nonzero(cls == code)[0]
+            if len(ks) >= self.params.goal_min_samples:
+                a = self.alphas[ks]
+                out.append(GoalObservation(colour, math.atan2(float(np.sin(a).mean()), float(np.cos(a).mean()))))
+        return tuple(out)
 
     def _line_points(self, cls: np.ndarray) -> np.ndarray:
         p = self.params

@@ -49,8 +49,11 @@ twins. Among candidates whose E is within `twin_tolerance` of the best, the one 
 prior is taken: the last reliable pose carried on by the odometry since then. That is right when
 the robot got lost by drifting or a bump (the prior is near the truth); after a real kidnapping
 (carried to an unknown place) the prior says nothing and the choice between the twins is a coin
-toss: half of such relocalizations end on the twin, mirrored, until something else (the goal
-colours, the team-mates, the referee's kick-off) tells the robot which half is its own.
+toss: half of such relocalizations end on the twin, mirrored, until something else tells the
+robot which half is its own. The MSL goals of the paper's time were coloured (one blue, one
+yellow): when the vision reports their bearings (`correct(..., goals=...)`), ties are decided
+by where the goals are seen, and a tracked estimate whose goals keep appearing where its twin
+would see them flips to the twin (`_check_mirror`).
 
 Latency: `correct(t, points)` takes points seen at the time of the latest `predict`; the caller
 handles the camera's latency (e.g. by a pose history, as the simple world model does).
@@ -254,6 +257,10 @@ class LocalizationParams:
     refine_kernel_start: float = 1.0
     refine_iterations: int = 12
     twin_tolerance: float = 0.03  # relative difference of E under which candidates tie
+    # the coloured goals against the twin ambiguity
+    mirror_error: float = 1.2  # rad: the goals are this far off where the estimate expects them ...
+    mirror_match: float = 0.5  # ... and within this of where its twin does ...
+    mirror_frames: int = 45  # ... for this many frames in a row (1.5 s: longer than the news of a change of ends takes): flip
     relocalized_sigma_xy: float = 0.1
     relocalized_sigma_phi: float = 0.05
 
@@ -435,6 +442,9 @@ class LineLocalizer:
         self.map = FieldDistanceMap.for_field(field, p.map_resolution, p.map_margin)
         self._grid = self._search_grid()
         self.relocalizations = 0
+        self.flips = 0  # mirrored estimates turned to their twin by the goals
+        self._mirror_votes = 0
+        self._goals: list[tuple[bool, float]] | None = None
         self.iterations = 0  # minimiser iterations, summed
         self.last_fit: Fit | None = None
         self.reset(0.0, 0.0, 0.0)
@@ -458,6 +468,7 @@ class LineLocalizer:
         self._quality = 1.0
         self._lost = False
         self._search: _GlobalSearch | None = None
+        self._mirror_votes = 0
         self._prior = (self._x, self._y, self._phi)  # last reliable pose + odometry since
         self.last_error = 0.0
         self.measurement_covariance: np.ndarray | None = None
@@ -525,13 +536,47 @@ class LineLocalizer:
             self._search.motion = (m[0] + cm * ddx - sm * ddy, m[1] + sm * ddx + cm * ddy, m[2] + dphi)
 
     # ------------------------------------------------------------------------------------------
-    def correct(self, t: float, points: np.ndarray) -> None:
+    def goal_error(self, x: float, y: float, phi: float, goals: list[tuple[bool, float]]) -> float:
+        """Mean angular error (rad) between the seen bearings of the coloured goals and where
+        they would be from pose (x, y, phi); `goals`: (is the own goal, robot-frame bearing)."""
+        gx = self.field.half_length + self.field.goal_depth / 2.0
+        err = 0.0
+        for own, bearing in goals:
+            px = -gx if own else gx
+            pred = math.atan2(-y, px - x) - phi
+            err += abs(wrap(bearing - pred))
+        return err / len(goals)
+
+    def _check_mirror(self, goals: list[tuple[bool, float]]) -> None:
+        """White points cannot tell a pose from its twin (the field is point-symmetric); the
+        coloured goals can: if the goals are seen where the twin would see them, for a few
+        frames in a row, the estimate is mirrored and flips to the twin."""
+        p = self.params
+        x, y, phi = self._x, self._y, self._phi
+        here = self.goal_error(x, y, phi, goals)
+        there = self.goal_error(*twin(x, y, phi), goals)
+        if here > p.mirror_error and there < p.mirror_match:
+            self._mirror_votes += 1
+        else:
+            self._mirror_votes = 0
+        if self._mirror_votes >= p.mirror_frames:
+            self._x, self._y, self._phi = twin(x, y, phi)
+            self._prior = (self._x, self._y, self._phi)
+            self._mirror_votes = 0
+            self.flips += 1
+            log.info("mirrored: the goals say the twin (%.2f, %.2f, %.2f)", self._x, self._y, self._phi)
+
+    def correct(self, t: float, points: np.ndarray, goals: list[tuple[bool, float]] | None = None) -> None:
         """Innovation with the white points (N, 2) of a camera frame seen at time `t` (the time of
         the latest predict): local minimisation of E from the prediction, Kalman update with its
         pose and curvature covariance, quality and lost flag, and while lost a share of the
-        global search."""
+        global search. `goals`, if the vision saw coloured goals: (is the own goal, bearing),
+        which decide between a pose and its twin."""
         p = self.params
+        self._goals = list(goals) if goals else None
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        if self._goals and not self._lost and self._search is None:
+            self._check_mirror(self._goals)
         if len(pts) < p.min_points:
             return
         fit = fit_pose(self.map, pts, self._x, self._y, self._phi, p)
@@ -628,12 +673,15 @@ class LineLocalizer:
         best = min(f.error for f in refined)
         tol = p.twin_tolerance * s.full_points.shape[0]  # E is at most N
         ties = [f for f in refined if f.error <= best + tol]
-        # among ties, the one nearest to the prior (last reliable pose + odometry since)
+        # among ties, the one whose view of the coloured goals fits (when the vision saw one),
+        # else the one nearest to the prior (last reliable pose + odometry since)
         pr = self._prior
         now = [_compose((f.x, f.y, f.phi), s.motion) for f in ties]
+        goals = self._goals
 
         def dist(q: tuple[float, float, float]) -> float:
-            return math.hypot(q[0] - pr[0], q[1] - pr[1]) + abs(wrap(q[2] - pr[2]))
+            d = math.hypot(q[0] - pr[0], q[1] - pr[1]) + abs(wrap(q[2] - pr[2]))
+            return d if not goals else 100.0 * self.goal_error(q[0], q[1], q[2], goals) + 0.01 * d
 
         cx, cy, cphi = min(now, key=dist)
         # polish with the present points, and accept only a good fit

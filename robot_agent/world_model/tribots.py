@@ -114,6 +114,7 @@ class TribotsWorldModel(WorldModel):
         self._b_rel: tuple[float, float, float] | None = None
         self._possession = False
         self._flying_until = -math.inf
+        self._own_goal: str | None = None
         self.reset_pose(0.0, 0.0, 0.0)
 
     # ------------------------------------------------------------------------------------------
@@ -127,6 +128,9 @@ class TribotsWorldModel(WorldModel):
         self.ego.reset()
         self.obstacles.reset()
         self._reset_time = self._t if self._t is not None else -math.inf
+
+    def note_own_goal(self, colour: str) -> None:
+        self._own_goal = colour
 
     def note_command(self, command: DriveCommand, time: float) -> None:
         self._cmd = (command.vx, command.vy, command.omega)
@@ -181,8 +185,9 @@ class TribotsWorldModel(WorldModel):
     def _observe(self, tc: float, obs: VisualObservation) -> None:
         loc = self.loc
         pts = obs.line_points
-        if len(pts):
-            loc.correct(tc, pts)
+        goals = [(g.colour == self._own_goal, g.bearing) for g in obs.goals] if self._own_goal and obs.goals else None
+        if len(pts) or goals:
+            loc.correct(tc, pts, goals)
         x, y, phi = loc.pose
         if not loc.lost and not loc.searching:
             self.ego.add(tc, x, y, phi)

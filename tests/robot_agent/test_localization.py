@@ -294,3 +294,42 @@ def test_params_from_a_dict_and_unknown_keys_refused():
     assert LineLocalizer({"kernel": 0.3}).params.kernel == 0.3
     with pytest.raises(ValueError):
         LineLocalizer({"kernal": 0.3})
+
+
+def goal_frames(loc, true, frames, seed, start_t=0.0):
+    """Static frames with the coloured goals: the own goal (team frame x = -9) is the blue one."""
+    cam = DetectionCamera(np.random.default_rng(seed))
+    vis = DetectionVision()
+    for i in range(frames):
+        t = start_t + i * DT
+        loc.predict(t, 0.0, 0.0, 0.0)
+        obs = vis.process(cam.capture(CameraTruth(t, true, (true[0] + 1.0, true[1], BALL.radius), CLUTTER, own_goal_blue=True)))
+        loc.correct(t, obs.line_points, [(g.colour == "blue", g.bearing) for g in obs.goals])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_coloured_goals_tell_a_kidnapped_robot_which_twin_it_is(seed):
+    rng = np.random.default_rng(seed)
+    true = (float(rng.uniform(-7.5, 7.5)), float(rng.uniform(-4.5, 4.5)), float(rng.uniform(-math.pi, math.pi)))
+    loc = LineLocalizer(rng=np.random.default_rng(seed))
+    loc.reset(*twin(true[0] + 0.8, true[1] - 0.5, true[2] + 0.3))  # lost near the wrong twin
+    goal_frames(loc, true, 80, seed + 50)
+    e, h = pose_err(loc.pose, true)
+    assert e < 0.1 and h < math.radians(3.0) and not loc.lost, (loc.pose, true)
+
+
+def test_a_mirrored_estimate_flips_to_its_twin_when_the_goals_disagree():
+    true = (-4.0, 1.5, 0.7)
+    loc = LineLocalizer(rng=np.random.default_rng(3))
+    loc.reset(*twin(*true))  # tracking the twin: the white points fit it exactly as well
+    goal_frames(loc, true, 30, 60)
+    assert loc.flips == 0  # a second is not enough (the news of a change of ends may be late)
+    goal_frames(loc, true, 30, 61, start_t=1.0)
+    assert loc.flips == 1
+    e, h = pose_err(loc.pose, true)
+    assert e < 0.1 and h < math.radians(3.0)
+    # and a correct estimate never flips
+    loc2 = LineLocalizer(rng=np.random.default_rng(4))
+    loc2.reset(*true)
+    goal_frames(loc2, true, 40, 62)
+    assert loc2.flips == 0 and pose_err(loc2.pose, true)[0] < 0.1

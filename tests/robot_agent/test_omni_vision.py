@@ -271,3 +271,18 @@ def test_a_frame_rendered_sparsely_is_the_frame_rendered_whole():
     assert len(a.balls) == len(b.balls) == 1
     assert math.hypot(a.balls[0].x - b.balls[0].x, a.balls[0].y - b.balls[0].y) < 0.05
     assert abs(len(a.line_points) - len(b.line_points)) <= 0.15 * len(b.line_points)
+
+
+def test_vision_sees_the_coloured_goals():
+    pose = (-3.0, 1.0, 0.3)
+    obs, _ = observe(CameraTruth(0.0, pose, (1.0, 0.0, BALL.radius), (), own_goal_blue=True), frames=3)
+    blue = [g for g in obs.goals if g.colour == "blue"]
+    assert len(blue) == 1
+    expect = math.atan2(0.0 - pose[1], -(FIELD.half_length + FIELD.goal_depth / 2) - pose[0]) - pose[2]
+    assert abs((blue[0].bearing - expect + math.pi) % (2 * math.pi) - math.pi) < 0.1
+    # the other way round in the second half: the own goal is the yellow one
+    obs, _ = observe(CameraTruth(0.0, pose, (1.0, 0.0, BALL.radius), (), own_goal_blue=False), frames=3)
+    assert [g.colour for g in obs.goals] == ["yellow"]
+    # without the knowledge, grey nets: no goal reported
+    obs, _ = observe(CameraTruth(0.0, pose, (1.0, 0.0, BALL.radius), ()), frames=3)
+    assert obs.goals == ()

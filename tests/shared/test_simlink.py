@@ -11,6 +11,10 @@ def frame():
 def test_round_trips():
     f = frame()
     assert SensorFrame.from_dict(f.to_dict()) == f
+    c = f.camera
+    g = SensorFrame(f.step, f.time, f.encoder_time, f.wheel_angle, f.wheel_speed, f.current, f.voltage,
+                    CameraTruth(c.capture_time, c.pose, c.ball, c.robots, own_goal_blue=False))
+    assert g.to_dict()["g"] == -1 and SensorFrame.from_dict(g.to_dict()) == g
     m = MotorCommand("blue", 2, 7, "speed", (1.0, -2.0, 3.0), "flat", 5.0, False)
     assert MotorCommand.from_dict(m.to_dict()) == m
     mf = MonitorFrame(1, 0.1, (0, 0, 0.11, 0, 0, 0), (RobotTruth("yellow", 1, 1, 2, 3, 0, 0, 0),), {"blue": 1, "yellow": 0}, False, "START", "running")
@@ -30,6 +34,8 @@ def test_round_trips():
         lambda d: d.update(cam="many"),
         lambda d: d.update(cam=[]),
         lambda d: d.update(cam=[0.0] * (7 + 3 * 41)),
+        lambda d: d.update(g=0),
+        lambda d: d.update(g=True),
     ],
 )
 def test_bad_frames_raise_value_error(mangle):

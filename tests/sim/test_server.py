@@ -84,6 +84,8 @@ async def test_frames_carry_latency_and_the_team_frame():
     server, fakes, result = await run_with_fakes(cfg, forward=1.0)
     blue, yellow = fakes
     f = blue.frames[-1]
+    # the blue goal is behind blue in the first half, the yellow one behind yellow
+    assert f.camera.own_goal_blue is True and yellow.frames[-1].camera.own_goal_blue is False
     assert f.time - f.camera.capture_time == pytest.approx(cfg.sim.camera_latency_s, abs=cfg.sim.step_s)
     assert f.time - f.encoder_time == pytest.approx(cfg.sim.encoder_latency_s, abs=cfg.sim.step_s)
     # both robots drove forward, towards the opponent: in their own team frames x grew
