@@ -62,6 +62,7 @@ from robot_agent.interfaces import (
     WorldBelief,
     WorldModel,
 )
+from robot_agent.world_model.prediction import own_motion, roll
 from shared.geometry import BALL, FIELD, ROBOT, FieldGeometry
 
 log = logging.getLogger(__name__)
@@ -741,21 +742,7 @@ class SimpleWorldModel(WorldModel):
             cx, cy, cw = self._cmd
         else:
             cx, cy, cw = v0x, v0y, w0
-        x, y, phi = self._x, self._y, self._phi
-        n = p.prediction_steps
-        dt = h / n
-        vx, vy, om = v0x, v0y, w0
-        if h > 0.0:
-            lag = math.exp(-dt / p.motion_lag)
-            for _ in range(n):
-                nvx, nvy, nom = cx + (vx - cx) * lag, cy + (vy - cy) * lag, cw + (om - cw) * lag
-                mvx, mvy, mom = 0.5 * (vx + nvx), 0.5 * (vy + nvy), 0.5 * (om + nom)
-                ph = phi + 0.5 * mom * dt
-                c, s = math.cos(ph), math.sin(ph)
-                x += (c * mvx - s * mvy) * dt
-                y += (s * mvx + c * mvy) * dt
-                phi += mom * dt
-                vx, vy, om = nvx, nvy, nom
+        x, y, phi, vx, vy, om = own_motion(self._x, self._y, self._phi, (v0x, v0y, w0), (cx, cy, cw), h, p.prediction_steps, p.motion_lag)
         phi = _wrap(phi)
         c, s = math.cos(phi), math.sin(phi)
         tvx, tvy = c * vx - s * vy, s * vx + c * vy
@@ -792,16 +779,7 @@ class SimpleWorldModel(WorldModel):
         )
 
     def _roll(self, x: float, y: float, vx: float, vy: float, dt: float) -> tuple[float, float, float, float]:
-        """Ball motion over dt with constant rolling deceleration."""
-        sp = math.hypot(vx, vy)
-        if sp < 1e-9 or dt <= 0.0:
-            return x, y, vx, vy
-        a = self.params.ball_rolling_decel
-        tau = min(dt, sp / a) if a > 0 else dt
-        dist = sp * tau - 0.5 * a * tau * tau
-        ns = sp - a * tau
-        ux, uy = vx / sp, vy / sp
-        return x + ux * dist, y + uy * dist, ux * ns, uy * ns
+        return roll(x, y, vx, vy, dt, self.params.ball_rolling_decel)
 
     def _ball_belief(
         self, time: float, tp: float, now: float, rx: float, ry: float, rphi: float, rvx: float, rvy: float, rom: float

@@ -38,6 +38,7 @@ from robot_agent.interfaces import (
     WorldBelief,
     WorldModel,
 )
+from robot_agent.world_model.prediction import own_motion, roll
 from robot_agent.world_model.ball import Ball3DEstimator, Ball3DParams, BallEstimator, BallParams, range_sigma
 from robot_agent.world_model.egomotion import EgomotionEstimator
 from robot_agent.world_model.localization import LineLocalizer, LocalizationParams, wrap
@@ -238,14 +239,7 @@ class TribotsWorldModel(WorldModel):
             self._possession = lateral and p.possession_near <= b.x <= far
 
     def _roll(self, x: float, y: float, vx: float, vy: float, dt: float) -> tuple[float, float, float, float]:
-        sp = math.hypot(vx, vy)
-        if sp < 1e-9 or dt <= 0.0:
-            return x, y, vx, vy
-        a = self.params.ball_rolling_decel
-        tau = min(dt, sp / a) if a > 0 else dt
-        dist = sp * tau - 0.5 * a * tau * tau
-        ns = sp - a * tau
-        return x + vx / sp * dist, y + vy / sp * dist, vx / sp * ns, vy / sp * ns
+        return roll(x, y, vx, vy, dt, self.params.ball_rolling_decel)
 
     def _ball_belief(self, time: float, tp: float, rx: float, ry: float, rphi: float, rvx: float, rvy: float, rom: float) -> tuple[BallBelief, bool]:
         p = self.params
@@ -292,21 +286,7 @@ class TribotsWorldModel(WorldModel):
             cx, cy, cw = self._cmd
         else:
             cx, cy, cw = v0x, v0y, w0
-        x, y, phi = self._x, self._y, self._phi
-        vx, vy, om = v0x, v0y, w0
-        if h > 0.0:
-            n = p.prediction_steps
-            dt = h / n
-            lag = math.exp(-dt / p.motion_lag)
-            for _ in range(n):
-                nvx, nvy, nom = cx + (vx - cx) * lag, cy + (vy - cy) * lag, cw + (om - cw) * lag
-                mvx, mvy, mom = 0.5 * (vx + nvx), 0.5 * (vy + nvy), 0.5 * (om + nom)
-                ph = phi + 0.5 * mom * dt
-                c, s = math.cos(ph), math.sin(ph)
-                x += (c * mvx - s * mvy) * dt
-                y += (s * mvx + c * mvy) * dt
-                phi += mom * dt
-                vx, vy, om = nvx, nvy, nom
+        x, y, phi, vx, vy, om = own_motion(self._x, self._y, self._phi, (v0x, v0y, w0), (cx, cy, cw), h, p.prediction_steps, p.motion_lag)
         phi = wrap(phi)
         c, s = math.cos(phi), math.sin(phi)
         tvx, tvy = c * vx - s * vy, s * vx + c * vy
