@@ -214,6 +214,7 @@ class OmniCamera:
         self._strut_mask = self._strut_mask.astype(bool)
         self._pix_cache: dict = {}
         self._pix_all: dict | None = None
+        self._label = np.zeros((HEIGHT, WIDTH), np.uint8)  # object labels of a sparse render
         # sensor noise: a few fixed noise frames, split into what adds and what subtracts
         noise = self.rng.normal(0.0, p.noise_sigma, (4, self._v1 - self._v0, self._u1 - self._u0, 3)).astype(np.float32)
         self._noise_add = np.clip(noise, 0, 255).astype(np.uint8)
@@ -436,19 +437,24 @@ class OmniCamera:
         dx, dy = xb - px, ys - py
         return c * dx + s * dy, -s * dx + c * dy
 
-    def _net(self, img: np.ndarray, pose: tuple[float, float, float], sgn: float, colour: tuple) -> None:
-        """The goal's back net (1 m high, taller than the camera): hides what is behind it."""
+    def _net_poly(self, pose: tuple[float, float, float], sgn: float) -> np.ndarray | None:
+        """Image polygon (fixed point) of the goal's back net (1 m high, taller than the camera):
+        it hides what is behind it."""
         m = self.mirror
         x, y = self._net_line(pose, sgn)
         rho_in = np.minimum(m.radius(np.hypot(x, y)), m.rho_max + 2)
         if rho_in.min() >= m.rho_max:
-            return
+            return None
         ang = np.arctan2(y, x) - m.theta0
         inner = np.stack([m.cx - rho_in * np.sin(ang), m.cy - rho_in * np.cos(ang)], axis=1)
         ro = m.rho_max + 4
         outer = np.stack([m.cx - ro * np.sin(ang[::-1]), m.cy - ro * np.cos(ang[::-1])], axis=1)
-        poly = np.round(np.concatenate([inner, outer]) * 16).astype(np.int32)
-        cv2.fillPoly(img, [poly], colour, cv2.LINE_AA, 4)
+        return np.round(np.concatenate([inner, outer]) * 16).astype(np.int32)
+
+    def _net(self, img: np.ndarray, pose: tuple[float, float, float], sgn: float, colour: tuple) -> None:
+        poly = self._net_poly(pose, sgn)
+        if poly is not None:
+            cv2.fillPoly(img, [poly], colour, cv2.LINE_AA, 4)
 
     def _ball_geometry(self, x: float, y: float, zc: float) -> tuple | None:
         """The ball (a sphere of radius r, centre at height zc) through the mirror: its image
@@ -524,27 +530,12 @@ class OmniCamera:
             self._pix_cache = {key: got}
         return got
 
-    def _span(self, P: dict, a0: float, a1: float) -> np.ndarray:
-        """Indices (into the pixel set) of the pixels with azimuth in [a0, a1] (a1 - a0 < 2 pi)."""
-        srt, order = P["alpha_sorted"], P["order"]
-        lo = (a0 + math.pi) % (2 * math.pi) - math.pi
-        hi = lo + (a1 - a0)
-        i0 = np.searchsorted(srt, lo)
-        if hi <= math.pi:
-            return order[i0 : np.searchsorted(srt, hi, side="right")]
-        i1 = np.searchsorted(srt, hi - 2 * math.pi, side="right")
-        return np.concatenate([order[i0:], order[:i1]])
-
     def _sparse(self, sc: _Scene, flat: np.ndarray) -> np.ndarray:
         """`_full(sc)` at the pixels `flat` only: the floor by bilinear look-ups straight from the
-        lit textures (`cv2.remap` over the list of pixels), objects by exact per-pixel tests on
-        the pixels within their azimuth span instead of filled polygons, the same noise."""
+        lit textures (`cv2.remap` over the list of pixels), the objects' shapes filled into a label
+        image (without anti-aliasing), the same noise."""
         P = self._pixels(flat)
-        if "order" not in P:
-            a = (P["alpha"].astype(np.float64) + math.pi) % (2 * math.pi) - math.pi
-            P["order"] = np.argsort(a, kind="stable")
-            P["alpha_sorted"] = a[P["order"]]
-            P["alpha_w"] = a
+        if "noise" not in P:
             for name in ("near", "far"):
                 sel = P[name + "_idx"]
                 P[name + "_g"] = np.stack([P["gx"][sel], P["gy"][sel]], axis=1).astype(np.float32).reshape(-1, 1, 2)
@@ -564,55 +555,40 @@ class OmniCamera:
                 M = np.array([[c / res, -s / res, (px - self._tx0) / res - 0.5], [-s / res, -c / res, (self._ty0 - py) / res - 0.5]], np.float32)
                 coords = cv2.transform(P[name + "_g"], M)
                 out[sel] = cv2.remap(tex, coords, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL).reshape(-1, 3)
-        m = self.mirror
-        alpha, rho = P["alpha_w"], P["rho"]
+        # objects: the same polygons and ellipses as the whole render, filled into a label image
+        # (cheap in C, only their area is touched) and read at the pixels
+        label = self._label
+        label.fill(0)
+        colours = [(0, 0, 0)]
         for kind, g, col in sc.items:
+            code = len(colours)
+            if code > 255:
+                break
             if kind == "cylinder":
-                x, y, r = g
-                d = math.hypot(x, y)
-                if d <= r + 0.05:
+                poly = self._occluder_poly(*g)
+                if poly is None:
                     continue
-                half = math.asin(r / d)
-                az = math.atan2(y, x)
-                cand = self._span(P, az - half, az + half)
-                if not cand.size:
-                    continue
-                t = (alpha[cand] - az + math.pi) % (2 * math.pi) - math.pi
-                st = d * np.sin(t)
-                nd = d * np.cos(t) - np.sqrt(np.maximum(r * r - st * st, 0.0))
-                rin = m.rho_h * nd / (m.a + nd)
-                out[cand[rho[cand] >= rin]] = col
+                cv2.fillPoly(label, [poly], code, cv2.LINE_8, 4)
+                colours.append(col)
             elif kind == "net":
-                xs, ys = self._net_line(sc.pose, g[0])
-                azs = np.arctan2(ys, xs)
-                a0 = float(azs[0])
-                span = float((azs[-1] - a0 + math.pi) % (2 * math.pi) - math.pi)
-                lo, hi = (a0, a0 + span) if span >= 0 else (a0 + span, a0)
-                cand = self._span(P, lo, hi)
-                if not cand.size:
+                poly = self._net_poly(sc.pose, g[0])
+                if poly is None:
                     continue
-                fg = self.params.field
-                xb = g[0] * (fg.half_length + fg.goal_depth)
-                th = phi + alpha[cand]
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    tt = (xb - px) / np.cos(th)
-                rin = np.where(tt > 0, m.rho_h * tt / (m.a + tt), np.inf)
-                out[cand[rho[cand] >= rin]] = col
+                cv2.fillPoly(label, [poly], code, cv2.LINE_8, 4)
+                colours.append(col)
             else:
                 cu, cv, a_rad, a_tan, ang, hl = g
-                rc = math.hypot(cu - m.cx, cv - m.cy)
-                az = math.atan2(-(cu - m.cx), -(cv - m.cy)) + m.theta0
-                half = (a_tan + 2.0) / max(rc, 1.0)
-                cand = self._span(P, az - half, az + half)
-                if not cand.size:
-                    continue
-                ca, sa = math.cos(math.radians(ang)), math.sin(math.radians(ang))
-                uu, vv = P["u"][cand], P["v"][cand]
-                shapes = [((cu, cv, a_rad, a_tan), col[0])] + ([(hl, col[1])] if hl is not None else [])
-                for (eu, ev, ea, eb), colour in shapes:
-                    du, dv = uu - eu, vv - ev
-                    q1, q2 = (du * ca + dv * sa) / (ea + 0.5), (-du * sa + dv * ca) / (eb + 0.5)
-                    out[cand[q1 * q1 + q2 * q2 <= 1.0]] = colour
+                f = lambda v: int(round(v * 16))  # noqa: E731
+                cv2.ellipse(label, (f(cu), f(cv)), (f(a_rad), f(a_tan)), ang, 0, 360, code, -1, cv2.LINE_8, 4)
+                colours.append(col[0])
+                if hl is not None and code + 1 <= 255:
+                    cv2.ellipse(label, (f(hl[0]), f(hl[1])), (f(hl[2]), f(hl[3])), ang, 0, 360, code + 1, -1, cv2.LINE_8, 4)
+                    colours.append(col[1])
+        if len(colours) > 1:
+            lab = label.ravel().take(flat)
+            hit = np.nonzero(lab)[0]
+            if hit.size:
+                out[hit] = np.asarray(colours, np.uint8)[lab[hit]]
         out[P["strut_idx"]] = 8
         out[P["outside_idx"]] = 0
         add, sub = P["noise"][sc.noise]
