@@ -162,14 +162,19 @@ def field_texture(fg: FieldGeometry, res: float, sun: tuple[float, float, float,
     for sgn in (-1.0, 1.0):
         x0, x1 = sgn * fg.half_length, sgn * (fg.half_length + fg.goal_depth)
         cv2.rectangle(img, px(min(x0, x1), fg.goal_width / 2), px(max(x0, x1), -fg.goal_width / 2), (60, 110, 60), -1, cv2.LINE_8, 4)
-    # mixed light: a sunlit patch, warmer and brighter
+    # mixed light: a sunlit patch, warmer and brighter (row by row: small temporaries)
     sx, sy, sr, gain = sun
-    xs = (np.arange(w) + 0.5) * res - hl
-    ys = hw - (np.arange(h) + 0.5) * res
-    g = 1.0 + gain * np.exp(-(((xs[None, :] - sx) ** 2 + (ys[:, None] - sy) ** 2) / (sr * sr)))
-    tint = np.array([0.92, 1.0, 1.06])  # sunlight is warmer (BGR)
-    lit = img.astype(np.float32) * (1.0 + (g[:, :, None] - 1.0) * tint[None, None, :])
-    return np.clip(lit, 0, 255).astype(np.uint8), -hl, hw
+    xs = ((np.arange(w) + 0.5) * res - hl).astype(np.float32)
+    tint = np.array([0.92, 1.0, 1.06], np.float32)  # sunlight is warmer (BGR)
+    for r0 in range(0, h, 64):
+        r1 = min(h, r0 + 64)
+        ys = (hw - (np.arange(r0, r1) + 0.5) * res).astype(np.float32)
+        g = np.exp(-((xs[None, :] - sx) ** 2 + (ys[:, None] - sy) ** 2) / np.float32(sr * sr)) * np.float32(gain)
+        lit = img[r0:r1].astype(np.float32)
+        lit *= 1.0 + g[:, :, None] * tint[None, None, :]
+        np.clip(lit, 0, 255, out=lit)
+        img[r0:r1] = lit
+    return img, -hl, hw
 
 
 class OmniCamera:
@@ -216,9 +221,13 @@ class OmniCamera:
         self._pix_all: dict | None = None
         self._label = np.zeros((HEIGHT, WIDTH), np.uint8)  # object labels of a sparse render
         # sensor noise: a few fixed noise frames, split into what adds and what subtracts
-        noise = self.rng.normal(0.0, p.noise_sigma, (4, self._v1 - self._v0, self._u1 - self._u0, 3)).astype(np.float32)
-        self._noise_add = np.clip(noise, 0, 255).astype(np.uint8)
-        self._noise_sub = np.clip(-noise, 0, 255).astype(np.uint8)
+        shape = (self._v1 - self._v0, self._u1 - self._u0, 3)
+        self._noise_add = np.empty((4, *shape), np.uint8)
+        self._noise_sub = np.empty((4, *shape), np.uint8)
+        for k in range(4):  # frame by frame, in single precision: small temporaries
+            noise = self.rng.standard_normal(shape, dtype=np.float32) * np.float32(p.noise_sigma)
+            self._noise_add[k] = np.clip(noise, 0, 255)
+            self._noise_sub[k] = np.clip(-noise, 0, 255)
         self._gain = np.array([1.0, 1.0, 1.0])
         self._ramp = np.arange(256, dtype=np.float64)
         self._lit_gains = None  # the gains the lit textures were made with
@@ -496,6 +505,37 @@ class OmniCamera:
             cv2.ellipse(img, (f(hl[0]), f(hl[1])), (f(hl[2]), f(hl[3])), ang, 0, 360, colours[1], -1, cv2.LINE_AA, 4)
 
     # -- sparse rendering ------------------------------------------------------------------------
+    def _pixel_tables(self, chunk: int = 40000) -> dict:
+        """Whole-image tables of the per-pixel constants, built in chunks (the temporaries of
+        one chunk are small; a robot process is not to hold a hundred megabytes it no longer
+        needs)."""
+        m, p = self.mirror, self.params
+        n = WIDTH * HEIGHT
+        out = {
+            "u": np.empty(n, np.float32), "v": np.empty(n, np.float32), "rho": np.empty(n, np.float32),
+            "alpha": np.empty(n, np.float32), "gx": np.empty(n, np.float32), "gy": np.empty(n, np.float32),
+            "inside": np.empty(n, bool), "near": np.empty(n, bool), "in_roi": np.empty(n, bool), "roi_flat": np.empty(n, np.int64),
+        }
+        for i0 in range(0, n, chunk):
+            i1 = min(n, i0 + chunk)
+            v, u = np.divmod(np.arange(i0, i1), WIDTH)
+            uf, vf = u.astype(np.float64), v.astype(np.float64)
+            rho = np.hypot(uf - m.cx, vf - m.cy)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                gx, gy = m.ground(uf, vf)
+            inside = (rho >= m.rho_min) & (rho <= m.rho_max)
+            in_roi = (u >= self._u0) & (u < self._u1) & (v >= self._v0) & (v < self._v1)
+            out["u"][i0:i1], out["v"][i0:i1], out["rho"][i0:i1] = uf, vf, rho
+            out["alpha"][i0:i1] = m.azimuth(uf, vf)
+            out["gx"][i0:i1] = np.where(inside, gx, 0.0)
+            out["gy"][i0:i1] = np.where(inside, gy, 0.0)
+            out["inside"][i0:i1] = inside
+            out["near"][i0:i1] = inside & (np.hypot(np.where(inside, gx, 0.0), np.where(inside, gy, 0.0)) < p.near_half - 0.1)
+            out["in_roi"][i0:i1] = in_roi
+            out["roi_flat"][i0:i1] = np.where(in_roi, (v - self._v0) * (self._u1 - self._u0) + (u - self._u0), 0)
+        out["strut"] = self._strut_mask.ravel()
+        return out
+
     def _pixels(self, flat: np.ndarray) -> dict:
         """Per-pixel constants of a set of pixels, gathered from whole-image tables (built on
         first use); the set a vision asks for every frame is kept."""
@@ -504,22 +544,7 @@ class OmniCamera:
         if got is not None and got["flat"] is flat:
             return got
         if self._pix_all is None:
-            m, p = self.mirror, self.params
-            v, u = np.divmod(np.arange(WIDTH * HEIGHT), WIDTH)
-            uf, vf = u.astype(np.float64), v.astype(np.float64)
-            rho = np.hypot(uf - m.cx, vf - m.cy)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                gx, gy = m.ground(uf, vf)
-            inside = (rho >= m.rho_min) & (rho <= m.rho_max)
-            near = inside & (np.hypot(gx, gy) < p.near_half - 0.1)
-            in_roi = (u >= self._u0) & (u < self._u1) & (v >= self._v0) & (v < self._v1)
-            self._pix_all = {
-                "u": uf.astype(np.float32), "v": vf.astype(np.float32), "rho": rho.astype(np.float32),
-                "alpha": m.azimuth(uf, vf).astype(np.float32),
-                "gx": np.where(inside, gx, 0.0).astype(np.float32), "gy": np.where(inside, gy, 0.0).astype(np.float32),
-                "inside": inside, "near": near, "strut": self._strut_mask.ravel(), "in_roi": in_roi,
-                "roi_flat": np.where(in_roi, (v - self._v0) * (self._u1 - self._u0) + (u - self._u0), 0),
-            }
+            self._pix_all = self._pixel_tables()
         got = {k: a.take(flat) for k, a in self._pix_all.items()}
         got["flat"] = flat
         got["near_idx"] = np.nonzero(got["near"])[0]

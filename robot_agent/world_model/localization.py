@@ -61,10 +61,13 @@ handles the camera's latency (e.g. by a pose history, as the simple world model 
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import math
+import os
 import time
 from dataclasses import dataclass, fields
+from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
@@ -74,6 +77,7 @@ from shared.geometry import FIELD, FieldGeometry
 log = logging.getLogger(__name__)
 
 _TWO_PI = 2.0 * math.pi
+_MAP_VERSION = 1  # bump when the distance map's construction changes (invalidates disk caches)
 
 
 def wrap(a: float) -> float:
@@ -101,13 +105,17 @@ class FieldDistanceMap:
     Points outside the grid use the nearest border cell, whose tangent form extrapolates.
     """
 
-    def __init__(self, field: FieldGeometry = FIELD, resolution: float = 0.025, margin: float = 2.5) -> None:
-        t0 = time.perf_counter()
+    def _geometry(self, field: FieldGeometry, resolution: float, margin: float) -> None:
         self.field, self.res, self.margin = field, float(resolution), float(margin)
         self.x0 = -field.half_length - margin
         self.y0 = -field.half_width - margin
         self.nx = int(math.ceil((field.length + 2 * margin) / resolution))
         self.ny = int(math.ceil((field.width + 2 * margin) / resolution))
+        self.from_cache = False
+
+    def __init__(self, field: FieldGeometry = FIELD, resolution: float = 0.025, margin: float = 2.5) -> None:
+        t0 = time.perf_counter()
+        self._geometry(field, resolution, margin)
         res, nx, ny = self.res, self.nx, self.ny
         segs, arcs = field.lines()
         # rasterise: sample each marking at a third of a cell, mark the cells, remember which marking
@@ -167,11 +175,47 @@ class FieldDistanceMap:
 
     @staticmethod
     def for_field(field: FieldGeometry = FIELD, resolution: float = 0.025, margin: float = 2.5) -> "FieldDistanceMap":
-        """The map of `field` at `resolution`, built once per process."""
+        """The map of `field` at `resolution`, once per process: loaded from the disk cache
+        (memory-mapped read-only, so that the robots on one machine share its pages and none
+        pays the ~100 MB the build needs for a moment), else built and stored there."""
         key = (field, float(resolution), float(margin))
         m = _MAPS.get(key)
         if m is None:
-            m = _MAPS[key] = FieldDistanceMap(field, resolution, margin)
+            m = _MAPS[key] = FieldDistanceMap._cached(field, float(resolution), float(margin))
+        return m
+
+    @staticmethod
+    def _cache_files(field: FieldGeometry, resolution: float, margin: float) -> list[Path] | None:
+        base = os.environ.get("TRIBOTS_CACHE") or os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "tribots")
+        tag = hashlib.sha1(repr((field, resolution, margin, _MAP_VERSION)).encode()).hexdigest()[:16]
+        return [Path(base) / f"distance-map-{tag}.{name}.npy" for name in ("distance", "gradient", "table")]
+
+    @staticmethod
+    def _cached(field: FieldGeometry, resolution: float, margin: float) -> "FieldDistanceMap":
+        files = FieldDistanceMap._cache_files(field, resolution, margin)
+        try:
+            arrays = [np.load(f, mmap_mode="r") for f in files]
+            m = FieldDistanceMap.__new__(FieldDistanceMap)
+            m._geometry(field, resolution, margin)
+            if arrays[0].shape != (m.nx, m.ny) or arrays[2].shape != (m.nx * m.ny, 3):
+                raise ValueError("cached distance map of another shape")
+            m.distance_grid, m.gradient_grid, m.table = arrays
+            m._dflat = m.distance_grid.ravel()
+            m.build_s = 0.0
+            m.from_cache = True
+            return m
+        except (OSError, ValueError):
+            pass
+        m = FieldDistanceMap(field, resolution, margin)
+        try:
+            files[0].parent.mkdir(parents=True, exist_ok=True)
+            for f, a in zip(files, (m.distance_grid, m.gradient_grid, m.table)):
+                tmp = f.with_suffix(f".{os.getpid()}.tmp")
+                with open(tmp, "wb") as fh:
+                    np.save(fh, a)
+                os.replace(tmp, f)  # atomic: robots starting together never read half a file
+        except OSError as e:
+            log.info("distance map not cached (%s): each process builds its own", e)
         return m
 
     def cells(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:

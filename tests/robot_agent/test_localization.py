@@ -333,3 +333,23 @@ def test_a_mirrored_estimate_flips_to_its_twin_when_the_goals_disagree():
     loc2.reset(*true)
     goal_frames(loc2, true, 40, 62)
     assert loc2.flips == 0 and pose_err(loc2.pose, true)[0] < 0.1
+
+
+def test_distance_map_is_cached_on_disk_and_shared(tmp_path, monkeypatch):
+    import robot_agent.world_model.localization as L
+
+    monkeypatch.setenv("TRIBOTS_CACHE", str(tmp_path))
+    monkeypatch.setattr(L, "_MAPS", {})
+    built = L.FieldDistanceMap.for_field(FIELD, 0.05, 1.0)
+    assert not built.from_cache and len(list(tmp_path.glob("distance-map-*.npy"))) == 3
+    monkeypatch.setattr(L, "_MAPS", {})
+    loaded = L.FieldDistanceMap.for_field(FIELD, 0.05, 1.0)
+    assert loaded.from_cache and isinstance(loaded.table, np.memmap)
+    xs, ys = np.array([0.0, 0.3, -9.0, 4.1]), np.array([3.0, 0.0, 2.0, -1.7])
+    assert np.array_equal(loaded.distance(xs, ys), built.distance(xs, ys))
+    # a damaged cache file is rebuilt, not trusted
+    for f in tmp_path.glob("distance-map-*.table.npy"):
+        f.write_bytes(b"garbage")
+    monkeypatch.setattr(L, "_MAPS", {})
+    again = L.FieldDistanceMap.for_field(FIELD, 0.05, 1.0)
+    assert not again.from_cache and np.array_equal(again.distance(xs, ys), built.distance(xs, ys))
