@@ -10,6 +10,7 @@
     tribots bench vision|localization|ball|stuck [--seed N] [--json] ...
     tribots calibrate [--out FILE] [--seed N] [--images N]
     tribots plot localization-error|velocity [--out PNG] [--seed N]
+    tribots behaviors --tree [--replay]   (the behaviour framework's example tree, Figure 9/10)
     tribots config       (print the default configuration as TOML)
 """
 
@@ -154,6 +155,10 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     pl.add_argument("--out", help="PNG to write (default: <what>.png)")
     pl.add_argument("--seed", type=int, default=0)
 
+    bh = sub.add_parser("behaviors", help="the behaviour framework (paper 5.1): trees and their course")
+    bh.add_argument("--tree", action="store_true", help="print the tree (the Figure 9 attacker) as ASCII")
+    bh.add_argument("--replay", action="store_true", help="step through the situations of Figure 10, printing the tree after each")
+
     sub.add_parser("config", help="print the default configuration as TOML")
     return ap
 
@@ -260,6 +265,19 @@ def _main(argv: list[str] | None = None) -> int:
             module, fn, _ = BENCHES[a.bench]
             result = getattr(importlib.import_module(module), fn)(a)
         print(json.dumps(result, indent=None if getattr(a, "json", False) else 1))
+        return 0
+    if a.cmd == "behaviors":
+        from robot_agent.behavior.examples.attacker import figure10_course, make_attacker_strategy
+        from robot_agent.behavior.framework import BehaviorTree
+
+        tree = BehaviorTree(make_attacker_strategy(), debug=True)
+        if not a.replay:
+            print(tree.render(legend=True))
+            return 0
+        for label, situation in figure10_course():
+            tree.step(situation)
+            print(f"== {label}: {tree.last_record.summary() if tree.last_record else ''}")
+            print(tree.render(legend=False))
         return 0
     if a.cmd == "calibrate":
         from robot_agent.vision.calibration import run_calibration

@@ -1,0 +1,1 @@
+"""Examples built on the behaviour framework (`robot_agent.behavior.framework`)."""
