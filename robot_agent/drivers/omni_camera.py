@@ -220,6 +220,8 @@ class OmniCamera:
         self._pix_cache: dict = {}
         self._pix_all: dict | None = None
         self._label = np.zeros((HEIGHT, WIDTH), np.uint8)  # object labels of a sparse render
+        self._label_scene: _Scene | None = None
+        self._label_colours: list = []
         # sensor noise: a few fixed noise frames, split into what adds and what subtracts
         shape = (self._v1 - self._v0, self._u1 - self._u0, 3)
         self._noise_add = np.empty((4, *shape), np.uint8)
@@ -555,33 +557,11 @@ class OmniCamera:
             self._pix_cache = {key: got}
         return got
 
-    def _sparse(self, sc: _Scene, flat: np.ndarray) -> np.ndarray:
-        """`_full(sc)` at the pixels `flat` only: the floor by bilinear look-ups straight from the
-        lit textures (`cv2.remap` over the list of pixels), the objects' shapes filled into a label
-        image (without anti-aliasing), the same noise."""
-        P = self._pixels(flat)
-        if "noise" not in P:
-            for name in ("near", "far"):
-                sel = P[name + "_idx"]
-                P[name + "_g"] = np.stack([P["gx"][sel], P["gy"][sel]], axis=1).astype(np.float32).reshape(-1, 1, 2)
-            rf, roi = P["roi_flat"], P["in_roi"][:, None]
-            P["noise"] = [
-                (np.where(roi, self._noise_add[k].reshape(-1, 3).take(rf, axis=0), 0).astype(np.uint8).reshape(-1, 1, 3),
-                 np.where(roi, self._noise_sub[(k + 1) % 4].reshape(-1, 3).take(rf, axis=0), 0).astype(np.uint8).reshape(-1, 1, 3))
-                for k in range(4)
-            ]
-        px, py, phi = sc.pose
-        c, s = math.cos(phi), math.sin(phi)
-        p = self.params
-        out = np.zeros((flat.size, 3), np.uint8)
-        for name, tex, res in (("near", sc.lit_near, p.texture_res_near), ("far", sc.lit_far, p.texture_res_far)):
-            sel = P[name + "_idx"]
-            if sel.size:
-                M = np.array([[c / res, -s / res, (px - self._tx0) / res - 0.5], [-s / res, -c / res, (self._ty0 - py) / res - 0.5]], np.float32)
-                coords = cv2.transform(P[name + "_g"], M)
-                out[sel] = cv2.remap(tex, coords, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL).reshape(-1, 3)
-        # objects: the same polygons and ellipses as the whole render, filled into a label image
-        # (cheap in C, only their area is touched) and read at the pixels
+    def _labels(self, sc: _Scene) -> tuple[np.ndarray, list]:
+        """The scene's objects as a label image (0: floor) and the colour of each label; drawn
+        once per scene (the scan lines and the ball's window of a frame share it)."""
+        if self._label_scene is sc:
+            return self._label, self._label_colours
         label = self._label
         label.fill(0)
         colours = [(0, 0, 0)]
@@ -609,6 +589,37 @@ class OmniCamera:
                 if hl is not None and code + 1 <= 255:
                     cv2.ellipse(label, (f(hl[0]), f(hl[1])), (f(hl[2]), f(hl[3])), ang, 0, 360, code + 1, -1, cv2.LINE_8, 4)
                     colours.append(col[1])
+        self._label_scene, self._label_colours = sc, colours
+        return label, colours
+
+    def _sparse(self, sc: _Scene, flat: np.ndarray) -> np.ndarray:
+        """`_full(sc)` at the pixels `flat` only: the floor by bilinear look-ups straight from the
+        lit textures (`cv2.remap` over the list of pixels), the objects' shapes filled into a label
+        image (without anti-aliasing), the same noise."""
+        P = self._pixels(flat)
+        if "noise" not in P:
+            for name in ("near", "far"):
+                sel = P[name + "_idx"]
+                P[name + "_g"] = np.stack([P["gx"][sel], P["gy"][sel]], axis=1).astype(np.float32).reshape(-1, 1, 2)
+            rf, roi = P["roi_flat"], P["in_roi"][:, None]
+            P["noise"] = [
+                (np.where(roi, self._noise_add[k].reshape(-1, 3).take(rf, axis=0), 0).astype(np.uint8).reshape(-1, 1, 3),
+                 np.where(roi, self._noise_sub[(k + 1) % 4].reshape(-1, 3).take(rf, axis=0), 0).astype(np.uint8).reshape(-1, 1, 3))
+                for k in range(4)
+            ]
+        px, py, phi = sc.pose
+        c, s = math.cos(phi), math.sin(phi)
+        p = self.params
+        out = np.zeros((flat.size, 3), np.uint8)
+        for name, tex, res in (("near", sc.lit_near, p.texture_res_near), ("far", sc.lit_far, p.texture_res_far)):
+            sel = P[name + "_idx"]
+            if sel.size:
+                M = np.array([[c / res, -s / res, (px - self._tx0) / res - 0.5], [-s / res, -c / res, (self._ty0 - py) / res - 0.5]], np.float32)
+                coords = cv2.transform(P[name + "_g"], M)
+                out[sel] = cv2.remap(tex, coords, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL).reshape(-1, 3)
+        # objects: the same polygons and ellipses as the whole render, filled into a label image
+        # (cheap in C, only their area is touched) and read at the pixels
+        label, colours = self._labels(sc)
         if len(colours) > 1:
             lab = label.ravel().take(flat)
             hit = np.nonzero(lab)[0]
