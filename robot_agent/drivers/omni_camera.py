@@ -514,8 +514,7 @@ class OmniCamera:
         m, p = self.mirror, self.params
         n = WIDTH * HEIGHT
         out = {
-            "u": np.empty(n, np.float32), "v": np.empty(n, np.float32), "rho": np.empty(n, np.float32),
-            "alpha": np.empty(n, np.float32), "gx": np.empty(n, np.float32), "gy": np.empty(n, np.float32),
+            "gx": np.empty(n, np.float32), "gy": np.empty(n, np.float32),
             "inside": np.empty(n, bool), "near": np.empty(n, bool), "in_roi": np.empty(n, bool), "roi_flat": np.empty(n, np.int64),
         }
         for i0 in range(0, n, chunk):
@@ -527,8 +526,6 @@ class OmniCamera:
                 gx, gy = m.ground(uf, vf)
             inside = (rho >= m.rho_min) & (rho <= m.rho_max)
             in_roi = (u >= self._u0) & (u < self._u1) & (v >= self._v0) & (v < self._v1)
-            out["u"][i0:i1], out["v"][i0:i1], out["rho"][i0:i1] = uf, vf, rho
-            out["alpha"][i0:i1] = m.azimuth(uf, vf)
             out["gx"][i0:i1] = np.where(inside, gx, 0.0)
             out["gy"][i0:i1] = np.where(inside, gy, 0.0)
             out["inside"][i0:i1] = inside
