@@ -100,6 +100,7 @@ class CoachServer:
         self.monitor = MonitorEndpoint(self, key_bytes(cfg.sim.key)) if use_sim else None
         self.truth: deque[MonitorFrame] = deque(maxlen=400)
         self.cpu_at_first_truth: float | None = None  # CPU seconds used when the game began
+        self._second_half_played = False
         self.truth_times: deque[float] = deque(maxlen=400)
         refbox = self.tc.refbox or f"{cfg.sim.host}:{cfg.sim.refbox_port}"
         host, _, port = refbox.rpartition(":")
@@ -294,9 +295,16 @@ class CoachServer:
         return self.truth[j] if abs(times[j] - t) <= 0.1 else None
 
     def _measure(self, rec: RobotRecord, s: RobotStateMsg) -> None:
+        """Belief against truth. Not measured during the half-time break (from the change of ends
+        until the second half's kick-off is taken): people carry the robots then, and the
+        simulator moves them before they have heard of it."""
         f = self.truth_at(s.time)
         if f is None:
             return
+        if f.second_half and not self._second_half_played:
+            if f.phase in ("stopped", "pre_set_piece"):
+                return
+            self._second_half_played = True
         sign = team_sign(self.team, f.second_half)
         for r in f.robots:
             if r.team == self.team and r.number == s.number:

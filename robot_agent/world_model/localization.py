@@ -52,8 +52,10 @@ the robot got lost by drifting or a bump (the prior is near the truth); after a 
 toss: half of such relocalizations end on the twin, mirrored, until something else tells the
 robot which half is its own. The MSL goals of the paper's time were coloured (one blue, one
 yellow): when the vision reports their bearings (`correct(..., goals=...)`), ties are decided
-by where the goals are seen, and a tracked estimate whose goals keep appearing where its twin
-would see them flips to the twin (`_check_mirror`).
+by where the goals are seen, and for a while after a relocalization an estimate whose goals
+keep appearing where its twin would see them flips to the twin (`_check_mirror`). Tracking
+from a known pose never jumps to the twin, so the goals are not asked then: at a change of
+ends the field turns before the robot hears of it, and a check then would flip it wrongly.
 
 Latency: `correct(t, points)` takes points seen at the time of the latest `predict`; the caller
 handles the camera's latency (e.g. by a pose history, as the simple world model does).
@@ -304,7 +306,8 @@ class LocalizationParams:
     # the coloured goals against the twin ambiguity
     mirror_error: float = 1.2  # rad: the goals are this far off where the estimate expects them ...
     mirror_match: float = 0.5  # ... and within this of where its twin does ...
-    mirror_frames: int = 45  # ... for this many frames in a row (1.5 s: longer than the news of a change of ends takes): flip
+    mirror_frames: int = 10  # ... for this many frames in a row: flip
+    mirror_window: float = 10.0  # s after a relocalization in which the check runs (tracking never jumps to the twin)
     relocalized_sigma_xy: float = 0.1
     relocalized_sigma_phi: float = 0.05
 
@@ -513,6 +516,7 @@ class LineLocalizer:
         self._lost = False
         self._search: _GlobalSearch | None = None
         self._mirror_votes = 0
+        self._relocalized_at = -math.inf  # a pose from tracking is never the twin: the goals are asked only after a search
         self._prior = (self._x, self._y, self._phi)  # last reliable pose + odometry since
         self.last_error = 0.0
         self.measurement_covariance: np.ndarray | None = None
@@ -619,7 +623,7 @@ class LineLocalizer:
         p = self.params
         self._goals = list(goals) if goals else None
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
-        if self._goals and not self._lost and self._search is None:
+        if self._goals and not self._lost and self._search is None and t - self._relocalized_at <= p.mirror_window:
             self._check_mirror(self._goals)
         if len(pts) < p.min_points:
             return
@@ -738,5 +742,6 @@ class LineLocalizer:
             self._lost = False
             self._prior = (f.x, f.y, f.phi)
             self.relocalizations += 1
+            self._relocalized_at = self._t if self._t is not None else 0.0
             log.info("relocalized at (%.2f, %.2f, %.2f), quality %.2f", f.x, f.y, f.phi, f.quality)
         # otherwise the next cycle starts a new search with new points

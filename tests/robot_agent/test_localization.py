@@ -310,10 +310,13 @@ def goal_frames(loc, true, frames, seed, start_t=0.0):
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
 def test_coloured_goals_tell_a_kidnapped_robot_which_twin_it_is(seed):
     rng = np.random.default_rng(seed)
+    start = (float(rng.uniform(-7.5, 7.5)), float(rng.uniform(-4.5, 4.5)), float(rng.uniform(-math.pi, math.pi)))
     true = (float(rng.uniform(-7.5, 7.5)), float(rng.uniform(-4.5, 4.5)), float(rng.uniform(-math.pi, math.pi)))
     loc = LineLocalizer(rng=np.random.default_rng(seed))
-    loc.reset(*twin(true[0] + 0.8, true[1] - 0.5, true[2] + 0.3))  # lost near the wrong twin
-    goal_frames(loc, true, 80, seed + 50)
+    loc.reset(*start)
+    goal_frames(loc, start, 10, seed + 40)
+    goal_frames(loc, true, 60, seed + 50, start_t=0.5)  # carried somewhere else
+    assert loc.relocalizations >= 1
     e, h = pose_err(loc.pose, true)
     assert e < 0.1 and h < math.radians(3.0) and not loc.lost, (loc.pose, true)
 
@@ -321,17 +324,21 @@ def test_coloured_goals_tell_a_kidnapped_robot_which_twin_it_is(seed):
 def test_a_mirrored_estimate_flips_to_its_twin_when_the_goals_disagree():
     true = (-4.0, 1.5, 0.7)
     loc = LineLocalizer(rng=np.random.default_rng(3))
-    loc.reset(*twin(*true))  # tracking the twin: the white points fit it exactly as well
+    loc.reset(*twin(*true))  # placed on the twin: tracking from a known pose is not questioned
     goal_frames(loc, true, 30, 60)
-    assert loc.flips == 0  # a second is not enough (the news of a change of ends may be late)
-    goal_frames(loc, true, 30, 61, start_t=1.0)
+    assert loc.flips == 0
+    loc._relocalized_at = 0.9  # as if a global search had just chosen the twin
+    goal_frames(loc, true, 5, 61, start_t=1.0)
+    assert loc.flips == 0  # a few frames are not enough
+    goal_frames(loc, true, 20, 62, start_t=1.2)
     assert loc.flips == 1
     e, h = pose_err(loc.pose, true)
     assert e < 0.1 and h < math.radians(3.0)
     # and a correct estimate never flips
     loc2 = LineLocalizer(rng=np.random.default_rng(4))
     loc2.reset(*true)
-    goal_frames(loc2, true, 40, 62)
+    loc2._relocalized_at = 0.0
+    goal_frames(loc2, true, 40, 63)
     assert loc2.flips == 0 and pose_err(loc2.pose, true)[0] < 0.1
 
 
