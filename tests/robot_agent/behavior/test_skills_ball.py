@@ -1,0 +1,228 @@
+"""Ball skills in situations: approach from behind, intercept a rolling ball, dribble, turn with
+the ball; and the Situation's view of the ball."""
+
+import math
+
+import pytest
+
+from robot_agent.behavior.framework import BehaviorTree
+from robot_agent.behavior.skills import (
+    ApproachBall,
+    Dribble,
+    DribbleParams,
+    InterceptBall,
+    Situation,
+    TurnWithBall,
+    TurnWithBallParams,
+    meet_point,
+)
+from robot_agent.interfaces import BallBelief, GameContext, ObstacleBelief, WorldBelief
+from shared.geometry import BALL, ROBOT
+
+
+def ball(x, y, vx=0.0, vy=0.0, source="own", conf=0.9):
+    return BallBelief(x, y, BALL.radius, vx, vy, 0.0, conf if source != "none" else 0.0, 0.1, source)
+
+
+NO_BALL = ball(0.0, 0.0, source="none")
+
+
+def sit(x=0.0, y=0.0, phi=0.0, b=NO_BALL, obstacles=(), mates=(), possession=False, v=(0.0, 0.0, 0.0), lost=False, dt=1.0 / 30.0):
+    """A situation: the robot (number 2 of blue) at (x, y, phi) moving with team-frame v = (vx, vy, omega)."""
+    obs = tuple(ObstacleBelief(ox, oy, 0.0, 0.0, 0.25) for ox, oy in obstacles)
+    bel = WorldBelief(1.0, x, y, phi, v[0], v[1], v[2], 0.0 if lost else 1.0, lost, b, obs, tuple(mates), possession)
+    return Situation(bel, GameContext("blue", 2, role="attacker"), dt=dt)
+
+
+def step(skill, s):
+    """One cycle of the skill as the root of a debug-mode tree (contracts checked): its command,
+    or None when it is not invocable."""
+    return BehaviorTree(skill, debug=True).step(s)
+
+
+def team_velocity(s, cmd):
+    """The command's translation in the team frame."""
+    c, sn = math.cos(s.belief.phi), math.sin(s.belief.phi)
+    return (c * cmd.vx - sn * cmd.vy, sn * cmd.vx + c * cmd.vy)
+
+
+def angle_between(a, b):
+    return abs((a - b + math.pi) % (2.0 * math.pi) - math.pi)
+
+
+# --- the situation ---------------------------------------------------------------------------
+
+
+def test_situation_sees_the_ball_relative_to_the_robot():
+    s = sit(1.0, 1.0, math.pi / 2, b=ball(1.0, 3.0))
+    assert s.ball_rel == pytest.approx((2.0, 0.0))
+    assert s.ball_distance == pytest.approx(2.0) and s.ball_bearing == pytest.approx(0.0)
+    s = sit(0.0, 0.0, 0.0, b=ball(0.0, -1.0))
+    assert s.ball_bearing == pytest.approx(-math.pi / 2)
+    assert sit(b=NO_BALL).ball_known is False
+
+
+def test_ball_in_mouth_from_possession_or_geometry():
+    assert sit(b=ball(ROBOT.mouth_distance, 0.0)).ball_in_mouth
+    assert not sit(b=ball(ROBOT.mouth_distance, 0.2)).ball_in_mouth  # beside the mouth
+    assert not sit(b=ball(-ROBOT.mouth_distance, 0.0)).ball_in_mouth  # behind the robot
+    assert not sit(b=ball(1.0, 0.0)).ball_in_mouth
+    assert sit(b=ball(1.0, 0.0), possession=True).ball_in_mouth
+
+
+# --- ApproachBall --------------------------------------------------------------------------------
+
+
+def test_approach_from_behind_drives_at_the_ball_facing_the_goal_with_the_dribbler():
+    cmd = step(ApproachBall(), sit(-1.0, 0.0, 0.0, b=ball(0.0, 0.0), dt=1.0))
+    assert cmd.vx > 0.5 and abs(cmd.vy) < 0.05 * cmd.vx
+    assert abs(cmd.omega) < 1e-6
+    assert cmd.dribbler and cmd.kick == "none"
+
+
+def test_approach_from_far_has_the_dribbler_off():
+    cmd = step(ApproachBall(), sit(-4.0, 0.0, 0.0, b=ball(0.0, 0.0), dt=1.0))
+    assert cmd.vx > 1.0 and not cmd.dribbler
+
+
+@pytest.mark.parametrize("y, sign", [(0.05, 1.0), (-0.05, -1.0)])
+def test_approach_from_in_front_goes_round_the_ball_on_the_nearer_side(y, sign):
+    s = sit(0.8, y, math.pi, b=ball(0.0, 0.0), dt=1.0)
+    vx, vy = team_velocity(s, step(ApproachBall(), s))
+    assert sign * vy > 0.5  # round the side the robot is on ...
+    assert angle_between(math.atan2(vy, vx), math.pi) > 0.5  # ... on a tangent, not at the ball
+
+
+def test_approach_relative_to_another_target():
+    # the same place in front of the ball is behind it when the ball is to go to the own goal
+    s = sit(0.8, 0.0, math.pi, b=ball(0.0, 0.0), dt=1.0)
+    cmd = step(ApproachBall(target=(-9.0, 0.0)), s)
+    assert cmd.vx > 0.5 and abs(cmd.vy) < 0.05 * cmd.vx
+
+
+def test_approach_domain():
+    a = ApproachBall()
+    assert not a.invocation(sit(b=NO_BALL))
+    assert not a.invocation(sit(b=ball(1.0, 0.0), possession=True))
+    assert not a.invocation(sit(b=ball(1.0, 0.0), lost=True))
+    assert a.invocation(sit(b=ball(1.0, 0.0)))
+
+
+def test_approach_on_an_ideal_robot_ends_with_the_ball_in_the_mouth_facing_the_goal():
+    tree = BehaviorTree(ApproachBall(), debug=True)
+    x, y, phi, v, dt = 1.2, 0.3, math.pi, (0.0, 0.0, 0.0), 1.0 / 30.0
+    b = ball(0.0, 0.0)
+    cmd = None
+    for _ in range(int(8.0 / dt)):
+        s = sit(x, y, phi, b=b, v=v, dt=dt)
+        cmd = tree.step(s)
+        if cmd is None:
+            break
+        rx, ry = s.ball_rel
+        if abs(math.atan2(ry, rx)) > ROBOT.mouth_half_angle:  # the body never runs into the ball
+            assert math.hypot(rx, ry) > ROBOT.radius + BALL.radius - 0.02
+        vx, vy = team_velocity(s, cmd)
+        x, y, phi = x + vx * dt, y + vy * dt, phi + cmd.omega * dt
+        v = (vx, vy, cmd.omega)
+    assert cmd is None, "did not get the ball"
+    assert sit(x, y, phi, b=b).ball_in_mouth
+    assert x < 0.0 and angle_between(phi, 0.0) < math.radians(15.0)
+
+
+# --- InterceptBall -------------------------------------------------------------------------------
+
+
+def test_meet_point_lies_ahead_of_a_rolling_ball():
+    s = sit(2.0, 3.0, math.pi, b=ball(0.0, 0.0, vx=0.0, vy=2.0))
+    t, mx, my = meet_point(s)
+    assert t > 0.3
+    assert abs(mx) < 1e-9 and my > 0.5  # on the ball's way, ahead of it
+    assert my <= 2.0 * t  # no farther than the ball rolls in that time
+    faster = meet_point(sit(2.0, 3.0, math.pi, b=ball(0.0, 0.0, vx=0.0, vy=3.0)))
+    assert faster[2] > my
+    assert meet_point(sit(2.0, 3.0, b=ball(1.0, -1.0)))[1:] == (1.0, -1.0)  # lying: where it is
+
+
+def test_intercept_drives_to_the_meet_point_not_at_the_ball():
+    s = sit(2.0, 3.0, math.pi, b=ball(0.0, 0.0, vx=0.0, vy=3.0), dt=1.0)
+    cmd = step(InterceptBall(), s)
+    _, mx, my = meet_point(s)
+    vx, vy = team_velocity(s, cmd)
+    way = math.atan2(vy, vx)
+    assert angle_between(way, math.atan2(my - 3.0, mx - 2.0)) < 0.2
+    assert angle_between(way, math.atan2(-3.0, -2.0)) > 0.5
+    assert vy > -0.6 * abs(vx)  # not running down to where the ball is now
+    assert cmd.omega > 0.0  # facing pi, the ball at -124 degrees: the short way is counter-clockwise
+
+
+def test_intercept_domain():
+    i = InterceptBall()
+    assert i.invocation(sit(3.0, 0.0, b=ball(0.0, 0.0, vx=1.0)))
+    assert not i.invocation(sit(3.0, 0.0, b=ball(0.0, 0.0, vx=0.2)))  # lying: approach it instead
+    assert i.commitment(sit(3.0, 0.0, b=ball(0.0, 0.0, vx=0.4)))  # slowed down, still rolling
+    assert not i.invocation(sit(3.0, 0.0, b=NO_BALL))
+    assert not i.invocation(sit(3.0, 0.0, b=ball(0.0, 0.0, vx=1.0), possession=True))
+
+
+# --- Dribble ---------------------------------------------------------------------------------
+
+
+def test_dribble_forward_with_the_dribbler_on():
+    cmd = step(Dribble((4.0, 0.0)), sit(possession=True, b=ball(0.33, 0.0), dt=1.0))
+    assert cmd.vx == pytest.approx(DribbleParams().speed)
+    assert cmd.vy == 0.0 and cmd.omega == 0.0
+    assert cmd.dribbler and cmd.kick == "none"
+
+
+def test_dribble_accelerates_gently():
+    cmd = step(Dribble((4.0, 0.0)), sit(possession=True))
+    assert 0.0 < cmd.vx <= DribbleParams().accel / 30.0 + 1e-9
+
+
+@pytest.mark.parametrize("ty, omega_sign", [(4.0, 1.0), (-4.0, -1.0)])
+def test_dribble_to_the_side_turns_without_driving_sideways(ty, omega_sign):
+    cmd = step(Dribble((0.0, ty)), sit(possession=True, dt=1.0))
+    assert cmd.vy == 0.0 and cmd.vx == pytest.approx(0.0, abs=1e-9)  # 90 degrees off: no speed
+    assert omega_sign * cmd.omega == pytest.approx(DribbleParams().omega)
+    half = step(Dribble((3.0, 3.0)), sit(possession=True, dt=1.0))
+    assert half.vx == pytest.approx(0.5 * DribbleParams().speed)  # 45 degrees: cos^2 = 0.5
+
+
+def test_dribble_never_backwards():
+    cmd = step(Dribble((-4.0, 0.1)), sit(possession=True, dt=1.0))
+    assert cmd.vx == 0.0 and cmd.vy == 0.0 and cmd.omega > 0.0
+
+
+def test_dribble_steers_round_an_obstacle():
+    cmd = step(Dribble((4.0, 0.0)), sit(possession=True, obstacles=[(1.5, 0.1)], dt=1.0))
+    assert cmd.omega < 0.0 and cmd.vx > 0.0  # obstacle left of the way: steer right
+
+
+def test_dribble_domain():
+    d = Dribble((4.0, 0.0))
+    assert not d.invocation(sit(b=ball(1.0, 0.0)))  # ball not in the mouth
+    assert d.invocation(sit(b=ball(ROBOT.mouth_distance, 0.0)))
+    assert not d.invocation(sit(3.8, 0.0, possession=True))  # arrived
+    assert d.commitment(sit(3.8, 0.0, possession=True))
+    assert not d.commitment(sit(3.9, 0.0, possession=True))
+
+
+# --- TurnWithBall ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("heading, sign", [(math.pi / 2, 1.0), (-math.pi / 2, -1.0)])
+def test_turn_with_ball_turns_gently_about_a_point_in_front(heading, sign):
+    p = TurnWithBallParams()
+    cmd = step(TurnWithBall(heading=heading), sit(possession=True, dt=1.0))
+    assert sign * cmd.omega == pytest.approx(p.omega)
+    assert cmd.vx == 0.0 and cmd.vy == pytest.approx(-cmd.omega * p.pivot_distance)
+    assert cmd.dribbler and cmd.kick == "none"
+    slow = step(TurnWithBall(heading=heading), sit(possession=True))
+    assert 0.0 < sign * slow.omega <= p.alpha / 30.0 + 1e-9
+
+
+def test_turn_with_ball_domain():
+    t = TurnWithBall(point=(0.0, 3.0))
+    assert t.invocation(sit(possession=True))
+    assert not t.invocation(sit(phi=math.pi / 2, possession=True))  # facing it already
+    assert not t.invocation(sit(b=ball(2.0, 0.0)))  # no ball

@@ -1,0 +1,208 @@
+"""Kick skills in situations: passes dosed by the distance, a chip when an obstacle blocks the
+flat line, shots at the side away from the keeper."""
+
+import math
+
+import pytest
+
+from robot_agent.behavior.framework import BehaviorTree
+from robot_agent.behavior.skills import (
+    ChipKick,
+    ChipParams,
+    Pass,
+    PassParams,
+    Shoot,
+    Situation,
+    chip_height,
+    chip_speed_for_range,
+    choose_goal_aim,
+    pass_speed,
+    plan_pass,
+)
+from robot_agent.interfaces import BallBelief, GameContext, ObstacleBelief, TeammateInfo, WorldBelief
+from shared.geometry import BALL, ROBOT
+
+
+def ball(x, y, vx=0.0, vy=0.0, source="own", conf=0.9):
+    return BallBelief(x, y, BALL.radius, vx, vy, 0.0, conf if source != "none" else 0.0, 0.1, source)
+
+
+NO_BALL = ball(0.0, 0.0, source="none")
+
+
+def sit(x=0.0, y=0.0, phi=0.0, b=NO_BALL, obstacles=(), mates=(), possession=False, v=(0.0, 0.0, 0.0), lost=False, dt=1.0 / 30.0):
+    """A situation: the robot (number 2 of blue) at (x, y, phi) moving with team-frame v = (vx, vy, omega)."""
+    obs = tuple(ObstacleBelief(ox, oy, 0.0, 0.0, 0.25) for ox, oy in obstacles)
+    bel = WorldBelief(1.0, x, y, phi, v[0], v[1], v[2], 0.0 if lost else 1.0, lost, b, obs, tuple(mates), possession)
+    return Situation(bel, GameContext("blue", 2, role="attacker"), dt=dt)
+
+
+def step(skill, s):
+    """One cycle of the skill as the root of a debug-mode tree (contracts checked): its command,
+    or None when it is not invocable."""
+    return BehaviorTree(skill, debug=True).step(s)
+
+
+def team_velocity(s, cmd):
+    """The command's translation in the team frame."""
+    c, sn = math.cos(s.belief.phi), math.sin(s.belief.phi)
+    return (c * cmd.vx - sn * cmd.vy, sn * cmd.vx + c * cmd.vy)
+
+
+def mate(number, x, y):
+    return TeammateInfo(number, x, y, 0.0, 0.0, 0.0, "supporter", False, 0.1)
+
+
+def holding(x=0.0, y=0.0, phi=0.0, **kw):
+    """The robot with the ball in its mouth."""
+    c, s = math.cos(phi), math.sin(phi)
+    return sit(x, y, phi, b=ball(x + ROBOT.mouth_distance * c, y + ROBOT.mouth_distance * s), possession=True, **kw)
+
+
+# --- passes ------------------------------------------------------------------------------------
+
+
+def test_pass_speed_grows_with_the_distance_within_limits():
+    p = PassParams()
+    speeds = [pass_speed(d) for d in (1.0, 2.0, 4.0, 6.0, 8.0)]
+    assert all(a < b for a, b in zip(speeds, speeds[1:]))
+    assert pass_speed(0.0) == p.min_speed and pass_speed(100.0) == p.max_speed
+    # the ball arrives at arrive_speed after rolling 4 m with rolling friction
+    v = pass_speed(4.0)
+    assert v * v - 2.0 * p.rolling_decel * 4.0 == pytest.approx(p.arrive_speed**2)
+
+
+def test_aimed_pass_kicks_flat_with_the_dosed_speed():
+    cmd = step(Pass((4.0 + ROBOT.mouth_distance, 0.0)), holding())
+    assert cmd.kick == "flat" and cmd.kick_speed == pytest.approx(pass_speed(4.0))
+    assert not cmd.dribbler
+    near = step(Pass((2.0, 0.0)), holding())
+    far = step(Pass((7.0, 0.0)), holding())
+    assert near.kick_speed < cmd.kick_speed < far.kick_speed
+
+
+def test_pass_takes_the_robots_own_motion_off_the_kick():
+    still = step(Pass((5.0, 0.0)), holding())
+    moving = step(Pass((5.0, 0.0)), holding(v=(1.0, 0.0, 0.0)))
+    assert moving.kick_speed == pytest.approx(still.kick_speed - 1.0)
+
+
+@pytest.mark.parametrize("ty, sign", [(4.0, 1.0), (-4.0, -1.0)])
+def test_pass_not_aimed_turns_with_the_ball_first(ty, sign):
+    cmd = step(Pass((1.0, ty)), holding(dt=1.0))
+    assert cmd.kick == "none" and cmd.dribbler
+    assert sign * cmd.omega > 0.0
+
+
+def test_pass_to_a_teammate_despite_its_own_obstacle():
+    s = holding(obstacles=[(4.0, 0.2)], mates=[mate(3, 4.0, 0.2)])
+    cmd = step(Pass(teammate=3), s)
+    assert cmd.kick == "flat"
+    assert not Pass(teammate=4).invocation(s)  # unknown team-mate
+
+
+def test_chip_when_an_obstacle_blocks_the_flat_pass():
+    s = holding(obstacles=[(2.0, 0.05)])
+    plan = plan_pass(s, (5.0, 0.0))
+    assert plan is not None and plan.kind == "chip"
+    cmd = step(Pass((5.0, 0.0)), s)
+    assert cmd.kick == "chip" and cmd.kick_speed == pytest.approx(plan.speed)
+    # the chip passes over the obstacle's body and lands at least at the target
+    start = ROBOT.mouth_distance
+    for u in (2.0 - 0.25 - start, 2.0 + 0.25 - start):
+        assert chip_height(u, cmd.kick_speed) > ROBOT.height + BALL.radius
+    assert cmd.kick_speed >= chip_speed_for_range(5.0 - start) - 1e-9
+    # a clear line is a flat pass
+    assert plan_pass(holding(obstacles=[(2.0, 1.5)]), (5.0, 0.0)).kind == "flat"
+
+
+def test_no_pass_when_blocked_and_chipping_is_not_allowed_or_impossible():
+    assert not Pass((5.0, 0.0), params=PassParams(allow_chip=False)).invocation(holding(obstacles=[(2.0, 0.0)]))
+    # an obstacle right in front of the mouth: a 50 degree chip cannot get over it
+    assert not Pass((5.0, 0.0)).invocation(holding(obstacles=[(0.9, 0.0)]))
+
+
+def test_pass_domain():
+    p = Pass((4.0, 0.0))
+    assert not p.invocation(sit(b=ball(1.0, 0.0)))  # no ball in the mouth
+    assert not p.invocation(holding(lost=True))
+    assert not Pass((0.6, 0.0)).invocation(holding())  # too close to pass
+    with pytest.raises(ValueError):
+        Pass()
+
+
+# --- chip kicks ------------------------------------------------------------------------------
+
+
+def test_chip_kick_only_when_something_is_in_the_way():
+    c = ChipKick((4.0, 0.0))
+    assert not c.invocation(holding())
+    s = holding(obstacles=[(2.0, 0.0)])
+    assert c.invocation(s)
+    cmd = step(c, s)
+    assert cmd.kick == "chip" and 0.0 < cmd.kick_speed <= ChipParams().max_speed
+    assert chip_height(2.0 - ROBOT.mouth_distance, cmd.kick_speed) > ROBOT.height
+
+
+def test_chip_kick_out_of_reach_is_not_invocable():
+    assert not ChipKick((4.0, 0.0)).invocation(holding(obstacles=[(4.0, 0.0)]))  # landing beyond 5 m: > 7 m/s
+    assert ChipKick((3.0, 0.0)).invocation(holding(obstacles=[(2.0, 0.0)]))
+
+
+def test_chip_kick_turns_first_when_not_aimed():
+    cmd = step(ChipKick((0.0, 4.0)), holding(obstacles=[(0.0, 2.0)], dt=1.0))
+    assert cmd.kick == "none" and cmd.omega > 0.0
+
+
+# --- shots -----------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("keeper_y, aim_sign", [(0.5, -1.0), (-0.5, 1.0)])
+def test_shot_aims_at_the_far_side_from_the_keeper(keeper_y, aim_sign):
+    s = holding(5.0, 0.0, obstacles=[(8.6, keeper_y)])
+    aim, margin = choose_goal_aim(s)
+    assert aim[0] == 9.0 and aim_sign * aim[1] > 0.5
+    # aimed there: a flat kick at full speed
+    aimed = holding(5.0, 0.0, math.atan2(aim[1], 4.0), obstacles=[(8.6, keeper_y)])
+    cmd = step(Shoot(), aimed)
+    assert cmd.kick == "flat" and cmd.kick_speed == pytest.approx(ROBOT.max_kick_speed) and not cmd.dribbler
+    # facing the keeper: it turns towards the aim instead
+    cmd = step(Shoot(), holding(5.0, 0.0, math.atan2(keeper_y, 3.6), obstacles=[(8.6, keeper_y)], dt=1.0))
+    assert cmd.kick == "none" and aim_sign * cmd.omega > 0.0
+
+
+def test_shot_avoids_an_obstacle_on_one_side():
+    # the keeper in the middle; a defender blocks the lines to the right-hand side
+    s = holding(5.0, 0.0, obstacles=[(8.6, 0.0), (7.0, -0.4)])
+    aim, _ = choose_goal_aim(s)
+    assert aim[1] > 0.0
+
+
+def test_shot_domain():
+    sh = Shoot()
+    assert sh.invocation(holding(5.0, 0.0))
+    assert not sh.invocation(holding(-5.0, 0.0))  # too far
+    assert not sh.invocation(sit(5.0, 0.0, b=ball(6.0, 0.0)))  # no ball in the mouth
+    # the goal walled off
+    wall = [(8.0, y) for y in (-1.0, -0.5, 0.0, 0.5, 1.0)]
+    assert not sh.invocation(holding(5.0, 0.0, obstacles=wall))
+
+
+def test_kick_skill_in_a_tree_stops_after_the_ball_left():
+    tree = BehaviorTree(Pass((4.0, 0.0)), debug=True)
+    assert tree.step(holding()).kick == "flat"
+    assert tree.step(sit(b=ball(1.5, 0.0, vx=3.0))) is None  # the ball left the mouth: commitment false
+
+
+def test_skills_compose_under_a_priority_arbitrator():
+    from robot_agent.behavior.framework import PriorityArbitrator
+    from robot_agent.behavior.skills import ApproachBall, Dribble
+
+    root = PriorityArbitrator([Shoot(), Dribble((6.0, 0.0)), ApproachBall()], name="attack")
+    tree = BehaviorTree(root, debug=True)
+    cmd = tree.step(sit(3.0, 0.0, b=ball(4.0, 0.0)))
+    assert tree.last_record.path[-1].name == "ApproachBall" and cmd.kick == "none"
+    tree.step(holding(-3.0, 0.0))
+    assert tree.last_record.path[-1].name == "Dribble"  # too far to shoot
+    cmd = tree.step(holding(5.0, 0.0, obstacles=[(8.6, 0.5)]))
+    assert tree.last_record.path[-1].name == "Shoot"
