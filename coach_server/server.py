@@ -294,6 +294,18 @@ class CoachServer:
         j = min(cands, key=lambda j: abs(times[j] - t))
         return self.truth[j] if abs(times[j] - t) <= 0.1 else None
 
+    def _truth_between(self, t: float) -> tuple[MonitorFrame, MonitorFrame, float] | None:
+        """The two truth frames around time t and the interpolation weight of the later one
+        (truth comes at 15 Hz: a robot at 2 m/s moves 13 cm between frames)."""
+        times = self.truth_times
+        i = bisect.bisect_left(times, t)
+        if i == 0 or i >= len(times):
+            return None
+        t0, t1 = times[i - 1], times[i]
+        if t1 - t0 > 0.2 or t1 <= t0:
+            return None
+        return self.truth[i - 1], self.truth[i], (t - t0) / (t1 - t0)
+
     def _measure(self, rec: RobotRecord, s: RobotStateMsg) -> None:
         """Belief against truth. Not measured during the half-time break (from the change of ends
         until the second half's kick-off is taken): people carry the robots then, and the
@@ -306,14 +318,19 @@ class CoachServer:
                 return
             self._second_half_played = True
         sign = team_sign(self.team, f.second_half)
-        for r in f.robots:
-            if r.team == self.team and r.number == s.number:
-                tx, ty, _ = to_team_frame(sign, r.x, r.y, r.phi)
-                rec.pose_errors.append(math.hypot(tx - s.x, ty - s.y))
-                break
+        pair = self._truth_between(s.time)
+        if pair is not None and pair[0].second_half == pair[1].second_half:
+            a, b, w = pair
+        else:
+            a, b, w = f, f, 0.0
+        ra = next((r for r in a.robots if r.team == self.team and r.number == s.number), None)
+        rb = next((r for r in b.robots if r.team == self.team and r.number == s.number), None)
+        if ra is not None and rb is not None:
+            gx, gy = ra.x + w * (rb.x - ra.x), ra.y + w * (rb.y - ra.y)
+            rec.pose_errors.append(math.hypot(sign * gx - s.x, sign * gy - s.y))
         if s.ball is not None and s.ball_seen:
-            bx, by = (f.ball[0], f.ball[1]) if sign > 0 else (-f.ball[0], -f.ball[1])
-            rec.ball_errors.append(math.hypot(bx - s.ball.x, by - s.ball.y))
+            bx, by = a.ball[0] + w * (b.ball[0] - a.ball[0]), a.ball[1] + w * (b.ball[1] - a.ball[1])
+            rec.ball_errors.append(math.hypot(sign * bx - s.ball.x, sign * by - s.ball.y))
 
     # -- dashboard ---------------------------------------------------------------------------------
     def _sign(self) -> float:

@@ -125,3 +125,18 @@ def test_pose_error_is_not_measured_during_the_half_time_break():
     c.on_monitor(frame(4.0, True, "stopped"))  # later stops count again
     c._measure(rec, msg(4.0))
     assert len(rec.pose_errors) == 3
+
+
+def test_pose_error_interpolates_the_truth_between_frames():
+    """Truth arrives at 15 Hz; a robot at 3 m/s moves 20 cm between two frames: its belief is
+    compared with the truth interpolated to the time of its state."""
+    from shared.simlink import MonitorFrame, RobotTruth
+
+    c = coach(team_size=1)
+    for t, x in ((1.0, 0.0), (1.0 + 1 / 15, 0.2)):
+        c.on_monitor(MonitorFrame(int(t * 30), t, (x, 0, 0.11, 0, 0, 0), (RobotTruth("blue", 1, x, 0.0, 0.0, 3.0, 0, 0),),
+                                  {"blue": 0, "yellow": 0}, False, "START", "running"))
+    rec = c.robots[1]
+    c._measure(rec, RobotStateMsg(number=1, time=1.0 + 1 / 30, x=0.1, y=0.0, phi=0.0, pose_quality=0.9,
+                                  ball=BallMsg(x=0.1, y=0.0, confidence=1.0, age=0.0), ball_seen=True))
+    assert rec.pose_errors[-1] < 1e-6 and rec.ball_errors[-1] < 1e-6
