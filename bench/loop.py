@@ -81,6 +81,12 @@ def _run(cfg: TribotsConfig, headless: bool, sample: bool) -> tuple[dict[str, An
 
 def run_loop_bench(a: argparse.Namespace) -> dict[str, Any]:
     base = load(a.config) if getattr(a, "config", None) else TribotsConfig()
+    if getattr(a, "pipeline", None):
+        from tribots.cli import PIPELINES
+
+        b = base.model_dump()
+        b["robot"]["camera"], b["robot"]["vision"], b["robot"]["world_model"] = PIPELINES[a.pipeline]
+        base = TribotsConfig.model_validate(b)
     d = base.model_dump()
     d["game"].update(team_size=a.team_size, seed=a.seed, mode="realtime", duration_s=a.duration)
     rt_report, rt_proc = _run(TribotsConfig.model_validate(d), headless=False, sample=True)
@@ -106,6 +112,7 @@ def run_loop_bench(a: argparse.Namespace) -> dict[str, Any]:
             "score": rt_report["score"],
             "pose_error_m_mean": _mean([r["pose_error_m_mean"] for r in robots]),
         },
+        "components": {k: getattr(base.robot, k) for k in ("camera", "vision", "world_model", "behavior")},
         "goals": {"deadline_miss_share_max": 0.01, "total_peak_rss_mib_max": 1536, "lockstep_speedup_min": 10},
     }
     if not a.no_lockstep:

@@ -136,6 +136,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     bl.add_argument("--no-lockstep", action="store_true", help="skip the lock-step speed measurement")
     bl.add_argument("--lockstep-runs", type=int, default=3, help="lock-step games to run (a shared machine's speed varies)")
     bl.add_argument("--config", help="TOML configuration (e.g. other camera, vision, world model components)")
+    bl.add_argument("--pipeline", choices=sorted(PIPELINES), help="the robots' components (see tribots game --pipeline)")
 
     wanted = argv if argv is not None else sys.argv[1:]
     for name, (module, _, text) in BENCHES.items():

@@ -16,6 +16,7 @@ def test_bench_loop_prints_its_figures():
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     r = json.loads(proc.stdout)
+    assert r["components"] == {"camera": "detections", "vision": "detections", "world_model": "simple", "behavior": "simple_play"}
     rt = r["realtime"]
     assert rt["cycles"] > 60 and 0.0 <= rt["deadline_miss_share"] <= 1.0
     assert rt["processes"]["kinds"]["robot"]["processes"] == 2 and rt["processes"]["total_peak_rss_mib"] > 0
