@@ -88,6 +88,11 @@ class OmniImage(CameraImage):
         return self._bgr
 
     @property
+    def has_perspective(self) -> bool:
+        """Whether the frame has a perspective view, without rendering it."""
+        return self._persp is not None or (self._frame is not None and self._frame.camera.perspective is not None)
+
+    @property
     def perspective(self) -> np.ndarray | None:
         if self._persp is None and self._frame is not None:
             self._persp = self._frame.perspective()

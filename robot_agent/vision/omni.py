@@ -201,10 +201,11 @@ class OmniVision(Vision):
         obstacles = self._obstacles(cls)
         self._ball_ray = None
         self._ball_mono_ok = True
-        persp = getattr(image, "perspective", None)
-        balls = self._balls(bgr, cls, obstacles, t, stereo=persp is not None)
-        if persp is not None and balls and self._ball_ray is not None:
-            b3 = self._stereo(persp, *self._ball_ray)
+        stereo = bool(getattr(image, "has_perspective", getattr(image, "perspective", None) is not None))
+        balls = self._balls(bgr, cls, obstacles, t, stereo=stereo)
+        in_view = self._ball_ray is not None and abs((self._ball_ray[0] + math.pi) % (2 * math.pi) - math.pi) <= 0.5 * self.perspective_model.aperture + 0.1
+        if stereo and balls and in_view:
+            b3 = self._stereo(image.perspective, *self._ball_ray)  # rendered only now, when there is a ball it can see
             if b3 is not None:
                 self.stereo_hits += 1
                 conf = 1.0 if self._ball_mono_ok or b3[2] > 2.0 * self.params.ball_radius else balls[0].confidence
