@@ -201,7 +201,10 @@ class OmniVision(Vision):
         obstacles = self._obstacles(cls)
         self._ball_ray = None
         self._ball_mono_ok = True
-        stereo = bool(getattr(image, "has_perspective", getattr(image, "perspective", None) is not None))
+        if hasattr(image, "has_perspective"):
+            stereo = bool(image.has_perspective)  # without rendering the view
+        else:
+            stereo = getattr(image, "perspective", None) is not None
         balls = self._balls(bgr, cls, obstacles, t, stereo=stereo)
         in_view = self._ball_ray is not None and abs((self._ball_ray[0] + math.pi) % (2 * math.pi) - math.pi) <= 0.5 * self.perspective_model.aperture + 0.1
         if stereo and balls and in_view:

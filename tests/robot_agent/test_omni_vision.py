@@ -286,3 +286,14 @@ def test_vision_sees_the_coloured_goals():
     # without the knowledge, grey nets: no goal reported
     obs, _ = observe(CameraTruth(0.0, pose, (1.0, 0.0, BALL.radius), ()), frames=3)
     assert obs.goals == ()
+
+
+def test_the_perspective_view_is_rendered_only_for_a_ball_it_can_see():
+    keeper = (-8.5, 0.0, 0.0)
+    cam, vis = OmniCamera(np.random.default_rng(4), number=1), OmniVision(mirror=TRUE_MIRROR)
+    beside = cam.capture(CameraTruth(0.0, keeper, (-8.5, 3.0, BALL.radius), (), own_goal_blue=True))
+    obs = vis.process(beside)
+    assert obs.balls and obs.balls[0].z is None and beside._persp is None  # 90 degrees left: not rendered
+    ahead = cam.capture(CameraTruth(0.1, keeper, (-6.0, 0.5, BALL.radius), (), own_goal_blue=True))
+    obs = vis.process(ahead)
+    assert ahead._persp is not None and obs.balls[0].z is not None
