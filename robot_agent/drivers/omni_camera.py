@@ -135,9 +135,9 @@ class _Frame:
     def sample(self, flat: np.ndarray) -> np.ndarray:
         return self.camera._sparse(self.scene, flat)
 
-    def perspective(self) -> np.ndarray | None:
+    def perspective(self):
         cam = self.camera.perspective
-        return cam.render(self.truth, self.scene.gains) if cam is not None else None
+        return cam.frame(self.truth, self.scene.gains) if cam is not None else None
 
 
 def field_texture(fg: FieldGeometry, res: float, sun: tuple[float, float, float, float], extra: float = 2.5) -> tuple[np.ndarray, float, float]:

@@ -134,19 +134,129 @@ class PerspectiveCamera:
         return img
 
     def _box(self, img: np.ndarray, x: float, y: float, radius: float, top: float, colour: tuple) -> None:
-        """A vertical cylinder as the quadrilateral of its silhouette (left and right edges)."""
+        pts = self._box_poly(x, y, radius, top)
+        if pts is not None:
+            cv2.fillPoly(img, [pts], colour, cv2.LINE_AA, 4)
+
+    def _box_poly(self, x: float, y: float, radius: float, top: float) -> np.ndarray | None:
+        """A vertical cylinder as the quadrilateral of its silhouette (left and right edges),
+        fixed point (4 bits), or None when it is not in view."""
         m = self.model
         d = math.hypot(x, y)
         if d < radius + 0.05:
-            return
+            return None
         # the silhouette edges as seen from the camera: perpendicular to the line of sight
         nx, ny = -y / d * radius, x / d * radius
         pts = []
         for (ex, ey), z in (((x + nx, y + ny), 0.0), ((x - nx, y - ny), 0.0), ((x - nx, y - ny), top), ((x + nx, y + ny), top)):
             u, v, depth = m.project(ex - 0.6 * radius * x / d, ey - 0.6 * radius * y / d, z)
             if depth <= 0.05 or not math.isfinite(u):
-                return
+                return None
             pts.append((int(round(u * 16)), int(round(v * 16))))
         if all(p[0] < 0 for p in pts) or all(p[0] > m.width * 16 for p in pts):
-            return
-        cv2.fillPoly(img, [np.array(pts, np.int32)], colour, cv2.LINE_AA, 4)
+            return None
+        return np.array(pts, np.int32)
+
+    # -- rendering where it is looked at ---------------------------------------------------------
+    def frame(self, truth: CameraTruth, gains: tuple[float, float, float] = (1.0, 1.0, 1.0)) -> "PerspectiveFrame":
+        """The view of `truth`, rendered when and where it is read (see `PerspectiveFrame`)."""
+        return PerspectiveFrame(self, truth, gains)
+
+    def _objects(self, truth: CameraTruth) -> list[tuple[str, tuple, tuple]]:
+        """Robots, posts and the ball in the robot frame, farthest first."""
+        px, py, phi = truth.pose
+        c, s = math.cos(phi), math.sin(phi)
+
+        def rel(x: float, y: float) -> tuple[float, float]:
+            dx, dy = x - px, y - py
+            return c * dx + s * dy, -s * dx + c * dy
+
+        items = []
+        for rx, ry, _ in truth.robots:
+            x, y = rel(rx, ry)
+            items.append((math.hypot(x, y), "box", (x, y, ROBOT.radius, ROBOT.height), ROBOT_BGR))
+        for gx, gy in FIELD.posts():
+            x, y = rel(gx, gy)
+            items.append((math.hypot(x, y), "box", (x, y, FIELD.post_radius, FIELD.goal_height), POST))
+        bx, by, bz = truth.ball
+        x, y = rel(bx, by)
+        items.append((math.hypot(x, y), "ball", (x, y, bz), BALL_BGR))
+        items.sort(key=lambda it: -it[0])
+        return [(k, g, col) for _, k, g, col in items]
+
+    def _labels(self, truth: CameraTruth) -> tuple[np.ndarray, np.ndarray]:
+        """The objects as a label image (0: floor or hall) and the colour of each label."""
+        m = self.model
+        label = np.zeros((m.height, m.width), np.uint8)
+        colours = [(0, 0, 0)]
+        for kind, g, col in self._objects(truth):
+            code = len(colours)
+            if code > 255:
+                break
+            if kind == "box":
+                pts = self._box_poly(*g)
+                if pts is None:
+                    continue
+                cv2.fillPoly(label, [pts], code, cv2.LINE_8, 4)
+            else:
+                u, v, depth = m.project(*g)
+                if not (depth > 0.05 and math.isfinite(u)):
+                    continue
+                r = m.f * BALL.radius / depth
+                cv2.circle(label, (int(round(u * 16)), int(round(v * 16))), max(1, int(round(r * 16))), code, -1, cv2.LINE_8, 4)
+            colours.append(col)
+        return label, np.asarray(colours, np.uint8)
+
+    def _sparse(self, truth: CameraTruth, gains: tuple[float, float, float], vv: np.ndarray, uu: np.ndarray, labels) -> np.ndarray:
+        """`render(truth, gains)` at pixels (vv, uu) only, (N, 3) uint8."""
+        m = self.model
+        px, py, phi = truth.pose
+        Hinv = np.linalg.inv(self._floor_homography(px, py, phi))
+        pts = np.stack([uu, vv], axis=1).astype(np.float32).reshape(-1, 1, 2)
+        tex = cv2.perspectiveTransform(pts, Hinv)
+        out = cv2.remap(self._tex, tex, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL).reshape(-1, 3)
+        horizon = m.height / 2.0 - m.f * math.tan(m.pitch)
+        if horizon > 0:
+            out[vv <= int(min(m.height, horizon))] = (80, 75, 72)
+        label, colours = labels
+        lab = label[vv, uu]
+        hit = np.nonzero(lab)[0]
+        if hit.size:
+            out[hit] = colours[lab[hit]]
+        lut = np.clip(self._ramp[:, None] * np.asarray(gains)[None, :], 0, 255).astype(np.uint8)
+        o = out.reshape(-1, 1, 3)
+        cv2.LUT(o, lut.reshape(256, 1, 3), dst=o)
+        cv2.add(o, self._noise_add[vv, uu].reshape(-1, 1, 3), dst=o)
+        cv2.subtract(o, self._noise_sub[vv, uu].reshape(-1, 1, 3), dst=o)
+        return out
+
+
+class PerspectiveFrame:
+    """A perspective view rendered where it is read: indexing with two slices (`frame[2::4,
+    2::4]`, `frame[v0:v1, u0:u1]`) renders just those pixels, `np.asarray(frame)` the whole
+    image; the same scene, light and noise either way (objects without anti-aliasing)."""
+
+    def __init__(self, camera: PerspectiveCamera, truth: CameraTruth, gains: tuple[float, float, float]) -> None:
+        self.camera, self.truth, self.gains = camera, truth, gains
+        m = camera.model
+        self.shape = (m.height, m.width, 3)
+        self._labels = None
+        self._full: np.ndarray | None = None
+
+    def __getitem__(self, key) -> np.ndarray:
+        if self._full is not None:
+            return self._full[key]
+        if not (isinstance(key, tuple) and len(key) == 2 and all(isinstance(k, slice) for k in key)):
+            return np.asarray(self)[key]
+        rows = np.arange(self.shape[0])[key[0]]
+        cols = np.arange(self.shape[1])[key[1]]
+        vv, uu = np.meshgrid(rows, cols, indexing="ij")
+        if self._labels is None:
+            self._labels = self.camera._labels(self.truth)
+        out = self.camera._sparse(self.truth, self.gains, vv.ravel(), uu.ravel(), self._labels)
+        return out.reshape(len(rows), len(cols), 3)
+
+    def __array__(self, dtype=None, copy=None) -> np.ndarray:
+        if self._full is None:
+            self._full = self.camera.render(self.truth, self.gains)
+        return self._full if dtype is None else self._full.astype(dtype)

@@ -297,3 +297,15 @@ def test_the_perspective_view_is_rendered_only_for_a_ball_it_can_see():
     ahead = cam.capture(CameraTruth(0.1, keeper, (-6.0, 0.5, BALL.radius), (), own_goal_blue=True))
     obs = vis.process(ahead)
     assert ahead._persp is not None and obs.balls[0].z is not None
+
+
+def test_perspective_view_read_sparsely_is_the_whole_view():
+    cam = OmniCamera(np.random.default_rng(9), number=1)
+    truth = CameraTruth(0.0, (-7.5, 0.3, 0.2), (-4.5, 1.0, 0.6), ((-4.0, -1.0, 0.0), (-3.0, 2.5, 1.0)), own_goal_blue=True)
+    view = cam.capture(truth).perspective
+    grid, win = view[2::4, 2::4].astype(int), view[200:260, 300:360].astype(int)
+    whole = np.asarray(view).astype(int)
+    assert grid.shape == (120, 160, 3) and win.shape == (60, 60, 3)
+    for part, ref in ((grid, whole[2::4, 2::4]), (win, whole[200:260, 300:360])):
+        d = np.abs(part - ref).max(axis=2)
+        assert np.mean(d <= 12) > 0.97
