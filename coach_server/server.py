@@ -308,13 +308,13 @@ class CoachServer:
 
     def _measure(self, rec: RobotRecord, s: RobotStateMsg) -> None:
         """Belief against truth. Not measured during the half-time break (from the change of ends
-        until the second half's kick-off is taken): people carry the robots then, and the
+        until the referee's START of the second half): people carry the robots then, and the
         simulator moves them before they have heard of it."""
         f = self.truth_at(s.time)
         if f is None:
             return
         if f.second_half and not self._second_half_played:
-            if f.phase in ("stopped", "pre_set_piece"):
+            if f.referee != "START":  # the break lasts until the second half's START
                 return
             self._second_half_played = True
         sign = team_sign(self.team, f.second_half)

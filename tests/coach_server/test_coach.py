@@ -109,18 +109,18 @@ def test_pose_error_is_not_measured_during_the_half_time_break():
     from shared.simlink import MonitorFrame, RobotTruth
 
     c = coach(team_size=1)
-    def frame(t, second, phase):
+    def frame(t, second, phase, last="START"):
         return MonitorFrame(int(t * 30), t, (0, 0, 0.11, 0, 0, 0), (RobotTruth("blue", 1, -8.0, 0.0, 0.0, 0, 0, 0),),
-                            {"blue": 0, "yellow": 0}, second, "START", phase)
+                            {"blue": 0, "yellow": 0}, second, last, phase)
     rec = c.robots[1]
     msg = lambda t: RobotStateMsg(number=1, time=t, x=-7.0, y=0.0, phi=0.0, pose_quality=0.9)  # noqa: E731
     c.on_monitor(frame(1.0, False, "running"))
     c._measure(rec, msg(1.0))
     assert len(rec.pose_errors) == 1
-    c.on_monitor(frame(2.0, True, "pre_set_piece"))  # the ends changed: robots are being carried
+    c.on_monitor(frame(2.0, True, "set_piece", last="KICKOFF"))  # the ends changed: robots are being carried
     c._measure(rec, msg(2.0))
     assert len(rec.pose_errors) == 1
-    c.on_monitor(frame(3.0, True, "set_piece"))  # the second half's kick-off is taken
+    c.on_monitor(frame(3.0, True, "running"))  # the referee started the second half
     c._measure(rec, msg(3.0))
     c.on_monitor(frame(4.0, True, "stopped"))  # later stops count again
     c._measure(rec, msg(4.0))

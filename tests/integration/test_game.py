@@ -119,7 +119,7 @@ def paper_report(tmp_path_factory):
     path = d / "report.json"
     proc = subprocess.run(
         [sys.executable, "-m", "tribots.cli", "game", "--headless", "--mode", "lockstep", "--duration", "20",
-         "--team-size", "3", "--seed", "5", "--half-length", "60", "--pipeline", "paper", "--report", str(path), "--run-dir", str(d / "run")],
+         "--team-size", "3", "--seed", "5", "--pipeline", "paper", "--report", str(path), "--run-dir", str(d / "run")],
         capture_output=True, text=True, timeout=900,
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -129,9 +129,9 @@ def paper_report(tmp_path_factory):
 def test_paper_pipeline_keeps_every_robot_within_the_localization_goal(paper_report):
     """Rendered images, the image pipeline and the paper's world model in every robot: the mean
     pose error of each robot against the simulator's truth is within the benchmark's goal
-    (issue 3: 0.08 m), and the ball is where the field players believe it. One half only: at a
-    change of ends the simulator moves the robots before they hear of it, which leaves a robot
-    lost for a moment (a known weakness of the simulator, not measured here)."""
+    (issue 3: 0.08 m), and the ball is where the field players believe it. The half-time break
+    is not measured (the coach leaves it out: the simulator moves the robots before they hear
+    of the change of ends)."""
     r = paper_report
     for rob in r["robots"]:
         assert rob["cycles"] > 400 and rob["pose_error_m_mean"] is not None, rob
