@@ -240,10 +240,10 @@ class SimServer:
             if s.addr is None:
                 continue
             i = s.index
-            poses, head, flat, at = by_sign[team_sign(s.team, second)]
+            sign = team_sign(s.team, second)
+            poses, head, flat, at = by_sign[sign]
             k = at.get(i)
             others = flat if k is None else flat[:k] + flat[k + 3 :]
-            sign = team_sign(s.team, second)
             # the blue goal is at global x = -9; in the team frame the own goal is at x = -9
             frame = {"step": self.step, "v": [self.t, enc_t, *readings[i]], "cam": [cam_t, *poses[i], *head, *others], "g": 1 if sign > 0 else -1}
             self.endpoint.send_to(self.endpoint.pack(Kind.SENSOR_FRAME, frame), s.addr)

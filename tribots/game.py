@@ -145,10 +145,13 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
     coaches = {t: _read(run_dir / f"coach-{t}.json") or {} for t in TEAMS}
     n_cmds = len(sim.get("referee_commands", []))
     robots, links = [], []
+    robot_cpu: list[float] = []
     for team in TEAMS:
         coach_robots = coaches[team].get("robots", {})
         for n in range(1, cfg.game.team_size + 1):
             r = _read(run_dir / f"robot-{team}-{n}.json") or {}
+            if r.get("cpu_s_playing") is not None:
+                robot_cpu.append(r["cpu_s_playing"])
             c = coach_robots.get(str(n), {})
             received = r.get("referee_received", [])
             robots.append({
@@ -184,8 +187,6 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
                 "rejected": rd.get("rejected", 0), "retransmitted": down.get("retransmitted", 0),
             })
     steps = sim.get("steps") or 0
-    robot_cpu = [(_read(run_dir / f"robot-{t}-{n}.json") or {}).get("cpu_s_playing") for t in TEAMS for n in range(1, cfg.game.team_size + 1)]
-    robot_cpu = [c for c in robot_cpu if c is not None]
     coach_cpu = [c for c in (coaches[t].get("cpu_s_playing") for t in TEAMS) if c is not None]
 
     def per_step(xs: list[float]) -> float | None:

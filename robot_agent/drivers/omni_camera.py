@@ -255,7 +255,6 @@ class OmniCamera:
         azimuths a0 < a1 and image radii r0 < r1."""
         m = self.mirror
         t = np.linspace(a0, a1, n)
-        ui, vi = m.ray_pixels(0.0, np.array([0.0]))  # centre
         pts = []
         for r in (r0, r1):
             img = t - m.theta0

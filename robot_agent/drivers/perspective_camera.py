@@ -99,33 +99,15 @@ class PerspectiveCamera:
         horizon = m.height / 2.0 - m.f * math.tan(m.pitch)
         if horizon > 0:
             img[: int(min(m.height, horizon)) + 1] = (80, 75, 72)
-        c, s = math.cos(phi), math.sin(phi)
-
-        def rel(x: float, y: float) -> tuple[float, float]:
-            dx, dy = x - px, y - py
-            return c * dx + s * dy, -s * dx + c * dy
-
-        items = []
-        for rx, ry, _ in truth.robots:
-            x, y = rel(rx, ry)
-            items.append((math.hypot(x, y), "robot", x, y, 0.0))
-        for gx, gy in FIELD.posts():
-            x, y = rel(gx, gy)
-            items.append((math.hypot(x, y), "post", x, y, 0.0))
-        bx, by, bz = truth.ball
-        x, y = rel(bx, by)
-        items.append((math.hypot(x, y), "ball", x, y, bz))
-        items.sort(key=lambda it: -it[0])
-        for _, kind, x, y, z in items:
-            if kind == "ball":
-                u, v, depth = m.project(x, y, z)
-                if depth > 0.05 and math.isfinite(u):
-                    r = m.f * BALL.radius / depth
-                    if -r < u < m.width + r and -r < v < m.height + r:
-                        cv2.circle(img, (int(round(u * 16)), int(round(v * 16))), max(1, int(round(r * 16))), BALL_BGR, -1, cv2.LINE_AA, 4)
-            else:
-                rad, top, col = (ROBOT.radius, ROBOT.height, ROBOT_BGR) if kind == "robot" else (FIELD.post_radius, FIELD.goal_height, POST)
-                self._box(img, x, y, rad, top, col)
+        for kind, g, col in self._objects(truth):
+            if kind == "box":
+                self._box(img, *g, col)
+                continue
+            u, v, depth = m.project(*g)
+            if depth > 0.05 and math.isfinite(u):
+                r = m.f * BALL.radius / depth
+                if -r < u < m.width + r and -r < v < m.height + r:
+                    cv2.circle(img, (int(round(u * 16)), int(round(v * 16))), max(1, int(round(r * 16))), col, -1, cv2.LINE_AA, 4)
         lut = np.clip(self._ramp[:, None] * np.asarray(gains)[None, :], 0, 255).astype(np.uint8)
         cv2.LUT(img, lut.reshape(256, 1, 3), dst=img)
         cv2.add(img, self._noise_add, dst=img)

@@ -112,7 +112,6 @@ class OmniVision(Vision):
         self.rho = rho
         self.dist = np.asarray(m.distance(rho))
         self.beta = np.arctan2(self.dist, m.height)  # viewing angle from the vertical
-        u, v = m.ray_pixels(0.0, rho)  # placeholder for shape
         U = np.empty((len(alphas), len(rho)))
         V = np.empty_like(U)
         for k, a in enumerate(alphas):
