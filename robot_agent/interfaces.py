@@ -204,8 +204,12 @@ class GameContext:
     role: str = "defender"
     referee: Any = None  # robot_agent.referee_state.RefereeState
     captain: int | None = None
-    orders: list[str] = field(default_factory=list)  # untyped messages for this robot
+    orders: list[str] = field(default_factory=list)  # untyped messages for this robot, this cycle
+    messages: list[tuple[int, str]] = field(default_factory=list)  # the same with senders (0: coach)
     strategy: dict[str, Any] = field(default_factory=dict)
+    # untyped messages the behaviour sends this cycle: (to, text), to = "all", "coach" or a number;
+    # the loop hands them to the coach link (reliable) after the decision and empties the list
+    outbox: list[tuple[str | int, str]] = field(default_factory=list)
 
 
 # ----------------------------------------------------------------------------------------------

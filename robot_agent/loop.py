@@ -138,8 +138,8 @@ class RobotAgent:
         self.camera = build("camera", rc.camera, rng=rng, number=number)
         self.vision = build("vision", rc.vision)
         self.world_model = build("world_model", rc.world_model, rng=np.random.default_rng(seed + 7), number=number)
-        self.behavior = build("behavior", rc.behavior, team=team, number=number)
         tc = cfg.team(team)
+        self.behavior = build("behavior", tc.behavior or rc.behavior, team=team, number=number)
         self.drivers = SimDrivers(team, number, (cfg.sim.host, cfg.sim.port), cfg.sim.key, self.camera, self.clock)
         self.coach = CoachClient(
             number, (tc.coach_host, tc.coach_port), tc.key, self.clock, cfg.link_impairment(team, number, "up"), seed=seed
@@ -174,6 +174,7 @@ class RobotAgent:
         if role is not None:
             self.context.role = role.role
         self.context.orders = [t.text for t in texts]
+        self.context.messages = [(t.sender, t.text) for t in texts]
         self.context.strategy = self.coach.strategy
         team = self.coach.team
         self.context.captain = team.captain if team is not None else None
@@ -197,6 +198,10 @@ class RobotAgent:
         self.drivers.write(cmd, data.step)
         self.world_model.note_command(cmd, data.time)
         t6 = pc()
+        if self.context.outbox:
+            for to, text in self.context.outbox[:8]:  # a runaway behaviour cannot flood the link
+                self.coach.send_text(to, text[:200])
+            self.context.outbox.clear()
         self.last_command, self.last_belief = cmd, belief
         now = self.clock()
         if now - self.last_state_sent >= 1.0 / self.cfg.robot.exchange_hz:

@@ -57,6 +57,7 @@ class TeamConfig(_Section):
     http_port: int = Field(0, ge=0, le=65535)
     viser_port: int = Field(0, ge=0, le=65535)
     refbox: str | None = Field(None, description="HOST:PORT of the RefBox; default: the simulator's")
+    behavior: str | None = Field(None, description="this team's robots play this behaviour instead of robot.behavior")
 
 
 class RobotConfig(_Section):

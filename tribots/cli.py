@@ -64,6 +64,8 @@ def _component_flags(p: argparse.ArgumentParser) -> None:
     g.add_argument("--vision")
     g.add_argument("--world-model")
     g.add_argument("--behavior")
+    g.add_argument("--blue-behavior", help="blue's robots play this behaviour (overrides --behavior for blue)")
+    g.add_argument("--yellow-behavior", help="yellow's robots play this behaviour")
 
 
 def _impairment_flags(p: argparse.ArgumentParser) -> None:
@@ -198,6 +200,13 @@ def apply_flags(cfg: TribotsConfig, a: argparse.Namespace) -> TribotsConfig:
     for kind in ("camera", "vision", "world_model", "behavior"):
         if rc[kind] not in components.names(kind):
             raise ValueError(f"robot.{kind}: no implementation named {rc[kind]!r}; known: {', '.join(components.names(kind))}")
+    for team in ("blue", "yellow"):
+        v = getattr(a, f"{team}_behavior", None)
+        if v is not None and team in d["teams"]:
+            d["teams"][team]["behavior"] = v
+        chosen = d["teams"].get(team, {}).get("behavior")
+        if chosen is not None and chosen not in components.names("behavior"):
+            raise ValueError(f"teams.{team}.behavior: no implementation named {chosen!r}; known: {', '.join(components.names('behavior'))}")
     imp = d["impairment"]
     for flag, key in (("loss", "loss"), ("delay_ms", "delay_ms"), ("jitter_ms", "jitter_ms"), ("duplicate", "duplicate")):
         v = getattr(a, flag, None)

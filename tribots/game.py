@@ -198,6 +198,7 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
         "mode": cfg.game.mode,
         "seed": cfg.game.seed,
         "team_size": cfg.game.team_size,
+        "behaviors": {t: (cfg.teams[t].behavior or cfg.robot.behavior) if t in cfg.teams else cfg.robot.behavior for t in TEAMS},
         "wall_s": sim.get("wall_s"),
         "speedup": sim.get("speedup"),
         "step_timeouts": sim.get("step_timeouts"),
