@@ -257,3 +257,9 @@ class BehaviorComponent(ABC):
     def intention_path(self) -> list[str]:
         """Names from the root of the behaviour tree to the active leaf, for monitoring."""
         return []
+
+    def behavior_tree(self) -> Any:
+        """The `robot_agent.behavior.framework.BehaviorTree` this component runs, if it is built
+        on the framework (for introspection: the tree's structure, and each cycle's intentions,
+        gained and lost options); None otherwise."""
+        return None
