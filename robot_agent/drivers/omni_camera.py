@@ -108,8 +108,8 @@ class OmniImage(CameraImage):
         """The pixels of rows v0..v1-1 and columns u0..u1-1, (v1 - v0, u1 - u0, 3)."""
         if self._bgr is not None or self._frame is None:
             return self.bgr[v0:v1, u0:u1]
-        vv, uu = np.mgrid[v0:v1, u0:u1]
-        return self._frame.sample((vv * WIDTH + uu).ravel()).reshape(v1 - v0, u1 - u0, 3)
+        flat = (np.arange(v0, v1, dtype=np.int64)[:, None] * WIDTH + np.arange(u0, u1, dtype=np.int64)[None, :]).ravel()
+        return self._frame.sample(flat).reshape(v1 - v0, u1 - u0, 3)
 
 
 @dataclass
@@ -223,6 +223,7 @@ class OmniCamera:
         cv2.fillPoly(self._strut_mask, self._struts, 1, cv2.LINE_8, 4)
         self._strut_mask = self._strut_mask.astype(bool)
         self._pix_cache: dict = {}
+        self._pix_seen: dict = {}  # the pixel sets asked for lately (a set asked for again is kept)
         self._pix_all: dict | None = None
         self._label = np.zeros((HEIGHT, WIDTH), np.uint8)  # object labels of a sparse render
         self._label_scene: _Scene | None = None
@@ -238,6 +239,7 @@ class OmniCamera:
         self._gain = np.array([1.0, 1.0, 1.0])
         self._ramp = np.arange(256, dtype=np.float64)
         self._lit_gains = None  # the gains the lit textures were made with
+        self._lit_cache: dict[tuple, tuple] = {}  # object colour -> colour under those gains
         self._lit_near = self._tex_near
         self._lit_far = self._tex_far
         self._brightness = 1.0
@@ -297,13 +299,17 @@ class OmniCamera:
         if self._lit_gains is not None and np.max(np.abs(g / self._lit_gains - 1.0)) < self.params.gain_step:
             return
         self._lit_gains = g
+        self._lit_cache = {}
         lut = np.clip(self._ramp[:, None] * g[None, :], 0, 255).astype(np.uint8).reshape(256, 1, 3)
         self._lit_near = cv2.LUT(self._tex_near, lut)
         self._lit_far = cv2.LUT(self._tex_far, lut)
 
     def _lit(self, colour: tuple) -> tuple:
-        g = self._lit_gains
-        return tuple(min(255, int(c * k)) for c, k in zip(colour, g))
+        got = self._lit_cache.get(colour)
+        if got is None:
+            g = self._lit_gains
+            got = self._lit_cache[colour] = tuple(min(255, int(c * k)) for c, k in zip(colour, g))
+        return got
 
     # ------------------------------------------------------------------------------------------
     def capture(self, truth: CameraTruth) -> OmniImage:
@@ -355,12 +361,14 @@ class OmniCamera:
                 x, y = rel(sgn * fg.half_length, ay)
                 raw.append((math.hypot(x, y), "post", (x, y)))
         raw.sort(key=lambda it: -it[0])
+        cyl = [(g[0], g[1], p.robot_radius if kind == "robot" else fg.post_radius) for _, kind, g in raw if kind in ("robot", "post")]
+        polys = iter(self._occluder_polys(cyl))
         items = []
         for _, kind, g in raw:
             if kind == "robot":
-                items.append(("cylinder", (g[0], g[1], p.robot_radius), self._lit(ROBOT_BGR)))
+                items.append(("cylinder", (g[0], g[1], p.robot_radius, next(polys)), self._lit(ROBOT_BGR)))
             elif kind == "post":
-                items.append(("cylinder", (g[0], g[1], fg.post_radius), self._lit(POST)))
+                items.append(("cylinder", (g[0], g[1], fg.post_radius, next(polys)), self._lit(POST)))
             elif kind == "net":
                 items.append(("net", (g[0],), self._lit(g[1])))
             else:
@@ -388,7 +396,7 @@ class OmniCamera:
         batch_col = None
         for kind, g, col in sc.items:
             if kind == "cylinder" and g[2] == p.robot_radius:
-                poly = self._occluder_poly(*g)
+                poly = g[3]
                 if poly is not None:
                     batch.append(poly)
                     batch_col = col
@@ -397,7 +405,7 @@ class OmniCamera:
                 cv2.fillPoly(img, batch, batch_col, cv2.LINE_AA, 4)
                 batch = []
             if kind == "cylinder":
-                poly = self._occluder_poly(*g)
+                poly = g[3]
                 if poly is not None:
                     cv2.fillPoly(img, [poly], col, cv2.LINE_AA, 4)
             elif kind == "net":
@@ -414,32 +422,36 @@ class OmniCamera:
         img.setflags(write=False)
         return img
 
-    def _occluder_poly(self, x: float, y: float, radius: float) -> np.ndarray | None:
-        """Image polygon (fixed point) of a vertical cylinder taller than the camera: it hides
-        the floor from its near side out to the rim of the mirror."""
+    def _occluder_polys(self, cyl: list[tuple[float, float, float]]) -> list[np.ndarray | None]:
+        """Image polygons (fixed point, None where nothing shows) of vertical cylinders (x, y,
+        radius) taller than the camera: each hides the floor from its near side (seven points
+        across its visible width) out to the rim of the mirror. All in one pass of array
+        arithmetic."""
+        if not cyl:
+            return []
         m = self.mirror
-        d = math.hypot(x, y)
-        if d <= radius + 0.05:
-            return None
-        az = math.atan2(y, x) - m.theta0
-        half = math.asin(radius / d)
-        cx, cy, rmax, a, rh = m.cx, m.cy, m.rho_max, m.a, m.rho_h
-        inner, outer = [], []
+        a = np.asarray(cyl, np.float64)
+        x, y, r = a[:, 0], a[:, 1], a[:, 2]
+        d = np.hypot(x, y)
+        ok = d > r + 0.05
+        dd = np.where(ok, d, r + 1.0)
+        half = np.arcsin(np.minimum(r / dd, 1.0))
+        t = half[:, None] * _SEVEN
+        st = dd[:, None] * np.sin(t)
+        near = dd[:, None] * np.cos(t) - np.sqrt(np.maximum((r * r)[:, None] - st * st, 0.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rho = np.where(near > 0.0, m.rho_h * near / (m.a + near), 0.0)
+        rmax = m.rho_max
+        np.minimum(rho, rmax + 2.0, out=rho)
+        ang = (np.arctan2(y, x) - m.theta0)[:, None] + t
+        sa, ca = np.sin(ang), np.cos(ang)
         ro = rmax + 4.0
-        r2 = radius * radius
-        for i in range(7):
-            t = -half + i * half / 3.0
-            st = d * math.sin(t)
-            near = d * math.cos(t) - math.sqrt(max(r2 - st * st, 0.0))  # the near surface
-            rho = rh * near / (a + near) if near > 0.0 else 0.0
-            if rho > rmax + 2.0:
-                rho = rmax + 2.0
-            sa, ca = math.sin(az + t), math.cos(az + t)
-            inner.append((int((cx - rho * sa) * 16.0), int((cy - rho * ca) * 16.0)))
-            outer.append((int((cx - ro * sa) * 16.0), int((cy - ro * ca) * 16.0)))
-        if rh * (d - radius) / (a + d - radius) >= rmax:
-            return None
-        return np.array(inner + outer[::-1], np.int32)
+        u = np.concatenate([m.cx - rho * sa, (m.cx - ro * sa)[:, ::-1]], axis=1)
+        v = np.concatenate([m.cy - rho * ca, (m.cy - ro * ca)[:, ::-1]], axis=1)
+        pts = np.stack([u * 16.0, v * 16.0], axis=2).astype(np.int32)  # truncation, as int()
+        with np.errstate(divide="ignore", invalid="ignore"):
+            visible = ok & (m.rho_h * (d - r) / (m.a + d - r) < rmax)
+        return [pts[i] if visible[i] else None for i in range(len(cyl))]
 
     def _net_line(self, pose: tuple[float, float, float], sgn: float) -> tuple[np.ndarray, np.ndarray]:
         """Robot-frame points along the goal's back net (x = +-9.5 m, |y| <= 1.06 m)."""
@@ -541,8 +553,9 @@ class OmniCamera:
 
     def _pixels(self, flat: np.ndarray) -> dict:
         """Per-pixel constants of a set of pixels, gathered from whole-image tables (built on
-        first use); the set a vision asks for every frame is kept."""
-        key = (flat.ctypes.data, flat.size)
+        first use). A set asked for twice (the same array: a vision's scan lines) is kept; the
+        ball's windows of each frame pass through without pushing it out."""
+        key = (id(flat), flat.ctypes.data, flat.size)
         got = self._pix_cache.get(key)
         if got is not None and got["flat"] is flat:
             return got
@@ -550,12 +563,26 @@ class OmniCamera:
             self._pix_all = self._pixel_tables()
         got = {k: a.take(flat) for k, a in self._pix_all.items()}
         got["flat"] = flat
-        got["near_idx"] = np.nonzero(got["near"])[0]
-        got["far_idx"] = np.nonzero(got["inside"] & ~got["near"])[0]
-        got["strut_idx"] = np.nonzero(got["strut"])[0]
-        got["outside_idx"] = np.nonzero(~got["inside"])[0]
-        if flat.size > 4096:  # a scan set, asked for every frame (small windows are not kept)
-            self._pix_cache = {key: got}
+        got["noise"] = {}
+        seen = self._pix_seen
+        if seen.get(key) is flat:
+            if len(self._pix_cache) >= 4:
+                self._pix_cache.pop(next(iter(self._pix_cache)))
+            self._pix_cache[key] = got
+        seen[key] = flat
+        if len(seen) > 8:
+            seen.pop(next(iter(seen)))
+        return got
+
+    def _noise_at(self, P: dict, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Noise frame k (what adds, what subtracts) at the pixels of P, made on first use."""
+        got = P["noise"].get(k)
+        if got is None:
+            rf, roi = P["roi_flat"], P["in_roi"][:, None]
+            got = P["noise"][k] = (
+                np.where(roi, self._noise_add[k].reshape(-1, 3).take(rf, axis=0), 0).astype(np.uint8).reshape(-1, 1, 3),
+                np.where(roi, self._noise_sub[(k + 1) % 4].reshape(-1, 3).take(rf, axis=0), 0).astype(np.uint8).reshape(-1, 1, 3),
+            )
         return got
 
     def _labels(self, sc: _Scene) -> tuple[np.ndarray, list]:
@@ -571,7 +598,7 @@ class OmniCamera:
             if code > 255:
                 break
             if kind == "cylinder":
-                poly = self._occluder_poly(*g)
+                poly = g[3]
                 if poly is None:
                     continue
                 cv2.fillPoly(label, [poly], code, cv2.LINE_8, 4)
@@ -596,45 +623,80 @@ class OmniCamera:
     def _sparse(self, sc: _Scene, flat: np.ndarray) -> np.ndarray:
         """`_full(sc)` at the pixels `flat` only: the floor by bilinear look-ups straight from the
         lit textures (`cv2.remap` over the list of pixels), the objects' shapes filled into a label
-        image (without anti-aliasing), the same noise."""
+        image (without anti-aliasing), the same noise.
+
+        Every pixel's colour is gathered in one `take` from a small table of this frame's
+        colours: the floor samples, the strut's and the background's, the objects' (scattering
+        three-byte rows into place costs numpy six times as much)."""
         P = self._pixels(flat)
-        if "noise" not in P:
-            for name in ("near", "far"):
-                sel = P[name + "_idx"]
-                P[name + "_g"] = np.stack([P["gx"][sel], P["gy"][sel]], axis=1).astype(np.float32).reshape(-1, 1, 2)
-            rf, roi = P["roi_flat"], P["in_roi"][:, None]
-            P["noise"] = [
-                (np.where(roi, self._noise_add[k].reshape(-1, 3).take(rf, axis=0), 0).astype(np.uint8).reshape(-1, 1, 3),
-                 np.where(roi, self._noise_sub[(k + 1) % 4].reshape(-1, 3).take(rf, axis=0), 0).astype(np.uint8).reshape(-1, 1, 3))
-                for k in range(4)
-            ]
+        if "base" not in P:
+            self._gather_plan(P)
         px, py, phi = sc.pose
         c, s = math.cos(phi), math.sin(phi)
         p = self.params
-        out = np.zeros((flat.size, 3), np.uint8)
+        parts = []
         for name, tex, res in (("near", sc.lit_near, p.texture_res_near), ("far", sc.lit_far, p.texture_res_far)):
-            sel = P[name + "_idx"]
-            if sel.size:
+            g = P[name + "_g"]
+            if g is not None:
                 M = np.array([[c / res, -s / res, (px - self._tx0) / res - 0.5], [-s / res, -c / res, (self._ty0 - py) / res - 0.5]], np.float32)
-                coords = cv2.transform(P[name + "_g"], M)
-                out[sel] = cv2.remap(tex, coords, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL).reshape(-1, 3)
+                coords = cv2.transform(g, M)
+                parts.append(cv2.remap(tex, coords, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL).reshape(-1, 3))
+        parts.append(_STRUT_AND_DARK)
         # objects: the same polygons and ellipses as the whole render, filled into a label image
         # (cheap in C, only their area is touched) and read at the pixels
         label, colours = self._labels(sc)
+        idx = P["base"]
         if len(colours) > 1:
             lab = label.ravel().take(flat)
-            hit = np.nonzero(lab)[0]
-            if hit.size:
-                out[hit] = np.asarray(colours, np.uint8)[lab[hit]]
-        out[P["strut_idx"]] = 8
-        out[P["outside_idx"]] = 0
-        add, sub = P["noise"][sc.noise]
+            lab *= P["free"]  # struts and what lies outside the mirror cover the objects
+            if lab.any():
+                parts.append(np.asarray(colours, np.uint8))
+                idx = np.where(lab != 0, lab.astype(np.int32) + np.int32(P["objects_at"]), idx)
+        out = np.concatenate(parts).take(idx, axis=0)
+        add, sub = self._noise_at(P, sc.noise)
         o = out.reshape(-1, 1, 3)
         cv2.add(o, add, dst=o)
         cv2.subtract(o, sub, dst=o)
         return out
 
+    def _gather_plan(self, P: dict) -> None:
+        """Where each pixel of P takes its colour from in `_sparse`'s table: the near or the far
+        floor samples (remap maps built here), the strut row, the dark row; and which pixels
+        objects may cover."""
+        inside, strut, near = P["inside"], P["strut"], P["near"]
+        base = np.empty(P["flat"].size, np.int32)
+        at = 0
+        for name, sel in (("near", np.nonzero(near & ~strut)[0]), ("far", np.nonzero(inside & ~near & ~strut)[0])):
+            if sel.size:
+                g = _remap_points(np.stack([P["gx"][sel], P["gy"][sel]], axis=1).astype(np.float32))
+                base[sel] = at + np.arange(sel.size, dtype=np.int32)
+                at += g.shape[0] * g.shape[1]
+                P[name + "_g"] = g
+            else:
+                P[name + "_g"] = None
+        base[inside & strut] = at
+        base[~inside] = at + 1
+        P["base"] = base
+        P["objects_at"] = at + 2
+        P["free"] = (inside & ~strut).astype(np.uint8)
+
 _TEXTURES: dict = {}
+def _remap_points(pts: np.ndarray, width: int = 4096) -> np.ndarray:
+    """Points (N, 2) float32 laid out as the map of a `cv2.remap`: rows of `width` points
+    (padded with the last point), never a column of N rows: remap works row by row, and a
+    one-pixel-wide map costs it three times as much."""
+    n = len(pts)
+    if n <= width:
+        return pts.reshape(1, n, 2)
+    rows = -(-n // width)
+    out = np.empty((rows * width, 2), np.float32)
+    out[:n] = pts
+    out[n:] = pts[-1]
+    return out.reshape(rows, width, 2)
+
+
+_STRUT_AND_DARK = np.array([[8, 8, 8], [0, 0, 0]], np.uint8)  # the rows of `_sparse`'s table after the floor
+_SEVEN = np.linspace(-1.0, 1.0, 7)[None, :]  # the sample angles of an occluder's near side, / half
 
 
 def _texture(fg: FieldGeometry, res: float, sun: tuple) -> tuple[np.ndarray, float, float]:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from robot_agent.drivers.omni_camera import BALL_BGR, POST, ROBOT_BGR, WALL, _texture
+from robot_agent.drivers.omni_camera import BALL_BGR, POST, ROBOT_BGR, WALL, _remap_points, _texture
 from shared.geometry import BALL, FIELD, ROBOT
 from shared.simlink import CameraTruth
 
@@ -194,9 +194,9 @@ class PerspectiveCamera:
         m = self.model
         px, py, phi = truth.pose
         Hinv = np.linalg.inv(self._floor_homography(px, py, phi))
-        pts = np.stack([uu, vv], axis=1).astype(np.float32).reshape(-1, 1, 2)
+        pts = _remap_points(np.stack([uu, vv], axis=1).astype(np.float32))
         tex = cv2.perspectiveTransform(pts, Hinv)
-        out = cv2.remap(self._tex, tex, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL).reshape(-1, 3)
+        out = cv2.remap(self._tex, tex, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL).reshape(-1, 3)[: len(uu)]
         horizon = m.height / 2.0 - m.f * math.tan(m.pitch)
         if horizon > 0:
             out[vv <= int(min(m.height, horizon))] = (80, 75, 72)

@@ -49,6 +49,8 @@ class MirrorModel:
     # -- radial mapping ----------------------------------------------------------------------
     def distance(self, rho: np.ndarray | float) -> np.ndarray | float:
         """Ground distance seen at image radius rho (inf at and beyond the horizon)."""
+        if isinstance(rho, (float, int)):  # one value: plain arithmetic, ten times cheaper
+            return self.a * rho / (self.rho_h - rho) if rho < self.rho_h else math.inf
         r = np.asarray(rho, dtype=float)
         with np.errstate(divide="ignore", invalid="ignore"):
             d = np.where(r < self.rho_h, self.a * r / (self.rho_h - r), np.inf)
@@ -56,6 +58,8 @@ class MirrorModel:
 
     def radius(self, distance: np.ndarray | float) -> np.ndarray | float:
         """Image radius of a floor point at the given ground distance (the inverse of `distance`)."""
+        if isinstance(distance, (float, int)):
+            return self.rho_h * distance / (self.a + distance)
         d = np.asarray(distance, dtype=float)
         r = self.rho_h * d / (self.a + d)
         return float(r) if np.ndim(distance) == 0 else r
