@@ -46,6 +46,9 @@ class SimConfig(_Section):
     start_timeout_s: float = Field(90.0, gt=0.0, description="wait this long (wall) for every robot and coach")
     monitor_hz: float = Field(15.0, gt=0.0, description="truth stream rate, in simulated time")
     set_piece_delay_s: float = Field(2.0, ge=0.0, description="referee: from a set-piece command to START")
+    half_time_break_s: float = Field(
+        2.0, ge=0.0, le=900.0, description="referee: HALF_TIME to SECOND_HALF; the robots are carried half way (not part of the duration)"
+    )
     auto_referee: bool = True
 
 

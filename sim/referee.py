@@ -72,6 +72,7 @@ class Referee:
         max_wait: float = 10.0,
         distance: float = 2.0,
         stuck_s: float = 15.0,
+        break_s: float = 2.0,
     ) -> None:
         self.field = field
         self.half_length = half_length
@@ -80,10 +81,16 @@ class Referee:
         self.max_wait = max_wait
         self.distance = distance
         self.stuck_s = stuck_s
+        # half time: HALF_TIME; after break_s / 2 people carry the robots to their spots of the
+        # second half (the robots have heard HALF_TIME by then and stand still); after break_s
+        # SECOND_HALF and the kick-off. The break does not count towards the game's duration.
+        self.break_s = break_s
+        self._break_since: float | None = None
+        self._carried = False
         self.log: list[RefCommand] = []
         self.score = {"blue": 0, "yellow": 0}
         self.second_half = False
-        self.phase = "pre_game"  # pre_game, set_piece, running, ended
+        self.phase = "pre_game"  # pre_game, set_piece, running, half_time, ended
         self.set_piece: str | None = None
         self.set_piece_team: str | None = None
         self.set_piece_since = 0.0
@@ -114,6 +121,17 @@ class Referee:
     def team_of_side(self, side: int) -> str:
         return "blue" if self.defending_side("blue") == side else "yellow"
 
+    def _half_time(self, acts: RefereeActions, t: float) -> RefereeActions:
+        since = self._break_since if self._break_since is not None else t
+        if not self._carried and t >= since + 0.5 * self.break_s:
+            self._carried = True
+            self.second_half = True  # the ends are changed as the robots are carried
+            acts.place_robots_at_start = True
+        if t >= since + self.break_s:
+            self._cmd(acts, t, "SECOND_HALF")
+            self._start_set_piece(acts, t, "KICKOFF", "yellow", (0.0, 0.0))
+        return acts
+
     # ------------------------------------------------------------------------------------------
     def step(self, view: RefereeView, events: list) -> RefereeActions:
         acts = RefereeActions()
@@ -125,7 +143,10 @@ class Referee:
             self.kickoff_team = "blue"
             self._start_set_piece(acts, t, "KICKOFF", "blue", (0.0, 0.0))
             return acts
-        if self.duration > 0 and t >= self.duration:
+        if self.phase == "half_time":
+            return self._half_time(acts, t)
+        played = t - (self.break_s if self._half_done else 0.0)
+        if self.duration > 0 and played >= self.duration:
             self._cmd(acts, t, "STOP")
             self._cmd(acts, t, "END_GAME")
             self.phase = "ended"
@@ -134,11 +155,10 @@ class Referee:
             self._half_done = True
             self._cmd(acts, t, "STOP")
             self._cmd(acts, t, "HALF_TIME")
-            self.second_half = True
-            self._cmd(acts, t, "SECOND_HALF")
-            acts.place_robots_at_start = True
-            self._start_set_piece(acts, t, "KICKOFF", "yellow", (0.0, 0.0))
-            return acts
+            self.phase = "half_time"
+            self._break_since = t
+            self._carried = False
+            return self._half_time(acts, t)  # with no break: carried, and the second half starts, at once
         if self.phase == "set_piece":
             acts.freeze_ball = True
             waited = t - self.set_piece_since

@@ -88,7 +88,7 @@ class SimServer:
         half = g.half_length_s
         if g.duration_s > 0:
             half = min(half, g.duration_s / 2.0)
-        self.referee = Referee(half_length=half, duration=g.duration_s, delay=cfg.sim.set_piece_delay_s)
+        self.referee = Referee(half_length=half, duration=g.duration_s, delay=cfg.sim.set_piece_delay_s, break_s=cfg.sim.half_time_break_s)
         self.refbox = RefBoxServer(cfg.sim.host, cfg.sim.refbox_port)
         self.endpoint = SimEndpoint(self, key_bytes(cfg.sim.key))
         self.subscribers: dict[Address, float] = {}

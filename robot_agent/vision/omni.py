@@ -37,6 +37,7 @@ from robot_agent.vision.mirror import HEIGHT, WIDTH, MirrorModel, calibrated_mir
 from shared.geometry import BALL, FIELD, ROBOT
 
 GREEN, WHITE, ORANGE, BLACK, BLUE, YELLOW, OTHER = 1, 2, 3, 4, 5, 6, 0
+N_CLASSES = 7
 CLASS_NAMES = {GREEN: "carpet", WHITE: "line", ORANGE: "ball", BLACK: "obstacle", BLUE: "blue goal", YELLOW: "yellow goal", OTHER: "other"}
 
 
@@ -225,11 +226,11 @@ class OmniVision(Vision):
     def _goals(self, cls: np.ndarray) -> tuple[GoalObservation, ...]:
         """The coloured goals: the mean azimuth of each goal colour's samples on the scan lines."""
         out = []
+        present = np.bincount(cls.ravel(), minlength=N_CLASSES)
         for code, colour in ((BLUE, "blue"), (YELLOW, "yellow")):
-            ks = np.nonzero(cls == code)[0]
-            if len(ks) >= self.params.goal_min_samples:
-                a = self.alphas[ks]
-                out.append(GoalObservation(colour, math.atan2(float(np.sin(a).mean()), float(np.cos(a).mean()))))
+            if present[code] >= self.params.goal_min_samples:
+                per_ray = np.count_nonzero(cls == code, axis=1)  # each sample counts with its ray's azimuth
+                out.append(GoalObservation(colour, math.atan2(float(per_ray @ self._sin), float(per_ray @ self._cos))))
         return tuple(out)
 
     def _line_points(self, cls: np.ndarray) -> np.ndarray:

@@ -519,7 +519,13 @@ class LineLocalizer:
         self._relocalized_at = -math.inf  # a pose from tracking is never the twin: the goals are asked only after a search
         self._prior = (self._x, self._y, self._phi)  # last reliable pose + odometry since
         self.last_error = 0.0
-        self.measurement_covariance: np.ndarray | None = None
+        self._info: np.ndarray | None = None  # information of the last measurement (R^-1)
+
+    @property
+    def measurement_covariance(self) -> np.ndarray | None:
+        """R of the last Kalman update (the inverse of the curvature information; for displays
+        and diagnostics, computed when asked)."""
+        return None if self._info is None else np.linalg.pinv(self._info)
 
     @property
     def pose(self) -> tuple[float, float, float]:
@@ -650,7 +656,7 @@ class LineLocalizer:
         p = self.params
         scale = p.kernel**2 / (2.0 * p.point_sigma**2) * min(1.0, p.max_effective_points / n)
         info = fit.curvature * scale  # R^-1, the measurement information
-        self.measurement_covariance = np.linalg.pinv(info)
+        self._info = info
         P_inv = np.linalg.inv(self._P)
         Pn = np.linalg.inv(P_inv + info)
         nu = np.array([fit.x - self._x, fit.y - self._y, wrap(fit.phi - self._phi)])

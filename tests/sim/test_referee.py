@@ -87,13 +87,30 @@ def test_half_time_changes_ends():
     r.step(view(0.0), [])
     r.step(view(1.5), [])
     acts = r.step(view(10.0), [])
-    assert cmds(acts) == [("STOP", None), ("HALF_TIME", None), ("SECOND_HALF", None), ("KICKOFF", "yellow")]
-    assert acts.place_robots_at_start and r.second_half
+    assert cmds(acts) == [("STOP", None), ("HALF_TIME", None)]
+    assert not acts.place_robots_at_start and not r.second_half
+    # the robots have heard HALF_TIME and stand still when people carry them (half the break)
+    assert not r.step(view(10.5), []).place_robots_at_start
+    acts = r.step(view(11.0), [])
+    assert acts.place_robots_at_start and r.second_half and cmds(acts) == []
+    acts = r.step(view(12.0), [])
+    assert cmds(acts) == [("SECOND_HALF", None), ("KICKOFF", "yellow")]
     # after the change of ends blue defends the +x goal: a ball into it is yellow's goal
     ends_changed = [RobotPos("blue", 3, 0), RobotPos("yellow", -3, 0)]
-    assert cmds(r.step(view(11.5, robots=ends_changed), [])) == [("START", None)]
-    r.step(view(12.0, robots=ends_changed), [Ev("goal", side=1)])
+    assert cmds(r.step(view(13.5, robots=ends_changed), [])) == [("START", None)]
+    r.step(view(14.0, robots=ends_changed), [Ev("goal", side=1)])
     assert r.score == {"blue": 0, "yellow": 1}
+    # the break is not part of the game's 20 s: it ends at 22 s
+    assert "END_GAME" not in [c for c, _ in cmds(r.step(view(21.9), []))]
+    assert "END_GAME" in [c for c, _ in cmds(r.step(view(22.0), []))]
+
+
+def test_half_time_without_a_break_starts_the_second_half_at_once():
+    r = Referee(half_length=10.0, duration=20.0, delay=1.0, break_s=0.0)
+    r.step(view(0.0), [])
+    acts = r.step(view(10.0), [])
+    assert cmds(acts) == [("STOP", None), ("HALF_TIME", None), ("SECOND_HALF", None), ("KICKOFF", "yellow")]
+    assert acts.place_robots_at_start and r.second_half
 
 
 def test_end_of_game():
