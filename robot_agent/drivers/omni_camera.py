@@ -108,8 +108,7 @@ class OmniImage(CameraImage):
         """The pixels of rows v0..v1-1 and columns u0..u1-1, (v1 - v0, u1 - u0, 3)."""
         if self._bgr is not None or self._frame is None:
             return self.bgr[v0:v1, u0:u1]
-        flat = (np.arange(v0, v1, dtype=np.int64)[:, None] * WIDTH + np.arange(u0, u1, dtype=np.int64)[None, :]).ravel()
-        return self._frame.sample(flat).reshape(v1 - v0, u1 - u0, 3)
+        return self._frame.window(v0, v1, u0, u1)
 
 
 @dataclass
@@ -134,6 +133,11 @@ class _Frame:
 
     def sample(self, flat: np.ndarray) -> np.ndarray:
         return self.camera._sparse(self.scene, flat)
+
+    def window(self, v0: int, v1: int, u0: int, u1: int) -> np.ndarray:
+        cam = self.camera
+        flat = (np.arange(v0, v1, dtype=np.int64)[:, None] * WIDTH + np.arange(u0, u1, dtype=np.int64)[None, :]).ravel()
+        return cam._sparse(self.scene, flat, cam._pixels_rect(flat, v0, v1, u0, u1)).reshape(v1 - v0, u1 - u0, 3)
 
     def perspective(self):
         cam = self.camera.perspective
@@ -574,6 +578,16 @@ class OmniCamera:
             seen.pop(next(iter(seen)))
         return got
 
+    def _pixels_rect(self, flat: np.ndarray, v0: int, v1: int, u0: int, u1: int) -> dict:
+        """`_pixels` of the rectangle rows v0..v1-1, columns u0..u1-1 (whose flat indices are
+        `flat`), by slicing the whole-image tables instead of gathering."""
+        if self._pix_all is None:
+            self._pix_all = self._pixel_tables()
+        got = {k: a.reshape(HEIGHT, WIDTH)[v0:v1, u0:u1].ravel() for k, a in self._pix_all.items()}
+        got["flat"] = flat
+        got["noise"] = {}
+        return got
+
     def _noise_at(self, P: dict, k: int) -> tuple[np.ndarray, np.ndarray]:
         """Noise frame k (what adds, what subtracts) at the pixels of P, made on first use."""
         got = P["noise"].get(k)
@@ -620,7 +634,7 @@ class OmniCamera:
         self._label_scene, self._label_colours = sc, colours
         return label, colours
 
-    def _sparse(self, sc: _Scene, flat: np.ndarray) -> np.ndarray:
+    def _sparse(self, sc: _Scene, flat: np.ndarray, P: dict | None = None) -> np.ndarray:
         """`_full(sc)` at the pixels `flat` only: the floor by bilinear look-ups straight from the
         lit textures (`cv2.remap` over the list of pixels), the objects' shapes filled into a label
         image (without anti-aliasing), the same noise.
@@ -628,7 +642,8 @@ class OmniCamera:
         Every pixel's colour is gathered in one `take` from a small table of this frame's
         colours: the floor samples, the strut's and the background's, the objects' (scattering
         three-byte rows into place costs numpy six times as much)."""
-        P = self._pixels(flat)
+        if P is None:
+            P = self._pixels(flat)
         if "base" not in P:
             self._gather_plan(P)
         px, py, phi = sc.pose
