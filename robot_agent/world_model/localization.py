@@ -201,7 +201,9 @@ class FieldDistanceMap:
             m._geometry(field, resolution, margin)
             if arrays[0].shape != (m.nx, m.ny) or arrays[2].shape != (m.nx * m.ny, 3):
                 raise ValueError("cached distance map of another shape")
-            m.distance_grid, m.gradient_grid, m.table = arrays
+            # plain ndarray views of the maps (still shared, read-only pages): indexing a
+            # np.memmap goes through its Python __getitem__ and makes a memmap every time
+            m.distance_grid, m.gradient_grid, m.table = (a.view(np.ndarray) for a in arrays)
             m._dflat = m.distance_grid.ravel()
             m.build_s = 0.0
             m.from_cache = True
@@ -224,8 +226,9 @@ class FieldDistanceMap:
         """Flat cell index of each point (clamped to the grid)."""
         ix = ((x - self.x0) * (1.0 / self.res)).astype(np.intp)
         iy = ((y - self.y0) * (1.0 / self.res)).astype(np.intp)
-        np.clip(ix, 0, self.nx - 1, out=ix)
-        np.clip(iy, 0, self.ny - 1, out=iy)
+        # clamped with the ufuncs themselves: np.clip's Python wrapper costs more than the work
+        np.minimum(np.maximum(ix, 0, out=ix), self.nx - 1, out=ix)
+        np.minimum(np.maximum(iy, 0, out=iy), self.ny - 1, out=iy)
         ix *= self.ny
         ix += iy
         return ix

@@ -258,8 +258,10 @@ class LineMap:
 
     def distance(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Unsigned distance of points to the nearest marking (within a cell's tangent)."""
-        ix = np.clip(((x - self.x0) / self.res).astype(np.intp), 0, self.nx - 1)
-        iy = np.clip(((y - self.y0) / self.res).astype(np.intp), 0, self.ny - 1)
+        ix = ((x - self.x0) / self.res).astype(np.intp)
+        iy = ((y - self.y0) / self.res).astype(np.intp)
+        np.minimum(np.maximum(ix, 0, out=ix), self.nx - 1, out=ix)  # ufuncs: np.clip's wrapper costs more
+        np.minimum(np.maximum(iy, 0, out=iy), self.ny - 1, out=iy)
         row = self.table[ix * self.ny + iy]
         return np.abs(row[:, 0] * x + row[:, 1] * y - row[:, 2])
 

@@ -351,7 +351,8 @@ def test_distance_map_is_cached_on_disk_and_shared(tmp_path, monkeypatch):
     assert not built.from_cache and len(list(tmp_path.glob("distance-map-*.npy"))) == 3
     monkeypatch.setattr(L, "_MAPS", {})
     loaded = L.FieldDistanceMap.for_field(FIELD, 0.05, 1.0)
-    assert loaded.from_cache and isinstance(loaded.table, np.memmap)
+    # the maps are views of the file's pages (shared by every robot process), not copies
+    assert loaded.from_cache and isinstance(loaded.table.base, np.memmap) and not loaded.table.flags.writeable
     xs, ys = np.array([0.0, 0.3, -9.0, 4.1]), np.array([3.0, 0.0, 2.0, -1.7])
     assert np.array_equal(loaded.distance(xs, ys), built.distance(xs, ys))
     # a damaged cache file is rebuilt, not trusted
