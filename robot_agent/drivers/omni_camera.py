@@ -51,7 +51,6 @@ class OmniCameraParams:
     brightness_range: tuple[float, float] = (0.7, 1.25)  # global gain drifts within this
     white_balance_range: float = 0.12  # per-channel gains drift within 1 +- this
     drift_per_frame: float = 0.003  # random-walk step of the gains per frame (clouds, lamps)
-    gain_step: float = 0.03  # the textures are re-lit when a gain has moved by this much
     sun: tuple[float, float, float, float] = (-3.0, 4.0, 3.5, 0.45)  # sunlit patch: x, y, radius, extra brightness
     texture_res_near: float = 0.02  # m per texel
     texture_res_far: float = 0.0625
@@ -115,8 +114,6 @@ class OmniImage(CameraImage):
 class _Scene:
     pose: tuple[float, float, float]
     gains: tuple[float, float, float]
-    lit_near: np.ndarray
-    lit_far: np.ndarray
     items: list  # (kind, geometry, colour), farthest first
     noise: int  # which noise frame
 
@@ -243,7 +240,8 @@ class OmniCamera:
         self._gain = np.array([1.0, 1.0, 1.0])
         self._ramp = np.arange(256, dtype=np.float64)
         self._lit_gains = None  # the gains the lit textures were made with
-        self._lit_cache: dict[tuple, tuple] = {}  # object colour -> colour under those gains
+        self._frame_gains = (1.0, 1.0, 1.0)  # the light of the last scene
+        self._lit_cache: dict[tuple, tuple] = {}  # object colour -> colour under that light
         self._lit_near = self._tex_near
         self._lit_far = self._tex_far
         self._brightness = 1.0
@@ -296,22 +294,23 @@ class OmniCamera:
         g = self._brightness * self._gain
         return float(g[0]), float(g[1]), float(g[2])
 
-    def _relight(self, gains: tuple[float, float, float]) -> None:
-        """The light of this frame: the textures scaled per channel, redone only when a gain has
-        moved by `gain_step` (light changes slowly; a full-image pass per frame costs more)."""
+    def _relight(self, gains: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
+        """The textures under a frame's light, scaled per channel (for whole images; a sparse
+        render scales its floor samples instead, which is the same up to rounding and costs
+        nothing like a pass over both textures)."""
         g = np.asarray(gains)
-        if self._lit_gains is not None and np.max(np.abs(g / self._lit_gains - 1.0)) < self.params.gain_step:
-            return
-        self._lit_gains = g
-        self._lit_cache = {}
-        lut = np.clip(self._ramp[:, None] * g[None, :], 0, 255).astype(np.uint8).reshape(256, 1, 3)
-        self._lit_near = cv2.LUT(self._tex_near, lut)
-        self._lit_far = cv2.LUT(self._tex_far, lut)
+        if self._lit_gains is None or not np.array_equal(g, self._lit_gains):
+            self._lit_gains = g
+            lut = np.clip(np.rint(self._ramp[:, None] * g[None, :]), 0, 255).astype(np.uint8).reshape(256, 1, 3)
+            self._lit_near = cv2.LUT(self._tex_near, lut)
+            self._lit_far = cv2.LUT(self._tex_far, lut)
+        return self._lit_near, self._lit_far
 
     def _lit(self, colour: tuple) -> tuple:
+        """An object's colour under this frame's light."""
         got = self._lit_cache.get(colour)
         if got is None:
-            g = self._lit_gains
+            g = self._frame_gains
             got = self._lit_cache[colour] = tuple(min(255, int(c * k)) for c, k in zip(colour, g))
         return got
 
@@ -330,7 +329,7 @@ class OmniCamera:
         p, m = self.params, self.mirror
         px, py, phi = truth.pose
         self._last_gains = gains = self._drift()
-        self._relight(gains)
+        self._frame_gains, self._lit_cache = gains, {}
         c, s = math.cos(phi), math.sin(phi)
 
         def rel(x: float, y: float) -> tuple[float, float]:
@@ -381,7 +380,7 @@ class OmniCamera:
                     items.append(("ball", geo, (self._lit(BALL_BGR), self._lit((70, 160, 250)))))
         k = self.frames % 4
         self.frames += 1
-        return _Scene((px, py, phi), gains, self._lit_near, self._lit_far, items, k)
+        return _Scene((px, py, phi), gains, items, k)
 
     def _full(self, sc: _Scene) -> np.ndarray:
         p = self.params
@@ -389,9 +388,10 @@ class OmniCamera:
         n = self._n
         flags = cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP
         buf = self._buf
-        cv2.warpAffine(sc.lit_near, self._crop_matrix(px, py, phi, p.near_half, p.near_res, p.texture_res_near), (n, n),
+        lit_near, lit_far = self._relight(sc.gains)
+        cv2.warpAffine(lit_near, self._crop_matrix(px, py, phi, p.near_half, p.near_res, p.texture_res_near), (n, n),
                        dst=buf[:n], flags=flags, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
-        cv2.warpAffine(sc.lit_far, self._crop_matrix(px, py, phi, p.far_half, p.far_res, p.texture_res_far), (n, n),
+        cv2.warpAffine(lit_far, self._crop_matrix(px, py, phi, p.far_half, p.far_res, p.texture_res_far), (n, n),
                        dst=buf[n:], flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
         img = np.zeros((HEIGHT, WIDTH, 3), np.uint8)
         cv2.remap(buf, self._map1, self._map2, cv2.INTER_LINEAR, dst=img[self._v0 : self._v1, self._u0 : self._u1],
@@ -650,12 +650,14 @@ class OmniCamera:
         c, s = math.cos(phi), math.sin(phi)
         p = self.params
         parts = []
-        for name, tex, res in (("near", sc.lit_near, p.texture_res_near), ("far", sc.lit_far, p.texture_res_far)):
+        light = (*sc.gains, 0.0)
+        for name, tex, res in (("near", self._tex_near, p.texture_res_near), ("far", self._tex_far, p.texture_res_far)):
             g = P[name + "_g"]
             if g is not None:
                 M = np.array([[c / res, -s / res, (px - self._tx0) / res - 0.5], [-s / res, -c / res, (self._ty0 - py) / res - 0.5]], np.float32)
                 coords = cv2.transform(g, M)
-                parts.append(cv2.remap(tex, coords, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL).reshape(-1, 3))
+                floor = cv2.remap(tex, coords, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
+                parts.append(cv2.multiply(floor, light, dst=floor).reshape(-1, 3))  # this frame's light
         parts.append(_STRUT_AND_DARK)
         # objects: the same polygons and ellipses as the whole render, filled into a label image
         # (cheap in C, only their area is touched) and read at the pixels
