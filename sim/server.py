@@ -12,7 +12,8 @@ Per step of 1/30 s:
 Real time: steps follow the wall clock. Lock-step: the next step starts as soon as every robot
 has answered the last frame, or after `step_timeout_s`, so a lost datagram cannot stall the game.
 At the end (duration reached) the referee ends the game and the simulator runs on for a second of
-grace, so that the last commands reach everyone, then writes its result file and exits.
+grace, so that the last commands reach everyone, then writes its result file (with the game
+statistics of `sim/stats.py`) and exits.
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ from shared.wire import Datagram, Kind, WireError, key_bytes
 from sim.physics import Physics, RobotCommand
 from sim.referee import Referee, RefereeView, RobotPos
 from sim.refbox import RefBoxServer
+from sim.stats import GameStats
 
 log = logging.getLogger(__name__)
 
@@ -90,6 +92,7 @@ class SimServer:
             half = min(half, g.duration_s / 2.0)
         self.referee = Referee(half_length=half, duration=g.duration_s, delay=cfg.sim.set_piece_delay_s, break_s=cfg.sim.half_time_break_s)
         self.refbox = RefBoxServer(cfg.sim.host, cfg.sim.refbox_port)
+        self.stats = GameStats([s.team for s in self.slots], in_play=not cfg.sim.auto_referee)
         self.endpoint = SimEndpoint(self, key_bytes(cfg.sim.key))
         self.subscribers: dict[Address, float] = {}
         self.step = 0
@@ -303,8 +306,12 @@ class SimServer:
         self.t = self.step * self.dt
         self.ball_path += float(np.hypot(*(self.physics.ball_pos[:2] - prev_ball)))
         self.robot_path += np.hypot(*(self.physics.pose[:, :2] - prev_pose).T)
+        n_cmds, second_half = len(self.referee.log), self.referee.second_half
         if self.cfg.sim.auto_referee:
             self._referee(events)
+        p = self.physics
+        self.stats.step(self.t, self.dt, events, (i for i in range(p.n) if p.ball_in_mouth(i)),
+                        self.referee.log[n_cmds:], p.ball_vel, second_half)
         self.history.append(self._snapshot())
 
     # -- running -----------------------------------------------------------------------------------
@@ -385,6 +392,7 @@ class SimServer:
             "robot_path_m": {f"{s.team}.{s.number}": round(float(self.robot_path[s.index]), 3) for s in self.slots},
             "robot_commands_received": {f"{s.team}.{s.number}": s.commands_received for s in self.slots},
             "rejected": {"total": self.endpoint.rejected.total, "by_reason": self.endpoint.rejected.by_reason},
+            "stats": self.stats.as_dict(),
         }
 
     def request_stop(self) -> None:

@@ -2,6 +2,8 @@
 
     tribots game   [--team-size N] [--seed N] [--mode realtime|lockstep] [--headless]
                    [--duration S] [--report PATH] [--config FILE] [--loss P] [--delay-ms D] ...
+    tribots tournament [--games N] [--seed S] [--strategy NAME] [--vs baseline|NAME]
+                   [--duration S] [--team-size K] [--json] [--report PATH]
     tribots sim    [--config FILE] [--host H] [--port P] [--refbox-port P] [--mode ...] ...
     tribots coach  --team blue|yellow [--config FILE] [--port P] [--http-port P] [--viser-port P]
                    [--refbox HOST:PORT] [--no-sim] [--no-dashboard]
@@ -89,6 +91,13 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     g.add_argument("--report", help="write the JSON report here")
     g.add_argument("--run-dir", help="where the processes' configuration, logs and statistics go")
     g.add_argument("--http-port", type=int, default=8001, help="blue's dashboard port (yellow: +1); 0: free ports")
+
+    tn = sub.add_parser("tournament", help="N lock-step headless games of a strategy against the baseline, and their figures")
+    _common(tn)
+    from tribots.tournament import add_arguments as tournament_arguments
+
+    tournament_arguments(tn)
+    tn.add_argument("--pipeline", choices=sorted(PIPELINES), help="the robots' components (see tribots game --pipeline)")
 
     s = sub.add_parser("sim", help="the simulator and automatic referee")
     _common(s)
@@ -309,6 +318,11 @@ def _main(argv: list[str] | None = None) -> int:
     except (OSError, ValueError) as e:
         print(f"tribots: bad configuration: {e}", file=sys.stderr)
         return 2
+    if a.cmd == "tournament":
+        _setup_logging(a.log_level, "tournament")
+        from tribots.tournament import run_tournament
+
+        return run_tournament(cfg, a)
     if a.cmd == "game":
         _setup_logging(a.log_level, "game")
         from tribots.game import run_game

@@ -1,0 +1,254 @@
+"""Game statistics from the simulator's truth (issue 4, "Figures"): possession, kicks, shots,
+passes tried and completed, set plays executed, per team.
+
+`GameStats` is fed once per simulation step with the physics events of the step (`touch`,
+`kick`, `goal`, `out`; robot indices), which robots have the ball in the mouth and the referee
+commands issued in the step. It never looks at the robots' beliefs: these are facts of the game,
+the figures of `tribots tournament`.
+
+Definitions (the parameters are attributes of `GameStats`, defaults in brackets):
+
+- **Ball in play**: from a START to the next referee command of any other kind (STOP, a set-piece
+  command, GOAL, HALF_TIME, END_GAME, ...). Only events while the ball is in play count. The
+  events of a step are taken before the step's commands: the physics moved the ball before the
+  referee spoke.
+- **Possession** (`possession_s`, `possession`): every step in play is credited to one team or to
+  nobody: to team T if robots of T, and only of T, have the ball in the mouth
+  (`Physics.ball_in_mouth`); to nobody if robots of both teams have it (a duel); if nobody has it,
+  to the team of the robot that touched or kicked the ball last since the last set-piece command
+  (nobody before the first touch after START). `possession` is the team's share of the credited
+  time, so the two shares add up to 1 (both 0 when no time was credited).
+- **Kick**: a `kick` event of one of the team's robots (flat or chip).
+- **Shot**: a kick whose ball, going on in a straight line from where it was kicked in the
+  direction of its velocity at the end of the step, crosses the goal line of the goal the team
+  attacks between the posts widened by `shot_margin_m` [0.25 m] on each side, fast enough to roll
+  that far on the carpet (v^2 / (2 `rolling_decel_mps2`) at least the way to the line; the
+  physics' rolling deceleration, 0.4 m/s^2), and kicked no farther than `shot_range_m` [12 m] from
+  that goal's centre. A kick aimed at the goal from farther away, or too softly to get there, is a
+  pass (a clearance or a kick forward, in the field's words).
+- **Pass tried**: every kick that is not a shot (clearances and kicks forward included: the
+  simulator cannot read intentions).
+- **Pass completed**: a pass tried whose ball is next touched or kicked by another robot of the
+  same team, within `pass_window_s` [4 s] of the kick, while the ball stays in play. The pass
+  fails when an opponent touches the ball first (`passes_intercepted`), when the kicker itself
+  touches it first, when the ball goes out or into a goal, when the referee stops play, or when
+  the window passes with no touch.
+- **Set play**: a set piece awarded to the team (KICKOFF, FREEKICK, GOALKICK, THROWIN, CORNER,
+  PENALTY; DROP_BALL belongs to nobody), counted at its START. **Executed**: the first robot to
+  touch or kick the ball after the START is of the team, within `set_piece_time_s` [7 s, the MSL
+  rule] of the START, before the referee stops play.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any, Protocol
+
+from shared.geometry import FIELD, TEAMS, FieldGeometry, team_sign
+from sim.physics import PhysicsParams
+
+log = logging.getLogger(__name__)
+
+SET_PIECES = frozenset({"KICKOFF", "FREEKICK", "GOALKICK", "THROWIN", "CORNER", "PENALTY"})
+
+
+class Event(Protocol):  # sim.physics.PhysicsEvent, or a test's stand-in
+    kind: str
+    time: float
+    robot: int | None
+    x: float
+    y: float
+
+
+class Command(Protocol):  # sim.referee.RefCommand
+    command: str
+    team: str | None
+
+
+@dataclass
+class TeamStats:
+    possession_s: float = 0.0
+    kicks: int = 0
+    shots: int = 0
+    passes_tried: int = 0
+    passes_completed: int = 0
+    passes_intercepted: int = 0
+    set_plays: int = 0
+    set_plays_executed: int = 0
+
+
+@dataclass(frozen=True)
+class _Pass:
+    kicker: int
+    team: str
+    time: float
+
+
+@dataclass(frozen=True)
+class _SetPlay:
+    team: str
+    start: float
+
+
+class GameStats:
+    """The statistics of one game, fed step by step; see the module docstring for the definitions."""
+
+    def __init__(
+        self,
+        teams: Sequence[str],
+        field: FieldGeometry = FIELD,
+        pass_window_s: float = 4.0,
+        set_piece_time_s: float = 7.0,
+        shot_margin_m: float = 0.25,
+        shot_range_m: float = 12.0,
+        rolling_decel_mps2: float = PhysicsParams().ball_rolling_decel,
+        in_play: bool = False,
+    ) -> None:
+        """`teams[i]`: the team of robot index i. `in_play`: whether the ball is in play before any
+        referee command (True for a game without a referee)."""
+        self.teams = list(teams)
+        self.field = field
+        self.pass_window_s = pass_window_s
+        self.set_piece_time_s = set_piece_time_s
+        self.shot_margin_m = shot_margin_m
+        self.shot_range_m = shot_range_m
+        self.rolling_decel_mps2 = rolling_decel_mps2
+        self.in_play = in_play
+        self.in_play_s = 0.0
+        self.team = {t: TeamStats() for t in TEAMS}
+        self.last_touch: int | None = None
+        self._pass: _Pass | None = None
+        self._awarded: str | None = None  # team of the set piece waiting for its START
+        self._set_play: _SetPlay | None = None
+
+    # -- feeding -----------------------------------------------------------------------------------
+    def step(
+        self,
+        t: float,
+        dt: float,
+        events: Iterable[Event],
+        holders: Iterable[int],
+        commands: Iterable[Command],
+        ball_velocity: Sequence[float] = (0.0, 0.0),
+        second_half: bool = False,
+    ) -> None:
+        """One simulation step ending at time `t` and lasting `dt`: its physics events, the robot
+        indices that have the ball in the mouth at its end (consumed only while the ball is in
+        play, so a lazy generator costs nothing otherwise), the referee commands issued in it,
+        the ball's velocity at its end (for shots) and which half is played."""
+        if self.in_play:
+            for e in events:
+                self._event(e, ball_velocity, second_half)
+            self._expire(t)
+            self._possession(dt, holders)
+        for c in commands:
+            self._command(c, t)
+
+    def _event(self, e: Event, ball_velocity: Sequence[float], second_half: bool) -> None:
+        if e.kind in ("goal", "out"):
+            self._end_pass(completed=False)
+            return
+        if e.kind not in ("touch", "kick") or e.robot is None:
+            return
+        r = e.robot
+        team = self.teams[r]
+        sp = self._set_play
+        if sp is not None:
+            self._set_play = None
+            if team == sp.team and e.time - sp.start <= self.set_piece_time_s:
+                self.team[team].set_plays_executed += 1
+        p = self._pass
+        if p is not None:
+            if r == p.kicker or e.time - p.time > self.pass_window_s:
+                self._end_pass(completed=False)
+            else:
+                self._end_pass(completed=team == p.team, intercepted=team != p.team)
+        self.last_touch = r
+        if e.kind == "kick":
+            s = self.team[team]
+            s.kicks += 1
+            shot = self.is_shot(team, e.x, e.y, ball_velocity, second_half)
+            log.debug("%s robot %d kicks at (%.2f, %.2f), ball velocity (%.2f, %.2f): %s",
+                      team, r, e.x, e.y, ball_velocity[0], ball_velocity[1], "shot" if shot else "pass")
+            if shot:
+                s.shots += 1
+            else:
+                s.passes_tried += 1
+                self._pass = _Pass(r, team, e.time)
+
+    def _end_pass(self, completed: bool, intercepted: bool = False) -> None:
+        p = self._pass
+        if p is None:
+            return
+        self._pass = None
+        if completed:
+            self.team[p.team].passes_completed += 1
+        elif intercepted:
+            self.team[p.team].passes_intercepted += 1
+
+    def _expire(self, t: float) -> None:
+        if self._pass is not None and t - self._pass.time > self.pass_window_s:
+            self._end_pass(completed=False)
+        if self._set_play is not None and t - self._set_play.start > self.set_piece_time_s:
+            self._set_play = None
+
+    def _possession(self, dt: float, holders: Iterable[int]) -> None:
+        self.in_play_s += dt
+        having = {self.teams[i] for i in holders}
+        if len(having) == 1:
+            self.team[having.pop()].possession_s += dt
+        elif not having and self.last_touch is not None:
+            self.team[self.teams[self.last_touch]].possession_s += dt
+
+    def _command(self, c: Command, t: float) -> None:
+        if c.command == "START":
+            self.in_play = True
+            if self._awarded is not None:
+                self.team[self._awarded].set_plays += 1
+                self._set_play = _SetPlay(self._awarded, t)
+            self._awarded = None
+            return
+        self.in_play = False
+        self._end_pass(completed=False)
+        self._set_play = None
+        if c.command in SET_PIECES or c.command == "DROP_BALL":
+            self.last_touch = None  # the ball is placed afresh
+            self._awarded = c.team if c.command in SET_PIECES and c.team in self.team else None
+
+    # -- queries -----------------------------------------------------------------------------------
+    def is_shot(self, team: str, x: float, y: float, velocity: Sequence[float], second_half: bool) -> bool:
+        """Whether a ball kicked by `team` at (x, y) with `velocity` is a shot (module docstring)."""
+        side = 1.0 if team_sign(team, second_half) > 0 else -1.0  # x sign of the goal it attacks
+        gx = side * self.field.half_length
+        vx, vy = float(velocity[0]), float(velocity[1])
+        if vx * side <= 0.0 or math.hypot(gx - x, y) > self.shot_range_m:
+            return False
+        y_at_line = y + vy * (gx - x) / vx
+        if abs(y_at_line) > self.field.goal_width / 2.0 + self.shot_margin_m:
+            return False
+        way = math.hypot(gx - x, y_at_line - y)
+        return vx * vx + vy * vy >= 2.0 * self.rolling_decel_mps2 * way
+
+    def as_dict(self) -> dict[str, Any]:
+        """The figures for the simulator's result JSON (`"stats"`)."""
+        total = sum(s.possession_s for s in self.team.values())
+        teams = {}
+        for name, s in self.team.items():
+            d = asdict(s)
+            d["possession_s"] = round(s.possession_s, 3)
+            d["possession"] = round(s.possession_s / total, 4) if total > 0 else 0.0
+            teams[name] = d
+        return {
+            "teams": teams,
+            "in_play_s": round(self.in_play_s, 3),
+            "params": {
+                "pass_window_s": self.pass_window_s,
+                "set_piece_time_s": self.set_piece_time_s,
+                "shot_margin_m": self.shot_margin_m,
+                "shot_range_m": self.shot_range_m,
+                "rolling_decel_mps2": self.rolling_decel_mps2,
+            },
+        }

@@ -1,0 +1,103 @@
+"""`tribots tournament` as a user runs it: two short lock-step games of real processes on loopback,
+checked through its JSON (structure, and that the figures agree with each other)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.integration
+
+FIGURES = ("possession", "passes_tried", "passes_completed", "passes_intercepted", "shots", "kicks", "set_plays", "set_plays_executed")
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("tournament")
+    report = d / "tournament.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "tribots.cli", "tournament", "--games", "2", "--duration", "20", "--team-size", "2",
+         "--seed", "3", "--strategy", "simple_play", "--json", "--report", str(report), "--run-dir", str(d / "run")],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return json.loads(proc.stdout), proc.stderr, json.loads(report.read_text())
+
+
+def test_stdout_is_one_json_object_and_progress_goes_to_stderr(run):
+    result, stderr, _ = run
+    assert result["strategy"] == "simple_play" and result["opponent"] == "simple_play"
+    assert result["games_requested"] == 2 and result["totals"]["games"] == 2
+    assert result["interrupted"] is False and result["failed_games"] == 0
+    assert "game 1/2" in stderr and "game 2/2" in stderr
+
+
+def test_games_alternate_sides_and_seeds(run):
+    games = run[0]["games"]
+    assert [g["seed"] for g in games] == [3, 4]
+    assert [g["strategy_team"] for g in games] == ["blue", "yellow"]
+    assert [g["opponent_team"] for g in games] == ["yellow", "blue"]
+
+
+def test_goals_add_up_and_the_mean_goal_difference_is_their_mean(run):
+    result = run[0]
+    games, tot = result["games"], result["totals"]
+    for g in games:
+        assert g["goals_for"] == g["score"][g["strategy_team"]]
+        assert g["goals_against"] == g["score"][g["opponent_team"]]
+        assert g["goal_difference"] == g["goals_for"] - g["goals_against"]
+        assert g["result"] == ("win" if g["goal_difference"] > 0 else "loss" if g["goal_difference"] < 0 else "draw")
+        assert g["duration_s"] == pytest.approx(20.0, abs=0.1)
+        assert g["error"] is None
+    mean = sum(g["goal_difference"] for g in games) / len(games)
+    assert result["mean_goal_difference"] == pytest.approx(mean)
+    assert tot["mean_goal_difference"] == pytest.approx(mean)
+    assert tot["wins"] + tot["draws"] + tot["losses"] == 2
+    assert tot["goals_for"] == sum(g["goals_for"] for g in games)
+    assert tot["goals_against"] == sum(g["goals_against"] for g in games)
+
+
+def test_figures_are_consistent(run):
+    result = run[0]
+    games, tot = result["games"], result["totals"]
+    for g in games:
+        for side in (g, g["opponent"]):
+            assert set(FIGURES) <= set(side)
+            assert 0.0 <= side["possession"] <= 1.0
+            assert side["passes_completed"] + side["passes_intercepted"] <= side["passes_tried"]
+            assert side["passes_tried"] + side["shots"] == side["kicks"]
+            assert side["set_plays_executed"] <= side["set_plays"]
+        if g["possession"] + g["opponent"]["possession"] > 0:
+            assert g["possession"] + g["opponent"]["possession"] == pytest.approx(1.0, abs=1e-3)
+        assert g["set_plays"] + g["opponent"]["set_plays"] >= 2  # a kick-off per half
+        assert g["wall_s"] > 0 and g["speedup"] > 0
+    assert tot["mean_possession"] == pytest.approx(sum(g["possession"] for g in games) / 2, abs=1e-3)
+    for k in ("passes_tried", "passes_completed", "shots", "set_plays", "set_plays_executed"):
+        assert tot[k] == sum(g[k] for g in games)
+    assert tot["passes_completed"] <= tot["passes_tried"]
+
+
+def test_report_file_holds_every_game_report_with_its_stats(run):
+    result, _, report = run
+    assert report["games"] == result["games"]
+    assert len(report["reports"]) == 2
+    for r, g in zip(report["reports"], result["games"]):
+        assert r["seed"] == g["seed"] and r["mode"] == "lockstep" and r["team_size"] == 2
+        assert r["behaviors"] == {"blue": "simple_play", "yellow": "simple_play"}
+        assert set(r["stats"]["teams"]) == {"blue", "yellow"}
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--games", "0"], "--games must be at least 1"),
+        (["--strategy", "no_such_strategy"], "no behaviour named 'no_such_strategy'"),
+        (["--strategy", "simple_play", "--vs", "nobody"], "no behaviour named 'nobody'"),
+    ],
+)
+def test_bad_arguments_exit_2_with_a_clear_error(args, message):
+    proc = subprocess.run([sys.executable, "-m", "tribots.cli", "tournament", *args], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert message in proc.stderr
+    assert proc.stdout == ""

@@ -1,0 +1,203 @@
+"""Game statistics on synthetic event sequences: passes completed and intercepted, shots, balls
+out, possession, set plays executed and not executed."""
+
+from dataclasses import dataclass
+
+import pytest
+
+from sim.referee import RefCommand
+from sim.stats import GameStats
+
+DT = 0.1
+TEAMS = ["blue", "blue", "yellow", "yellow"]  # robot index -> team
+B1, B2, Y1, Y2 = range(4)
+
+
+@dataclass
+class Ev:
+    kind: str
+    time: float
+    robot: int | None = None
+    x: float = 0.0
+    y: float = 0.0
+
+
+class Game:
+    """Drives a GameStats step by step: `at(t, events, holders, commands, vel)`."""
+
+    def __init__(self, **kw):
+        self.stats = GameStats(TEAMS, **kw)
+        self.t = 0.0
+
+    def at(self, t, events=(), holders=(), commands=(), vel=(0.0, 0.0), second_half=False):
+        while self.t + DT < t - 1e-9:  # empty steps up to t
+            self.t += DT
+            self.stats.step(self.t, DT, [], holders, [], vel, second_half)
+        self.t = t
+        cmds = [RefCommand(t, c, team) for c, team in commands]
+        self.stats.step(t, DT, list(events), holders, cmds, vel, second_half)
+        return self
+
+    def start(self, t=0.0, team="blue", kind="KICKOFF"):
+        return self.at(t, commands=[(kind, team)]).at(t + 1.0, commands=[("START", None)])
+
+    def team(self, name):
+        return self.stats.as_dict()["teams"][name]
+
+
+def test_pass_completed_by_a_team_mate():
+    g = Game().start()
+    g.at(2.0, [Ev("kick", 2.0, B1, x=-2.0, y=0.0)], vel=(0.0, 3.0))  # sideways: not a shot
+    g.at(3.5, [Ev("touch", 3.5, B2)])
+    b = g.team("blue")
+    assert (b["kicks"], b["passes_tried"], b["passes_completed"], b["shots"]) == (1, 1, 1, 0)
+
+
+def test_pass_intercepted_by_an_opponent():
+    g = Game().start()
+    g.at(2.0, [Ev("kick", 2.0, B1)], vel=(0.0, 3.0))
+    g.at(2.5, [Ev("touch", 2.5, Y1)])
+    g.at(3.0, [Ev("touch", 3.0, B2)])  # too late: the opponent had it first
+    b = g.team("blue")
+    assert (b["passes_tried"], b["passes_completed"], b["passes_intercepted"]) == (1, 0, 1)
+
+
+def test_a_team_mate_too_late_or_the_kicker_itself_does_not_complete_a_pass():
+    g = Game().start()
+    g.at(2.0, [Ev("kick", 2.0, B1)], vel=(0.0, 3.0))
+    g.at(7.0, [Ev("touch", 7.0, B2)])  # after the 4 s window
+    g.at(8.0, [Ev("kick", 8.0, B2)], vel=(0.0, 3.0))
+    g.at(9.0, [Ev("touch", 9.0, B2)])  # the kicker runs after its own ball
+    b = g.team("blue")
+    assert (b["passes_tried"], b["passes_completed"], b["passes_intercepted"]) == (2, 0, 0)
+
+
+def test_a_pass_into_touch_fails_even_if_a_team_mate_touches_the_ball_later():
+    g = Game().start()
+    g.at(2.0, [Ev("kick", 2.0, B1)], vel=(0.0, 3.0))
+    g.at(3.0, [Ev("out", 3.0, B1)], commands=[("STOP", None), ("THROWIN", "yellow")])
+    g.at(3.2, [Ev("touch", 3.2, B2)])  # the ball is not in play
+    b = g.team("blue")
+    assert (b["passes_tried"], b["passes_completed"]) == (1, 0)
+
+
+def test_a_kick_at_the_goal_is_a_shot_not_a_pass():
+    g = Game().start()
+    # blue attacks +x in the first half: from (5, 1) towards (9, 0.2), inside the posts
+    g.at(2.0, [Ev("kick", 2.0, B1, x=5.0, y=1.0)], vel=(6.0, -1.2))
+    g.at(2.5, [Ev("touch", 2.5, B2)])
+    b = g.team("blue")
+    assert (b["kicks"], b["shots"], b["passes_tried"], b["passes_completed"]) == (1, 1, 0, 0)
+
+
+@pytest.mark.parametrize(
+    ("x", "y", "vel", "second_half", "shot"),
+    [
+        (5.0, 0.0, (6.0, 0.0), False, True),  # straight at the goal
+        (5.0, 0.0, (-6.0, 0.0), False, False),  # at the own goal
+        (5.0, 0.0, (6.0, 2.0), False, False),  # wide of the post
+        (7.0, 0.0, (2.0, 0.5), False, True),  # y = 1.0 at the line: inside the 0.25 m margin
+        (-5.0, 0.0, (6.0, 0.0), False, False),  # 14 m away: a clearance
+        (-5.0, 0.0, (-6.0, 0.0), True, True),  # second half: blue attacks -x
+        (5.0, 0.0, (0.0, 3.0), False, False),  # sideways
+        (0.5, 0.0, (2.5, 0.0), False, False),  # at the goal but too soft: rolls 7.8 m of 8.5
+        (0.5, 0.0, (2.7, 0.0), False, True),  # rolls 9.1 m
+    ],
+)
+def test_shot_definition(x, y, vel, second_half, shot):
+    assert GameStats(TEAMS).is_shot("blue", x, y, vel, second_half) is shot
+
+
+def test_possession_by_mouth_then_last_touch_and_nobody_in_a_duel():
+    g = Game().start()  # in play from t = 1; `holders` hold for every step up to the given time
+    g.at(3.0, [Ev("touch", 3.0, B1)], holders=[B1])  # blue has the ball in the mouth: 1.0 .. 3.0
+    g.at(4.0, [Ev("touch", 4.0, Y1)], holders=[B1, Y1])  # a duel: nobody
+    g.at(6.0, holders=[])  # loose ball: yellow touched it last
+    g.at(7.0, [Ev("out", 7.0, Y1)], commands=[("STOP", None), ("THROWIN", "blue")])  # still yellow's
+    g.at(9.0)  # out of play: nobody
+    b, y = g.team("blue"), g.team("yellow")
+    assert b["possession_s"] == pytest.approx(2.0)
+    assert y["possession_s"] == pytest.approx(3.0)
+    assert (b["possession"], y["possession"]) == (pytest.approx(0.4), pytest.approx(0.6))
+    assert g.stats.as_dict()["in_play_s"] == pytest.approx(6.0)
+
+
+def test_no_possession_before_the_first_touch_and_shares_are_zero_without_any():
+    g = Game().start()
+    g.at(3.0)
+    assert g.team("blue")["possession"] == 0.0 and g.team("yellow")["possession"] == 0.0
+
+
+def test_set_play_executed_by_the_team_within_the_set_piece_time():
+    g = Game().start(team="blue", kind="KICKOFF")  # START at 1.0
+    g.at(3.0, [Ev("kick", 3.0, B1)], vel=(0.0, 2.0))
+    b = g.team("blue")
+    assert (b["set_plays"], b["set_plays_executed"]) == (1, 1)
+    assert g.team("yellow")["set_plays"] == 0
+
+
+def test_set_play_not_executed_when_the_opponent_plays_the_ball_first():
+    g = Game().start(team="yellow", kind="CORNER")
+    g.at(2.0, [Ev("touch", 2.0, B1)])
+    g.at(2.5, [Ev("kick", 2.5, Y1)], vel=(0.0, 2.0))
+    y = g.team("yellow")
+    assert (y["set_plays"], y["set_plays_executed"]) == (1, 0)
+
+
+def test_set_play_not_executed_after_the_set_piece_time():
+    g = Game().start(team="blue", kind="GOALKICK")  # START at 1.0
+    g.at(8.5, [Ev("touch", 8.5, B1)])  # 7.5 s later
+    b = g.team("blue")
+    assert (b["set_plays"], b["set_plays_executed"]) == (1, 0)
+
+
+def test_set_play_not_executed_when_play_stops_first_and_a_drop_ball_belongs_to_nobody():
+    g = Game().start(team="blue", kind="THROWIN")
+    g.at(2.0, commands=[("STOP", None), ("DROP_BALL", None)])
+    g.at(3.0, commands=[("START", None)])
+    g.at(4.0, [Ev("touch", 4.0, B1)])
+    b, y = g.team("blue"), g.team("yellow")
+    assert (b["set_plays"], b["set_plays_executed"]) == (1, 0)
+    assert y["set_plays"] == 0
+
+
+def test_events_out_of_play_are_ignored():
+    g = Game()
+    g.at(0.5, [Ev("kick", 0.5, B1)], holders=[B1], vel=(0.0, 2.0))  # before any START
+    g.at(1.0, commands=[("KICKOFF", "blue")])
+    g.at(1.5, [Ev("touch", 1.5, B1)], holders=[B1])  # during the set piece
+    b = g.team("blue")
+    assert b["kicks"] == 0 and b["possession_s"] == 0.0
+
+
+def test_without_a_referee_the_ball_is_in_play_from_the_start():
+    g = Game(in_play=True)
+    g.at(0.1, [Ev("kick", 0.1, Y1)], vel=(0.0, 2.0))
+    g.at(0.5, [Ev("touch", 0.5, Y2)])
+    y = g.team("yellow")
+    assert (y["kicks"], y["passes_completed"]) == (1, 1)
+    assert y["possession"] == 1.0
+
+
+def test_the_simulator_feeds_its_statistics_into_the_result():
+    from shared.config import TribotsConfig
+    from sim.physics import RobotCommand
+    from sim.server import SimServer
+
+    d = TribotsConfig().model_dump()
+    d["game"].update(team_size=1, mode="lockstep", duration_s=60.0, seed=5)
+    d["sim"].update(port=0, refbox_port=0, auto_referee=True)
+    server = SimServer(TribotsConfig.model_validate(d))
+    while server.referee.phase != "running":
+        server.advance()
+    p = server.physics
+    p.place_robot(0, 2.0, -3.0, 0.0)  # blue attacks +x: a shot from (2.3, -3) would miss the goal
+    p.place_ball(2.0 + p.robot.mouth_distance + 0.01, -3.0)
+    for _ in range(5):
+        server.advance()
+    p.set_command(0, RobotCommand(kick="flat", kick_speed=3.0))
+    for _ in range(5):
+        server.advance()
+    blue = server.result()["stats"]["teams"]["blue"]
+    assert (blue["kicks"], blue["passes_tried"], blue["shots"], blue["set_plays"]) == (1, 1, 0, 1)
+    assert blue["possession"] == 1.0

@@ -1,0 +1,249 @@
+"""`tribots tournament`: N lock-step headless games of a strategy against an opponent (by default
+the spine's `simple_play`, "baseline"), one after another, and their figures (issue 4): goals
+for and against from the strategy's view, the mean goal difference, possession share, passes
+tried and completed, shots and set plays executed (definitions in `sim/stats.py`).
+
+Game i is seeded S + i; the strategy plays blue in even games and yellow in odd ones, so that
+neither side's kick-off or start positions favour it. Each game is a `tribots game`: the
+simulator, two coaches and 2 x K robots as separate processes (`tribots.game.Game`), the teams'
+behaviours set through `teams.<team>.behavior`. Progress goes to stderr, the table (or, with
+`--json`, one JSON object) to stdout. Ctrl-C stops the running game and every process of it,
+then reports the games already finished.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from shared.config import TribotsConfig
+from shared.geometry import TEAMS, other_team
+from tribots.game import Game, build_report, prepare
+
+BASELINE = "simple_play"  # the spine's simple way of playing
+STRATEGY = "tribots"  # the full strategy of issue 4
+FIGURES = ("possession", "passes_tried", "passes_completed", "passes_intercepted", "shots", "kicks", "set_plays", "set_plays_executed")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--games", type=int, default=10, help="games to play (default 10)")
+    p.add_argument("--seed", type=int, default=1, help="game i is seeded S + i")
+    p.add_argument("--strategy", default=STRATEGY, help=f"behaviour name of the strategy under test (default {STRATEGY})")
+    p.add_argument("--vs", default="baseline", help=f"the opponent's behaviour; baseline: {BASELINE}")
+    p.add_argument("--duration", type=float, default=600.0, help="simulated seconds per game, two halves (default 600)")
+    p.add_argument("--half-length", type=float, help="seconds per half (default: half the duration)")
+    p.add_argument("--team-size", type=int, help="robots per team (default: the configuration's, 5)")
+    p.add_argument("--json", action="store_true", help="print one JSON object (progress still goes to stderr)")
+    p.add_argument("--report", help="also write the JSON, with every game's full report, here")
+    p.add_argument("--run-dir", help="where each game's processes' logs go (default: a new temporary directory)")
+
+
+def _progress(msg: str) -> None:
+    print(f"tournament: {msg}", file=sys.stderr, flush=True)
+
+
+def check(a: argparse.Namespace, known: list[str]) -> str | None:
+    """What is wrong with the arguments, or None."""
+    if a.games < 1:
+        return f"--games must be at least 1, got {a.games}"
+    if a.duration <= 0:
+        return f"--duration must be positive, got {a.duration}"
+    if a.team_size is not None and a.team_size < 1:
+        return f"--team-size must be at least 1, got {a.team_size}"
+    for flag, name in (("--strategy", a.strategy), ("--vs", opponent_name(a.vs))):
+        if name not in known:
+            return f"{flag}: no behaviour named {name!r}; known: {', '.join(known)}"
+    return None
+
+
+def opponent_name(vs: str) -> str:
+    return BASELINE if vs == "baseline" else vs
+
+
+def game_config(base: TribotsConfig, seed: int, strategy_team: str, strategy: str, opponent: str) -> TribotsConfig:
+    d = base.model_dump()
+    d["game"].update(seed=seed, mode="lockstep")
+    d["teams"][strategy_team]["behavior"] = strategy
+    d["teams"][other_team(strategy_team)]["behavior"] = opponent
+    return prepare(TribotsConfig.model_validate(d), http_port=0, headless=True)
+
+
+def play(cfg: TribotsConfig, run_dir: Path, stopped: Any) -> tuple[dict[str, Any], str | None]:
+    """One game as `tribots game --headless` plays it; returns its report and an error, if any.
+    `stopped()` is polled: when it turns true the game is stopped early."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    game = Game(cfg, run_dir, headless=True)
+    error = None
+    try:
+        sim = game.start()
+        while not stopped() and sim.poll() is None:
+            bad = [n for n in game.failed() if n != "sim"]
+            if bad:
+                error = f"{', '.join(bad)} exited with an error; see {run_dir}"
+                break
+            time.sleep(0.2)
+        if sim.poll() is not None and sim.returncode != 0:
+            error = f"the simulator failed (exit {sim.returncode}); see {run_dir / 'sim.log'}"
+        game.stop(["sim"])
+        game.stop()
+    finally:
+        game.stop(grace=2.0)
+    return build_report(cfg, run_dir), error
+
+
+def summarize(i: int, seed: int, strategy_team: str, report: dict[str, Any], error: str | None) -> dict[str, Any]:
+    """A game's figures from the strategy's view."""
+    opp = other_team(strategy_team)
+    score = report.get("score", {})
+    gf, ga = int(score.get(strategy_team, 0)), int(score.get(opp, 0))
+    teams = (report.get("stats") or {}).get("teams", {})
+    mine, theirs = teams.get(strategy_team, {}), teams.get(opp, {})
+    out: dict[str, Any] = {
+        "game": i,
+        "seed": seed,
+        "strategy_team": strategy_team,
+        "opponent_team": opp,
+        "score": {t: int(score.get(t, 0)) for t in TEAMS},
+        "goals_for": gf,
+        "goals_against": ga,
+        "goal_difference": gf - ga,
+        "result": "win" if gf > ga else "draw" if gf == ga else "loss",
+    }
+    for k in FIGURES:
+        out[k] = mine.get(k, 0)
+    out["opponent"] = {k: theirs.get(k, 0) for k in FIGURES}
+    out.update(
+        duration_s=report.get("duration_s"),
+        wall_s=report.get("wall_s"),
+        speedup=report.get("speedup"),
+        step_timeouts=report.get("step_timeouts"),
+        error=error,
+    )
+    return out
+
+
+def totals(games: list[dict[str, Any]]) -> dict[str, Any]:
+    n = len(games)
+
+    def total(k: str) -> int:
+        return sum(int(g[k]) for g in games)
+
+    tried, done = total("passes_tried"), total("passes_completed")
+    return {
+        "games": n,
+        "mean_goal_difference": round(sum(g["goal_difference"] for g in games) / n, 4) if n else None,
+        "wins": sum(g["result"] == "win" for g in games),
+        "draws": sum(g["result"] == "draw" for g in games),
+        "losses": sum(g["result"] == "loss" for g in games),
+        "goals_for": total("goals_for"),
+        "goals_against": total("goals_against"),
+        "mean_possession": round(sum(g["possession"] for g in games) / n, 4) if n else None,
+        "passes_tried": tried,
+        "passes_completed": done,
+        "pass_completion": round(done / tried, 4) if tried else None,
+        "shots": total("shots"),
+        "set_plays": total("set_plays"),
+        "set_plays_executed": total("set_plays_executed"),
+        "opponent_passes_tried": sum(int(g["opponent"]["passes_tried"]) for g in games),
+        "opponent_passes_completed": sum(int(g["opponent"]["passes_completed"]) for g in games),
+        "opponent_shots": sum(int(g["opponent"]["shots"]) for g in games),
+    }
+
+
+HEADER = f"{'game':>4} {'seed':>5} {'side':>6} {'score':>6} {'diff':>4} {'poss':>5} {'passes':>8} {'shots':>5} {'set plays':>9} {'wall s':>7} {'speed-up':>8}"
+
+
+def table_row(g: dict[str, Any]) -> str:
+    passes = f"{g['passes_completed']}/{g['passes_tried']}"
+    sets = f"{g['set_plays_executed']}/{g['set_plays']}"
+    speed = f"{g['speedup']}x" if g["speedup"] is not None else "-"
+    wall = f"{g['wall_s']:.1f}" if g["wall_s"] is not None else "-"
+    row = (f"{g['game']:>4} {g['seed']:>5} {g['strategy_team']:>6} {g['goals_for']:>3}:{g['goals_against']:<2} {g['goal_difference']:>+4} "
+           f"{g['possession']:>5.2f} {passes:>8} {g['shots']:>5} {sets:>9} {wall:>7} {speed:>8}")
+    return row + (f"  ERROR: {g['error']}" if g["error"] else "")
+
+
+def run_tournament(base: TribotsConfig, a: argparse.Namespace) -> int:
+    from robot_agent import components
+
+    problem = check(a, components.names("behavior"))
+    if problem:
+        print(f"tribots tournament: {problem}", file=sys.stderr)
+        return 2
+    strategy, opponent = a.strategy, opponent_name(a.vs)
+    root = Path(a.run_dir) if a.run_dir else Path(tempfile.mkdtemp(prefix="tribots-tournament-"))
+    root.mkdir(parents=True, exist_ok=True)
+    interrupted = False
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        nonlocal interrupted
+        interrupted = True
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    games: list[dict[str, Any]] = []
+    reports: list[dict[str, Any]] = []
+    t0 = time.monotonic()
+    g = base.game
+    _progress(f"{a.games} games of {g.duration_s:.0f} s, {g.team_size} vs {g.team_size}, lock-step: "
+              f"{strategy} against {opponent}; logs in {root}")
+    if not a.json:
+        print(HEADER, flush=True)
+    try:
+        for i in range(a.games):
+            if interrupted:
+                break
+            seed, side = a.seed + i, TEAMS[i % 2]
+            _progress(f"game {i + 1}/{a.games}: seed {seed}, {strategy} plays {side}")
+            cfg = game_config(base, seed, side, strategy, opponent)
+            report, error = play(cfg, root / f"game-{i:02d}", lambda: interrupted)
+            if interrupted:
+                _progress(f"game {i + 1} interrupted; it does not count")
+                break
+            s = summarize(i, seed, side, report, error)
+            s["run_dir"] = str(root / f"game-{i:02d}")
+            games.append(s)
+            reports.append(report)
+            _progress(f"game {i + 1}/{a.games}: {s['goals_for']}:{s['goals_against']} for {strategy} "
+                      f"({s['wall_s']} s wall, {s['speedup']}x){' ERROR: ' + error if error else ''}")
+            if not a.json:
+                print(table_row(s), flush=True)
+    finally:
+        for sig, h in old.items():
+            signal.signal(sig, h)
+    ok = [s for s in games if not s["error"]]
+    tot = totals(ok)
+    result = {
+        "strategy": strategy,
+        "opponent": opponent,
+        "games_requested": a.games,
+        "seed": a.seed,
+        "duration_s": g.duration_s,
+        "team_size": g.team_size,
+        "mode": "lockstep",
+        "interrupted": interrupted,
+        "failed_games": len(games) - len(ok),
+        "wall_s": round(time.monotonic() - t0, 1),
+        "mean_goal_difference": tot["mean_goal_difference"],
+        "totals": tot,
+        "games": games,
+    }
+    if a.report:
+        Path(a.report).write_text(json.dumps({**result, "reports": reports}, indent=1))
+    if a.json:
+        print(json.dumps(result), flush=True)
+    else:
+        print(f"\n{strategy} against {opponent}: {tot['games']} games, mean goal difference {tot['mean_goal_difference']}, "
+              f"{tot['wins']} won, {tot['draws']} drawn, {tot['losses']} lost ({tot['goals_for']}:{tot['goals_against']})")
+        mp = tot["mean_possession"]
+        print(f"  possession {mp if mp is None else f'{mp:.2f}'}, passes completed {tot['passes_completed']}/{tot['passes_tried']}, "
+              f"shots {tot['shots']}, set plays executed {tot['set_plays_executed']}/{tot['set_plays']}; "
+              f"{result['wall_s']} s wall", flush=True)
+    if interrupted:
+        return 130
+    return 1 if result["failed_games"] else 0
