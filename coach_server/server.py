@@ -11,6 +11,10 @@
   and to measure each robot's believed pose against it. Nothing of it is sent to the robots.
 - It serves the dashboard: REST + WebSocket (FastAPI, uvicorn, in this event loop) and a Viser 3D
   view (its own thread and port).
+- Behaviour trees (paper 5.1.5, Figure 10): it puts each robot's tree structure together from
+  its parts (`TreeAssembler`), keeps the activity that comes with every state, asks a robot for
+  its structure when it does not have the version the robot runs, and serves both
+  (`behavior_tree`, GET /api/robots/{n}/behavior); the snapshot carries only the activity.
 """
 
 from __future__ import annotations
@@ -32,6 +36,9 @@ from coach_server.refbox_client import RefBoxClient
 from coach_server.roles import RobotSituation, RoleAssigner
 from dashboard.models import (
     BallView,
+    BehaviorActivityView,
+    BehaviorNodeView,
+    BehaviorTreeView,
     LinkStats,
     PoseRobot,
     PoseView,
@@ -45,12 +52,83 @@ from shared.clock import make_clock
 from shared.config import TribotsConfig
 from shared.process import on_stop_signal
 from shared.geometry import team_sign, to_team_frame
-from shared.messages import BallMsg, MateMsg, RefereeMsg, RobotStateMsg, RoleMsg, TeamStateMsg, TextMsg, dump, parse
+from shared.messages import (
+    BallMsg,
+    BehaviorActivityMsg,
+    BehaviorStructure,
+    BehaviorTreeMsg,
+    BehaviorTreeRequestMsg,
+    MateMsg,
+    RefereeMsg,
+    RobotStateMsg,
+    RoleMsg,
+    TeamStateMsg,
+    TextMsg,
+    dump,
+    parse,
+)
 from shared.simlink import MonitorFrame
 from shared.transport import Address, LinkEndpoint, SecureEndpoint, open_endpoint
 from shared.wire import Datagram, Kind, key_bytes
 
 log = logging.getLogger(__name__)
+
+
+TREE_ASK_AFTER_S = 1.0  # a robot's tree structure missing this long: ask the robot for it
+TREE_ASK_EVERY_S = 2.0  # and again at this interval until it is complete
+
+
+class TreeAssembler:
+    """A robot's behaviour-tree structures, put together from their parts (`BehaviorTreeMsg`),
+    which may come in any order, repeated, and of several versions at once. Keeps the parts of
+    the newest `KEEP` unfinished versions and the newest `KEEP` complete structures."""
+
+    KEEP = 3
+
+    def __init__(self) -> None:
+        self.pending: dict[str, dict[int, BehaviorTreeMsg]] = {}
+        self.complete: dict[str, BehaviorStructure] = {}
+        self._part_counts: dict[str, int] = {}
+        self.rejected = 0  # parts that did not make a consistent structure
+
+    def add(self, part: BehaviorTreeMsg) -> BehaviorStructure | None:
+        """Take a part; the structure if this part completed it."""
+        if part.v in self.complete:
+            self.complete[part.v] = self.complete.pop(part.v)  # the newest used last
+            return None
+        parts = self.pending.pop(part.v, {})
+        self.pending[part.v] = parts
+        while len(self.pending) > self.KEEP:
+            del self.pending[next(iter(self.pending))]
+        parts.setdefault(part.part, part)
+        if len(parts) < part.parts:
+            return None
+        del self.pending[part.v]
+        try:
+            structure = BehaviorStructure.from_parts(parts.values())
+        except ValueError as e:
+            self.rejected += len(parts)
+            log.warning("behaviour tree %s dropped: %s", part.v, e)
+            return None
+        self.complete[part.v] = structure
+        self._part_counts[part.v] = part.parts
+        while len(self.complete) > self.KEEP:
+            self._part_counts.pop(next(iter(self.complete)), None)
+            del self.complete[next(iter(self.complete))]
+        return structure
+
+    def get(self, version: str) -> BehaviorStructure | None:
+        return self.complete.get(version)
+
+    def progress(self, version: str) -> tuple[int, int]:
+        """(parts received, parts in all) of a version; (0, 0) if none was received."""
+        if version in self.complete:
+            n = self._part_counts.get(version, 1)
+            return n, n
+        parts = self.pending.get(version)
+        if not parts:
+            return 0, 0
+        return len(parts), next(iter(parts.values())).parts
 
 
 @dataclass
@@ -63,6 +141,14 @@ class RobotRecord:
     pose_errors: list[float] = field(default_factory=list)
     ball_errors: list[float] = field(default_factory=list)
     texts_from: int = 0
+    trees: TreeAssembler = field(default_factory=TreeAssembler)
+    tree_missing_since: float | None = None  # coach clock since the running version is missing
+    tree_asked: float = -math.inf  # coach clock of the last request for the structure
+    tree_requests: int = 0
+
+    @property
+    def tree_activity(self) -> BehaviorActivityMsg | None:
+        return self.state.tree if self.state is not None else None
 
 
 class MonitorEndpoint(SecureEndpoint):
@@ -143,6 +229,9 @@ class CoachServer:
             elif isinstance(msg, TextMsg):
                 rec.texts_from += 1
                 self.relay_text(TextMsg(sender=m.peer, to=msg.to, text=msg.text))
+            elif isinstance(msg, BehaviorTreeMsg):
+                if rec.trees.add(msg) is not None:
+                    log.info("robot %d: behaviour tree %s of %d nodes", m.peer, msg.v, msg.total)
             else:
                 rec.malformed += 1
                 log.warning("robot %d sent a %s, which robots do not send", m.peer, m.type)
@@ -214,6 +303,25 @@ class CoachServer:
         for n in self.numbers:
             self.link.send_latest(n, "team", "team_state", msg)
 
+    def _ask_for_trees(self) -> None:
+        """Ask each active robot whose running tree structure the coach lacks (it restarted, or
+        parts were lost) for it, after `TREE_ASK_AFTER_S` and then every `TREE_ASK_EVERY_S`
+        (latest-value: the repetition is the retransmission)."""
+        now = self.clock()
+        for n in self.numbers:
+            rec = self.robots[n]
+            activity = rec.tree_activity
+            if activity is None or not self.active(n) or rec.trees.get(activity.v) is not None:
+                rec.tree_missing_since = None
+                continue
+            if rec.tree_missing_since is None:
+                rec.tree_missing_since = now
+            if now - rec.tree_missing_since >= TREE_ASK_AFTER_S and now - rec.tree_asked >= TREE_ASK_EVERY_S:
+                rec.tree_asked = now
+                rec.tree_requests += 1
+                have = next(reversed(rec.trees.complete), "")
+                self.link.send_latest(n, "tree_request", "behavior_tree_request", dump(BehaviorTreeRequestMsg(have=have)))
+
     def exchange(self) -> None:
         """One exchange of the coach: 5-7 times a second."""
         self._take_messages()
@@ -221,6 +329,7 @@ class CoachServer:
         self._choose_captain()
         self._assign_roles()
         self._send_team_state()
+        self._ask_for_trees()
 
     # -- referee -----------------------------------------------------------------------------------
     def on_referee(self, command: str, target: str, robot_id: int | None) -> None:
@@ -370,6 +479,7 @@ class CoachServer:
                 line_points=[(px, py) if sign > 0 else (-px, -py) for px, py in s.line_points],
                 cycles=st.cycles if st else 0, deadline_misses=st.deadline_misses if st else 0,
                 compute_ms_p50=st.compute_ms_p50 if st else 0.0, compute_ms_p99=st.compute_ms_p99 if st else 0.0,
+                tree=self._activity_view(r),
             ))
         ball = None
         if self.ball is not None:
@@ -394,6 +504,49 @@ class CoachServer:
             ball=ball,
             truth=truth,
             links=self.link_stats(),
+        )
+
+    @staticmethod
+    def _activity_view(rec: RobotRecord) -> BehaviorActivityView | None:
+        a = rec.tree_activity
+        if a is None:
+            return None
+        return BehaviorActivityView(version=a.v, known=rec.trees.get(a.v) is not None, cycle=a.c, cycles=a.n,
+                                    active=a.a, gained=a.g, lost=a.l, truncated=a.x)
+
+    def behavior_tree(self, number: int) -> BehaviorTreeView:
+        """Robot ``number``'s behaviour tree and its newest activity. Raises LookupError saying
+        why there is none: not a robot of this team, not heard from, or its behaviour has no
+        tree. While parts of the structure are missing, ``complete`` is false and the nodes are
+        empty."""
+        rec = self.robots.get(number)
+        if rec is None:
+            raise LookupError(f"robot {number} is not in team {self.team} (robots {self.numbers[0]}-{self.numbers[-1]})")
+        if rec.state is None:
+            raise LookupError(f"robot {number} has not been heard from")
+        a = rec.tree_activity
+        if a is None:
+            raise LookupError(f"robot {number} sends no behaviour tree: its behaviour is not built on the behaviour framework")
+        structure = rec.trees.get(a.v)
+        received, total = rec.trees.progress(a.v)
+        view = dict(robot=number, version=a.v, complete=structure is not None, parts_received=received,
+                    parts_total=total, cycle=a.c, cycles=a.n, age_s=max(0.0, self.clock() - (rec.heard or 0.0)),
+                    active=a.a, gained=a.g, lost=a.l, truncated=a.x)
+        if structure is None:
+            return BehaviorTreeView(**view)
+        nodes = structure.nodes
+        size = len(nodes)
+        valid = lambda xs: [i for i in xs if i < size]  # noqa: E731
+        depths = structure.depths()
+        return BehaviorTreeView(
+            **view,
+            nodes=[BehaviorNodeView(index=i, name=nd.n, kind=nd.k, parent=nd.p, depth=depths[i], description=nd.description,
+                                    label=nd.label, interruptible=nd.interruptible, skippable=nd.skippable)
+                   for i, nd in enumerate(nodes)],
+            intentions=[nodes[i].n for i in valid(a.a)],
+            gained_names=[nodes[i].n for i in valid(a.g)],
+            lost_names=[nodes[i].n for i in valid(a.l)],
+            text=structure.render(a.a, a.g, a.l, legend=True),
         )
 
     def link_stats(self) -> list[LinkStats]:

@@ -4,6 +4,8 @@
 
 - GET /                the page (static/index.html; its scripts and styles under /static)
 - GET /api/state       the `TeamSnapshot`;  GET /api/robots, /api/links: parts of it
+- GET /api/robots/{n}/behavior   robot n's behaviour tree with its activity (`BehaviorTreeView`),
+                       404 with the reason when there is none
 - GET /api/field       the `FieldView` of `shared.geometry.FIELD`
 - GET /api/config      the `DashboardConfig` (title, push rate, where the Viser 3D view is)
 - GET /api/health      {"status": "ok"}
@@ -26,7 +28,7 @@ from pathlib import Path
 from typing import Protocol, runtime_checkable
 
 import fastapi_offline
-from fastapi import FastAPI, Request, WebSocket
+from fastapi import FastAPI, HTTPException, Request, WebSocket
 from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html, get_swagger_ui_oauth2_redirect_html
 from fastapi.responses import FileResponse, HTMLResponse
 from fastapi.staticfiles import StaticFiles
@@ -35,7 +37,7 @@ from starlette.websockets import WebSocketDisconnect
 
 from shared.geometry import FIELD, FieldGeometry
 
-from .models import DashboardConfig, FieldView, LinkStats, RobotView, TeamSnapshot
+from .models import BehaviorTreeView, DashboardConfig, FieldView, LinkStats, RobotView, TeamSnapshot
 
 logger = logging.getLogger(__name__)
 
@@ -53,7 +55,9 @@ class DashboardSource(Protocol):
 
     `snapshot()` is called from the app's event loop (at most about 2 * ws_hz times a second,
     plus once per API request), so it must be quick and must not block. A source may also have
-    a `links() -> list[LinkStats]` method; without one, /api/links uses `snapshot().links`.
+    a `links() -> list[LinkStats]` method; without one, /api/links uses `snapshot().links`; and
+    a `behavior_tree(number) -> BehaviorTreeView` method that raises LookupError with the reason
+    when the robot has no tree (without one, /api/robots/{n}/behavior answers 404).
     """
 
     def snapshot(self) -> TeamSnapshot: ...
@@ -192,6 +196,24 @@ def create_app(
     async def robots() -> list[RobotView]:
         """The team's robots, as the coach hears them."""
         return source.snapshot().robots
+
+    @app.get(
+        "/api/robots/{number}/behavior",
+        response_model=BehaviorTreeView,
+        tags=["state"],
+        responses={404: {"description": "no such robot, or it sends no behaviour tree (the reason is in 'detail')"}},
+    )
+    async def robot_behavior(number: int) -> BehaviorTreeView:
+        """A robot's behaviour tree (paper 5.1.5, Figure 10): its structure, the active path,
+        the options that just gained and lost control, and an ASCII rendering. The live
+        snapshot carries only the activity, as indices into these nodes."""
+        get = getattr(source, "behavior_tree", None)
+        if not callable(get):
+            raise HTTPException(status_code=404, detail="this dashboard's source has no behaviour trees")
+        try:
+            return get(number)
+        except LookupError as e:
+            raise HTTPException(status_code=404, detail=str(e.args[0]) if e.args else f"no behaviour tree for robot {number}") from None
 
     @app.get("/api/links", response_model=list[LinkStats], tags=["state"])
     async def links() -> list[LinkStats]:

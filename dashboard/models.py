@@ -6,7 +6,9 @@ team's own frame is: the coach converts before it fills these in.
 
 `TeamSnapshot` is the whole live state (served by GET /api/state and pushed over /ws),
 `FieldView` the static field drawing (GET /api/field), `DashboardConfig` what the page needs to
-know about its server (GET /api/config). The response models of the routes are these classes,
+know about its server (GET /api/config), `BehaviorTreeView` a robot's behaviour tree with its
+activity (GET /api/robots/{number}/behavior; the snapshot carries only the activity, as
+`BehaviorActivityView`, with node indices into that tree). The response models of the routes are these classes,
 so the OpenAPI schema at /openapi.json is generated from them.
 """
 
@@ -52,6 +54,20 @@ class BallView(_Model):
     )
 
 
+class BehaviorActivityView(_Model):
+    """What a robot's behaviour tree did up to its newest state message (paper 5.1.5, Figure
+    10), as indices into the nodes of its `BehaviorTreeView` of the same version."""
+
+    version: str = Field(description="version of the tree's structure (a digest of it)")
+    known: bool = Field(description="the coach has this version's whole structure")
+    cycle: int = Field(description="the tree's cycle count at the newest cycle")
+    cycles: int = Field(description="cycles since the robot's previous state message")
+    active: list[int] = Field(default_factory=list, description="the chain of intentions of the newest cycle, root first")
+    gained: list[int] = Field(default_factory=list, description="nodes that gained control in those cycles")
+    lost: list[int] = Field(default_factory=list, description="nodes that lost control in those cycles")
+    truncated: bool = Field(default=False, description="more nodes changed than gained/lost list")
+
+
 class RobotView(_Model):
     """One robot of the team, as the coach hears it."""
 
@@ -78,6 +94,46 @@ class RobotView(_Model):
     deadline_misses: int = Field(description="cycles that overran their deadline")
     compute_ms_p50: float = Field(description="median compute time of a cycle, ms")
     compute_ms_p99: float = Field(description="99th percentile compute time of a cycle, ms")
+    tree: BehaviorActivityView | None = Field(
+        default=None, description="the behaviour tree's activity; None for a behaviour without a tree"
+    )
+
+
+class BehaviorNodeView(_Model):
+    """One behaviour of a robot's tree."""
+
+    index: int = Field(description="depth-first number: the root is 0, a parent comes before its options")
+    name: str
+    kind: str = Field(description="leaf, priority, finish_plan, random, sequence, arbitrator or composite")
+    parent: int = Field(description="index of the parent; -1 for the root")
+    depth: int
+    description: str = Field(description="e.g. 'highest priority first' for a priority arbitrator, '' for leaves")
+    label: str = Field(description="what the parent says about this option, e.g. 'interruptible' or 'p=0.25'")
+    interruptible: bool = Field(description="a stage of a sequence that the next stage may interrupt")
+    skippable: bool = Field(description="a stage of a sequence that may be passed over")
+
+
+class BehaviorTreeView(_Model):
+    """A robot's behaviour tree and what it did up to the robot's newest state message: the
+    active path, and the options that gained and lost control since the previous one."""
+
+    robot: int
+    version: str = Field(description="version of the structure the robot runs")
+    complete: bool = Field(description="the coach has the whole structure of this version (else nodes is empty)")
+    parts_received: int = Field(description="parts of the structure received, of parts_total")
+    parts_total: int
+    nodes: list[BehaviorNodeView] = Field(default_factory=list)
+    cycle: int = Field(description="the tree's cycle count at the newest cycle")
+    cycles: int = Field(description="cycles since the robot's previous state message")
+    age_s: float = Field(description="age of the newest state heard from the robot, s")
+    active: list[int] = Field(default_factory=list, description="the chain of intentions, root first")
+    gained: list[int] = Field(default_factory=list, description="gained control (just activated)")
+    lost: list[int] = Field(default_factory=list, description="lost control (just deactivated)")
+    truncated: bool = False
+    intentions: list[str] = Field(default_factory=list, description="names along the active path")
+    gained_names: list[str] = Field(default_factory=list)
+    lost_names: list[str] = Field(default_factory=list)
+    text: str = Field(default="", description="ASCII rendering, [*] intention [+] gained [-] lost [ ] uninvolved")
 
 
 class RefereeEvent(_Model):

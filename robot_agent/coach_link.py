@@ -4,6 +4,12 @@ until the control loop calls `poll`, and sends go out at once without blocking.
 
 The robot goes on playing on its own when the coach is silent: it keeps its last role, its last
 referee state, and drops team information that has grown old.
+
+Behaviour-tree introspection (paper 5.1.5): a `TreeReporter` watches the `BehaviorTree` that the
+behaviour component runs. It walks the tree once to get its `BehaviorStructure` (sent to the
+coach by `CoachClient.send_tree`), then, once a cycle, notes which nodes gained and lost control
+(`observe`), and hands the activity since the previous state message to the next one
+(`take_activity`).
 """
 
 from __future__ import annotations
@@ -11,9 +17,29 @@ from __future__ import annotations
 import logging
 from typing import Any, Callable
 
+from robot_agent.behavior.framework.introspection import CycleRecord, TreeStructure
 from robot_agent.interfaces import TeamInfo, TeammateInfo
 from shared.impairment import ImpairmentConfig
-from shared.messages import BallMsg, RefereeMsg, RobotStateMsg, RoleMsg, StrategyMsg, TeamStateMsg, TextMsg, dump, parse
+from shared.messages import (
+    KIND_DESCRIPTIONS,
+    MAX_CHANGES,
+    MAX_PATH,
+    STAGE_INTERRUPTIBLE,
+    STAGE_SKIPPABLE,
+    BallMsg,
+    BehaviorActivityMsg,
+    BehaviorNodeMsg,
+    BehaviorStructure,
+    BehaviorTreeRequestMsg,
+    RefereeMsg,
+    RobotStateMsg,
+    RoleMsg,
+    StrategyMsg,
+    TeamStateMsg,
+    TextMsg,
+    dump,
+    parse,
+)
 from shared.transport import Address, LinkEndpoint, open_endpoint
 from shared.wire import key_bytes
 
@@ -46,6 +72,8 @@ class CoachClient:
         self.referee: list[RefereeMsg] = []
         self.texts: list[TextMsg] = []
         self.malformed = 0
+        self.tree_requested = False  # the coach asked for the behaviour tree's structure
+        self.tree_parts_sent = 0
         self._transport = None
 
     async def start(self) -> None:
@@ -80,6 +108,8 @@ class CoachClient:
                 texts.append(msg)
                 self.texts.append(msg)
                 del self.texts[:-50]
+            elif isinstance(msg, BehaviorTreeRequestMsg):
+                self.tree_requested = True
             else:
                 log.warning("robot %d: unexpected %s from the coach", self.number, m.type)
         return refs, texts, new_role
@@ -100,8 +130,23 @@ class CoachClient:
         ball = None if t.ball is None else (t.ball.x, t.ball.y, t.ball.vx, t.ball.vy)
         return TeamInfo(self.team_received, mates, ball, (t.ball.age + age) if t.ball else float("inf"), t.captain)
 
-    def send_state(self, state: RobotStateMsg) -> None:
-        self.link.send_latest(COACH, "state", "robot_state", dump(state))
+    def send_state(self, state: RobotStateMsg, payload: dict[str, Any] | None = None) -> None:
+        """Latest-value; ``payload``: ``dump(state)`` if the caller has it already."""
+        self.link.send_latest(COACH, "state", "robot_state", payload if payload is not None else dump(state))
+
+    def send_tree(self, structure: BehaviorStructure, reliable: bool = True) -> None:
+        """The tree's structure in parts. Reliable at start and when it changed; an answer to
+        the coach's request goes latest-value, one channel a part (the coach asks again until
+        it has them all, and a coach that restarted no longer follows the robot's reliable
+        stream)."""
+        for part in structure.parts():
+            payload = dump(part)
+            if reliable:
+                self.link.send_reliable(COACH, "behavior_tree", payload)
+            else:
+                self.link.send_latest(COACH, f"tree{part.part}", "behavior_tree", payload)
+            self.tree_parts_sent += 1
+        self.tree_requested = False
 
     def send_text(self, to: str | int, text: str) -> None:
         self.link.send_reliable(COACH, "text", dump(TextMsg(sender=self.number, to=to, text=text)))
@@ -123,3 +168,102 @@ def ball_msg(b: Any) -> BallMsg | None:
         x=clip(b.x, 49.0), y=clip(b.y, 49.0), z=clip(b.z, 19.0), vx=clip(b.vx, 49.0), vy=clip(b.vy, 49.0),
         confidence=min(1.0, max(0.0, b.confidence)), age=min(max(b.age, 0.0), 1e5),
     )
+
+
+def behavior_structure(tree: TreeStructure) -> BehaviorStructure:
+    """The framework's `TreeStructure` as the message model (names cut to 64 characters,
+    descriptions and labels to 120)."""
+    nodes = []
+    for node in tree.nodes:
+        flags = (STAGE_INTERRUPTIBLE if node.interruptible else 0) | (STAGE_SKIPPABLE if node.skippable else 0)
+        m = BehaviorNodeMsg(n=node.name[:64] or "?", p=node.parent, k=node.kind, f=flags)
+        update: dict[str, str] = {}
+        if node.description != KIND_DESCRIPTIONS.get(node.kind, ""):
+            update["d"] = node.description[:120]
+        if node.label != m.label:
+            update["o"] = node.label[:120]
+        nodes.append(m.model_copy(update=update) if update else m)
+    return BehaviorStructure(nodes=nodes)
+
+
+class TreeReporter:
+    """What the coach is told about a behaviour component's `BehaviorTree`.
+
+    `attach(tree)` at each state message (cheap: the tree is walked only when it is another
+    tree than before) returns True when the structure must be sent: a first tree, or one of
+    another shape. `observe()` once a cycle after the decision reads the tree's newest
+    `CycleRecord`; `take_activity()` gives what happened since the previous call (None without
+    a tree) and starts afresh. Changes are kept in order of their first occurrence, at most
+    `MAX_CHANGES` each; more set the ``x`` flag."""
+
+    def __init__(self) -> None:
+        self.tree: Any = None
+        self.layout: TreeStructure | None = None
+        self.structure: BehaviorStructure | None = None
+        self._last: CycleRecord | None = None
+        self._newest: CycleRecord | None = None
+        self._cycles = 0
+        self._gained: dict[int, None] = {}
+        self._lost: dict[int, None] = {}
+        self._overflow = False
+
+    def attach(self, tree: Any) -> bool:
+        """Follow ``tree`` (a BehaviorTree, or None). True if its structure is new."""
+        if tree is self.tree:
+            return False
+        if tree is None:
+            changed = self.structure is not None
+            self.tree = self.layout = self.structure = None
+            self._last = self._newest = None
+            self._reset()
+            return changed
+        if not hasattr(tree, "last_record"):
+            raise TypeError(f"behavior_tree() gave {type(tree).__name__}, not a BehaviorTree")
+        layout = TreeStructure.of(tree.root)  # raises before anything changes here
+        structure = behavior_structure(layout)
+        changed = self.structure is None or structure.version != self.structure.version
+        self.tree, self.layout, self.structure = tree, layout, structure
+        self._last = self._newest = None
+        self._reset()
+        return changed
+
+    def _reset(self) -> None:
+        self._cycles = 0
+        self._gained.clear()
+        self._lost.clear()
+        self._overflow = False
+
+    def observe(self) -> None:
+        """Take the tree's newest cycle, if there is one not yet seen."""
+        tree = self.tree
+        if tree is None:
+            return
+        record = tree.last_record
+        if record is None or record is self._last:
+            return
+        self._last = self._newest = record
+        self._cycles += 1
+        if record.events:
+            index = self.layout.index  # type: ignore[union-attr]
+            for event in record.events:
+                i = index(event.behavior)
+                if i is None:
+                    continue
+                into = self._gained if event.kind == "gain" else self._lost
+                if i not in into:
+                    if len(into) < MAX_CHANGES:
+                        into[i] = None
+                    else:
+                        self._overflow = True
+
+    def take_activity(self) -> BehaviorActivityMsg | None:
+        """The activity since the previous call (observing the newest cycle first)."""
+        if self.tree is None or self.structure is None or self.layout is None:
+            return None
+        self.observe()
+        record = self._newest if self._newest is not None else self.tree.last_record
+        path = self.layout.indices(record.path)[:MAX_PATH] if record is not None else ()
+        msg = BehaviorActivityMsg(v=self.structure.version, c=record.cycle if record is not None else 0, n=self._cycles,
+                                  a=list(path), g=list(self._gained), l=list(self._lost), x=self._overflow)
+        self._reset()
+        return msg

@@ -3,8 +3,10 @@ robot, 30 times a second, with a fixed period and per-component time accounting.
 
 Each cycle:  drivers.read -> vision.process -> world_model.update/belief -> behavior.decide
 -> drivers.write; then the coach link's timers and, 5-7 times a second, the robot's state to
-the coach. Messages from the coach are taken from the link's inbox at the start of a cycle;
-nothing waits for the network.
+the coach (with, for a behaviour built on the behaviour framework, what its tree did since the
+previous state, see `robot_agent.coach_link.TreeReporter`; the tree's structure goes at start,
+when it changes, and when the coach asks). Messages from the coach are taken from the link's
+inbox at the start of a cycle; nothing waits for the network.
 
 Real time: cycles start on a fixed 33 ms grid of the wall clock and use the newest sensor frame;
 a cycle whose computation (wall time) exceeds the period, or that starts so late that it ends
@@ -28,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from robot_agent import components
-from robot_agent.coach_link import CoachClient, ball_msg
+from robot_agent.coach_link import CoachClient, TreeReporter, ball_msg
 from robot_agent.drivers.sim_driver import SimDrivers
 from robot_agent.interfaces import STOP, DriveCommand, GameContext, WorldBelief
 from robot_agent.referee_state import RefereeState
@@ -37,11 +39,14 @@ from shared.config import TribotsConfig
 from shared.process import on_stop_signal
 from shared.formation import start_pose
 from shared.geometry import own_goal_colour, wrap_angle
-from shared.messages import LoopStatsMsg, RobotStateMsg
+from shared.messages import BehaviorActivityMsg, LoopStatsMsg, RobotStateMsg, dump
+from shared.wire import MAX_PAYLOAD, payload_size
 
 log = logging.getLogger(__name__)
 
 COMPONENTS = ("drivers", "vision", "world_model", "behavior", "communication")
+# the state message's JSON must leave room in a datagram for the link's envelope around it
+STATE_PAYLOAD_BUDGET = MAX_PAYLOAD - 110
 
 
 def default_role(number: int) -> str:
@@ -58,6 +63,25 @@ def _percentile(xs: Any, q: float) -> float:
     h = (len(v) - 1) * q / 100.0
     lo = int(h)
     return v[lo] if lo + 1 >= len(v) else v[lo] + (h - lo) * (v[lo + 1] - v[lo])
+
+
+def fit_state(msg: RobotStateMsg, budget: int = STATE_PAYLOAD_BUDGET) -> tuple[RobotStateMsg, dict[str, Any]]:
+    """The state message and its JSON payload, made to fit in one datagram: a long intention
+    path and a busy behaviour tree can make it too large. The sample of white points gives way
+    first (halved until it fits), then the tree's lists of changes (flagged as truncated)."""
+    payload = dump(msg)
+    while payload_size(payload) > budget:
+        if msg.line_points:
+            msg = msg.model_copy(update={"line_points": msg.line_points[: len(msg.line_points) // 2]})
+        elif msg.tree is not None and (msg.tree.g or msg.tree.l):
+            t = msg.tree
+            msg = msg.model_copy(update={"tree": t.model_copy(update={"g": t.g[: len(t.g) // 2], "l": t.l[: len(t.l) // 2], "x": True})})
+        elif msg.tree is not None:
+            msg = msg.model_copy(update={"tree": None})
+        else:
+            break  # nothing left to give way: the link will refuse it and count it
+        payload = dump(msg)
+    return msg, payload
 
 
 class CycleStats:
@@ -155,6 +179,8 @@ class RobotAgent:
         self.cpu_at_first_frame: float | None = None
         self.last_frame_wall = 0.0
         self.cycle_errors = 0
+        self.tree_reporter = TreeReporter()
+        self._tree_errors = 0
         self.reset_pose()
         self.world_model.note_own_goal(own_goal_colour(team, second_half=False))
         _release_free_memory()
@@ -202,6 +228,7 @@ class RobotAgent:
             for to, text in self.context.outbox[:8]:  # a runaway behaviour cannot flood the link
                 self.coach.send_text(to, text[:200])
             self.context.outbox.clear()
+        self.tree_reporter.observe()  # the behaviour tree's gains and losses of this cycle
         self.last_command, self.last_belief = cmd, belief
         now = self.clock()
         if now - self.last_state_sent >= 1.0 / self.cfg.robot.exchange_hz:
@@ -212,6 +239,25 @@ class RobotAgent:
         t7 = pc()
         # in the order of COMPONENTS
         self.stats.record(t7 - t0, ((t2 - t1) + (t6 - t5), t3 - t2, t4 - t3, t5 - t4, (t1 - t0) + (t7 - t6)), late_s)
+
+    def _tree_activity(self) -> BehaviorActivityMsg | None:
+        """The behaviour tree's activity for the state message; first its structure to the
+        coach if the tree is new or of another shape (reliable), or if the coach asked for it.
+        A failure here costs the introspection, never the state message."""
+        reporter = self.tree_reporter
+        try:
+            if reporter.attach(self.behavior.behavior_tree()) and reporter.structure is not None:
+                self.coach.send_tree(reporter.structure)
+            elif self.coach.tree_requested:
+                if reporter.structure is not None:
+                    self.coach.send_tree(reporter.structure, reliable=False)
+                self.coach.tree_requested = False
+            return reporter.take_activity()
+        except Exception:
+            self._tree_errors += 1
+            if self._tree_errors <= 3:
+                log.exception("behaviour tree introspection failed")
+            return None
 
     def _send_state(self, t: float, b: WorldBelief) -> None:
         pts: list[tuple[float, float]] = []
@@ -240,8 +286,9 @@ class RobotAgent:
             referee_received=len(self.coach.referee),
             stats=self.stats.message(self._link_counts()),
             line_points=pts,
+            tree=self._tree_activity(),
         )
-        self.coach.send_state(msg)
+        self.coach.send_state(*fit_state(msg))
 
     # -- running -----------------------------------------------------------------------------------
     async def run(self) -> dict[str, Any]:

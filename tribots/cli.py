@@ -12,7 +12,8 @@
     tribots bench vision|localization|ball|stuck [--seed N] [--json] ...
     tribots calibrate [--out FILE] [--seed N] [--images N]
     tribots plot localization-error|velocity [--out PNG] [--seed N]
-    tribots behaviors --tree [--replay]   (the behaviour framework's example tree, Figure 9/10)
+    tribots behaviors --tree [--replay] [--behavior NAME]   (the example tree, Figure 9/10, or
+                   the tree of a registered behaviour component)
     tribots config       (print the default configuration as TOML)
 """
 
@@ -97,7 +98,9 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     from tribots.tournament import add_arguments as tournament_arguments
 
     tournament_arguments(tn)
-    tn.add_argument("--pipeline", choices=sorted(PIPELINES), help="the robots' components (see tribots game --pipeline)")
+    tn.add_argument("--pipeline", choices=sorted(PIPELINES), default="detections",
+                    help="the robots' components (see tribots game --pipeline); default detections: a tournament compares "
+                    "behaviours, and ten robots rendering images run lock-step games no faster than real time here")
 
     s = sub.add_parser("sim", help="the simulator and automatic referee")
     _common(s)
@@ -170,6 +173,8 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     bh = sub.add_parser("behaviors", help="the behaviour framework (paper 5.1): trees and their course")
     bh.add_argument("--tree", action="store_true", help="print the tree (the Figure 9 attacker) as ASCII")
     bh.add_argument("--replay", action="store_true", help="step through the situations of Figure 10, printing the tree after each")
+    bh.add_argument("--behavior", metavar="NAME", help="print the tree of this behaviour component (robot_agent/components.py) "
+                    "instead of the example; it must be built on the framework (behavior_tree() not None)")
 
     sub.add_parser("config", help="print the default configuration as TOML")
     return ap
@@ -270,6 +275,29 @@ def main(argv: list[str] | None = None) -> int:
     return _main(argv)
 
 
+def _print_component_tree(name: str, replay: bool = False) -> int:
+    """`tribots behaviors --tree --behavior NAME`: the tree of a registered behaviour component,
+    as robot 2 of blue would build it (without marks: it has not run)."""
+    from robot_agent import components
+
+    if replay:
+        print("tribots behaviors: --replay replays the Figure 10 course of the example tree; "
+              "it has no situations for --behavior", file=sys.stderr)
+        return 2
+    if name not in components.names("behavior"):
+        print(f"tribots behaviors: no behaviour component named {name!r}; known: "
+              f"{', '.join(components.names('behavior'))}", file=sys.stderr)
+        return 2
+    component = components.create("behavior", name, team="blue", number=2)
+    tree = component.behavior_tree()
+    if tree is None:
+        print(f"tribots behaviors: the behaviour {name!r} has no behaviour tree (its behavior_tree() is None: "
+              "it is not built on the framework of robot_agent.behavior.framework)", file=sys.stderr)
+        return 1
+    print(tree.render(legend=True))
+    return 0
+
+
 def _main(argv: list[str] | None = None) -> int:
     a = build_parser(argv).parse_args(argv)
     if a.cmd == "config":
@@ -289,6 +317,8 @@ def _main(argv: list[str] | None = None) -> int:
         from robot_agent.behavior.examples.attacker import figure10_course, make_attacker_strategy
         from robot_agent.behavior.framework import BehaviorTree
 
+        if a.behavior is not None:
+            return _print_component_tree(a.behavior, replay=a.replay)
         tree = BehaviorTree(make_attacker_strategy(), debug=True)
         if not a.replay:
             print(tree.render(legend=True))

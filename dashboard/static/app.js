@@ -3,6 +3,15 @@
 // Plain JavaScript, no libraries. For tests, window.tribots holds the number of snapshots
 // received (frames) and the last one (last); each robot row has the id robot-<team>-<number>
 // and its believed position in data-x / data-y.
+//
+// The behaviour tree panel shows one robot's tree (tabs, or a click on its row), marked as in
+// the paper's Figure 10. The snapshots carry only each robot's tree activity (version, active
+// path, gained and lost node indices); the structure is fetched once per version from
+// /api/robots/<n>/behavior. Changes of control stay marked for a second; in compact mode
+// (the default for trees of more than 30 nodes) the subtrees not in play are folded, and the
+// box scrolls to keep the active leaf in sight. window.tribots.tree says what the panel shows
+// (robot, version, node count, names on the active path, names marked gained and lost, folded
+// subtrees); node i is #bt-node-<i>.
 "use strict";
 
 (function () {
@@ -530,6 +539,259 @@
     }
   }
 
+  // ---------------------------------------------------------------- behaviour tree (Figure 10)
+
+  const HOLD_MS = 1000; // a gain or loss of control stays marked this long
+  const bt = {
+    selected: null, // robot number shown
+    structures: {}, // version -> list of nodes (from /api/robots/<n>/behavior)
+    fetching: {}, // robot -> true while a request is out
+    nextFetch: {}, // robot -> earliest time of the next request
+    detail: {}, // robot -> why the server has no tree for it (404)
+    shown: null, // version drawn in #bt-tree
+    spans: [], // node index -> its span
+    items: [], // node index -> its <li> (folded in compact mode unless in play)
+    compactTouched: false, // the user set the compact box: keep the choice
+    leaf: null, // the active leaf last scrolled to
+    userScrolled: -1e9, // when the user last scrolled the tree box
+    changes: {}, // robot -> {key, gained: Map(index -> ms), lost: Map(index -> ms)}
+  };
+  tribots.tree = { robot: null, version: null, nodes: 0, active: [], gained: [], lost: [], folded: 0 };
+
+  function noteChanges(robot) {
+    const a = robot.tree;
+    if (!a) return;
+    let c = bt.changes[robot.number];
+    if (!c) c = bt.changes[robot.number] = { key: "", gained: new Map(), lost: new Map() };
+    const key = a.version + ":" + a.cycle;
+    if (key === c.key) return; // the same state, pushed again
+    c.key = key;
+    const now = performance.now();
+    for (const i of a.gained) c.gained.set(i, now);
+    for (const i of a.lost) c.lost.set(i, now);
+  }
+
+  async function fetchStructure(number) {
+    if (bt.fetching[number] || performance.now() < (bt.nextFetch[number] || 0)) return;
+    bt.fetching[number] = true;
+    bt.nextFetch[number] = performance.now() + 1000;
+    try {
+      const response = await fetch("/api/robots/" + number + "/behavior", { cache: "no-store" });
+      const body = await response.json();
+      if (!response.ok) {
+        bt.detail[number] = body.detail || "HTTP " + response.status;
+      } else {
+        delete bt.detail[number];
+        if (body.complete) bt.structures[body.version] = body.nodes;
+        else bt.detail[number] = "waiting for the tree's structure (" + body.parts_received + " of " + (body.parts_total || "?") + " parts)";
+      }
+    } catch (err) {
+      bt.detail[number] = "the tree could not be loaded";
+    } finally {
+      bt.fetching[number] = false;
+    }
+    if (tribots.last) renderTree(tribots.last);
+  }
+
+  function nodeSpan(node) {
+    const span = document.createElement("span");
+    span.id = "bt-node-" + node.index;
+    span.className = "bt-node";
+    span.dataset.index = String(node.index);
+    const mark = document.createElement("b");
+    mark.className = "bt-mark";
+    mark.textContent = "\u00a0";
+    span.append(mark, node.name);
+    if (node.description) {
+      const kind = document.createElement("span");
+      kind.className = "bt-kind";
+      kind.textContent = "(" + node.description + ")";
+      span.append(kind);
+    }
+    if (node.label) {
+      const label = document.createElement("span");
+      label.className = "bt-label";
+      label.textContent = "{" + node.label + "}";
+      span.append(label);
+    }
+    span.title = node.kind + (node.label ? ", " + node.label : "");
+    return span;
+  }
+
+  function buildTree(nodes) {
+    const root = $("bt-tree");
+    root.replaceChildren();
+    bt.spans = [];
+    bt.items = [];
+    bt.leaf = null;
+    const below = nodes.map(() => 0); // descendants of each node (parents come first)
+    for (let i = nodes.length - 1; i > 0; i--) if (nodes[i].parent >= 0) below[nodes[i].parent] += below[i] + 1;
+    const lists = []; // node index -> the <ul> of its options
+    for (const node of nodes) {
+      const li = document.createElement("li");
+      const span = nodeSpan(node);
+      bt.spans[node.index] = span;
+      bt.items[node.index] = li;
+      li.append(span);
+      const parent = node.parent < 0 ? root : lists[node.parent];
+      if (!parent) continue; // not a tree: never from the coach, which checks
+      parent.append(li);
+      if (below[node.index] > 0) {
+        const more = document.createElement("span");
+        more.className = "bt-more";
+        more.textContent = "\u25b8 " + below[node.index] + " folded";
+        const ul = document.createElement("ul");
+        li.append(more, ul);
+        lists[node.index] = ul;
+      }
+    }
+    if (!bt.compactTouched) $("bt-compact").checked = nodes.length > 30;
+  }
+
+  function scrollToLeaf(span) {
+    // keep the intention in sight in the tree's box, unless the user is looking elsewhere
+    const box = $("bt-tree");
+    if (performance.now() - bt.userScrolled < 5000) return;
+    const top = span.offsetTop, bottom = top + span.offsetHeight;
+    if (top < box.scrollTop || bottom > box.scrollTop + box.clientHeight) {
+      box.scrollTop = Math.max(0, top - box.clientHeight / 3);
+    }
+  }
+
+  function selectRobot(number) {
+    bt.selected = number;
+    if (tribots.last) renderTree(tribots.last);
+  }
+
+  function renderTabs(robots) {
+    const tabs = $("bt-tabs");
+    const wanted = robots.map((r) => "bt-tab-" + r.number);
+    if (Array.from(tabs.children).map((b) => b.id).join() !== wanted.join()) {
+      tabs.replaceChildren();
+      for (const r of robots) {
+        const b = document.createElement("button");
+        b.id = "bt-tab-" + r.number;
+        b.type = "button";
+        b.setAttribute("role", "tab");
+        b.addEventListener("click", () => selectRobot(r.number));
+        tabs.append(b);
+      }
+    }
+    for (const r of robots) {
+      const b = $("bt-tab-" + r.number);
+      const leaf = r.behavior ? r.behavior.split("/").pop() : "";
+      const text = "#" + r.number + (r.tree ? "" : " (no tree)");
+      if (b.dataset.text !== text + leaf) {
+        b.dataset.text = text + leaf;
+        b.replaceChildren(text);
+        if (r.tree && leaf) {
+          const s = document.createElement("span");
+          s.className = "bt-leaf";
+          s.textContent = leaf;
+          b.append(s);
+        }
+      }
+      b.disabled = !r.tree;
+      b.title = r.tree ? r.behavior : "robot " + r.number + "'s behaviour has no behaviour tree";
+      b.classList.toggle("selected", r.number === bt.selected);
+      b.setAttribute("aria-selected", r.number === bt.selected ? "true" : "false");
+    }
+  }
+
+  function renderTree(snapshot) {
+    const robots = snapshot.robots.slice().sort((a, b) => a.number - b.number);
+    for (const r of robots) noteChanges(r);
+    const withTree = robots.filter((r) => r.tree);
+    if (!robots.some((r) => r.number === bt.selected && r.tree) && withTree.length) bt.selected = withTree[0].number;
+    renderTabs(robots);
+    for (const row of $("robot-rows").rows) row.classList.toggle("bt-selected", row.id === "robot-" + snapshot.team + "-" + bt.selected);
+    const robot = robots.find((r) => r.number === bt.selected);
+    const status = $("bt-status");
+    const json = $("bt-json");
+    const info = tribots.tree;
+    info.robot = robot ? robot.number : null;
+    $("bt-title").textContent = robot ? "robot " + robot.number : "";
+    if (robot) {
+      json.href = "/api/robots/" + robot.number + "/behavior";
+      json.classList.remove("hidden");
+    } else json.classList.add("hidden");
+    const activity = robot && robot.tree;
+    const nodes = activity ? bt.structures[activity.version] : null;
+    if (!activity || !nodes) {
+      if (bt.shown !== null) {
+        $("bt-tree").replaceChildren();
+        bt.shown = null;
+        bt.spans = [];
+      }
+      Object.assign(info, { version: null, nodes: 0, active: [], gained: [], lost: [], folded: 0 });
+      if (!robot) status.textContent = withTree.length || robots.length ? "" : "no robot heard from yet";
+      else if (!activity) status.textContent = "robot " + robot.number + "'s behaviour has no behaviour tree";
+      else {
+        status.textContent = bt.detail[robot.number] || "loading the tree\u2026";
+        fetchStructure(robot.number);
+      }
+      return;
+    }
+    if (bt.shown !== activity.version) {
+      buildTree(nodes);
+      bt.shown = activity.version;
+    }
+    const c = bt.changes[robot.number];
+    const now = performance.now();
+    const recent = (m, i) => m && m.has(i) && now - m.get(i) < HOLD_MS;
+    const onPath = new Set(activity.active);
+    const compact = $("bt-compact").checked;
+    const names = { active: [], gained: [], lost: [] };
+    for (const node of nodes) {
+      const span = bt.spans[node.index];
+      if (!span) continue;
+      let cls = "bt-node", mark = "\u00a0";
+      const i = node.index;
+      if (onPath.has(i)) {
+        names.active.push(node.name);
+        if (recent(c && c.gained, i)) {
+          cls += " bt-active bt-gained";
+          mark = "+";
+          names.gained.push(node.name);
+        } else {
+          cls += " bt-active";
+          mark = "*";
+        }
+      } else if (recent(c && c.lost, i)) {
+        cls += " bt-lost";
+        mark = "\u2212";
+        names.lost.push(node.name);
+      }
+      if (span.className !== cls) span.className = cls;
+      if (span.firstChild.textContent !== mark) span.firstChild.textContent = mark;
+      const li = bt.items[i];
+      const folded = compact && cls === "bt-node" && li.lastChild.tagName === "UL";
+      if (li.classList.contains("bt-folded") !== folded) li.classList.toggle("bt-folded", folded);
+    }
+    const leafIndex = activity.active.length ? activity.active[activity.active.length - 1] : null;
+    if (leafIndex !== bt.leaf && bt.spans[leafIndex]) {
+      bt.leaf = leafIndex;
+      scrollToLeaf(bt.spans[leafIndex]);
+    }
+    Object.assign(info, { version: activity.version, nodes: nodes.length, folded: $("bt-tree").querySelectorAll("li.bt-folded").length }, names);
+    status.textContent = "cycle " + activity.cycle + ", " + activity.cycles + " cycles in the last state, " +
+      fmtAge(robot.age_s) + " old" + (activity.truncated ? ", more changes than shown" : "");
+  }
+
+  $("bt-compact").addEventListener("change", () => {
+    bt.compactTouched = true;
+    if (tribots.last) renderTree(tribots.last);
+  });
+  for (const type of ["wheel", "touchstart", "mousedown", "keydown"]) {
+    $("bt-tree").addEventListener(type, () => { bt.userScrolled = performance.now(); }, { passive: true });
+  }
+
+  $("robot-rows").addEventListener("click", (event) => {
+    const row = event.target.closest("tr");
+    const m = row && /^robot-\w+-(\d+)$/.exec(row.id);
+    if (m) selectRobot(Number(m[1]));
+  });
+
   function render(snapshot) {
     draw(snapshot);
     const score = snapshot.score || {};
@@ -548,6 +810,7 @@
     const dirOrder = { robot_to_coach: 0, coach_to_robot: 1 };
     const links = snapshot.links.slice().sort((a, b) => a.robot - b.robot || dirOrder[a.direction] - dirOrder[b.direction]);
     syncRows($("link-rows"), links, (l) => "link-" + l.robot + "-" + l.direction, fillLinkRow);
+    renderTree(snapshot);
   }
 
   // ---------------------------------------------------------------- go

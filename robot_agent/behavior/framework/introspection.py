@@ -4,6 +4,10 @@ ASCII picture of the whole tree with the active path marked.
 - `CycleRecord`: after a cycle, the chain of intentions from the root and the gains and losses
   of control in it, in call order (the tree's outer behaviours gain before their options, and
   lose after them).
+- `TreeStructure` (`TreeNode`s): the shape of a tree as plain data, computed once by walking
+  it: every behaviour's name, kind, parent and the stage flags its parent gives it, numbered
+  depth first (the root is 0, a parent comes before its options). The robots send it to the
+  coach, and their cycles' intentions and changes as node numbers (`TreeStructure.indices`).
 - `render_tree`: the tree, one behaviour a line, marked as in Figure 10:
 
       [*] in control, continuing     [+] gained control in this cycle (light green)
@@ -22,15 +26,22 @@ ASCII picture of the whole tree with the active path marked.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from robot_agent.behavior.framework.arbitrators import Arbitrator
+from robot_agent.behavior.framework.arbitrators import (
+    Arbitrator,
+    FinishPlanArbitrator,
+    PriorityArbitrator,
+    RandomArbitrator,
+    SequenceArbitrator,
+)
 from robot_agent.behavior.framework.behavior import Behavior
 from robot_agent.behavior.framework.contracts import ControlEvent
 
-__all__ = ["CycleRecord", "LEGEND", "active_path", "render_tree", "walk"]
+__all__ = ["CycleRecord", "LEGEND", "TreeNode", "TreeStructure", "active_path", "node_kind",
+           "render_tree", "walk"]
 
 LEGEND = "[*] intention  [+] gained control  [-] lost control  [ ] uninvolved"
 
@@ -94,6 +105,87 @@ class CycleRecord:
         return {"cycle": self.cycle, "intentions": list(self.intentions),
                 "gained": list(self.gained), "lost": list(self.lost),
                 "events": [[e.kind, e.name] for e in self.events]}
+
+
+def node_kind(behavior: Behavior[Any, Any]) -> str:
+    """A one-word kind for a behaviour: "priority", "finish_plan", "random", "sequence" for the
+    generic arbitrators (and their subclasses), "arbitrator" for another scheme, "composite"
+    for a behaviour with options that is not an `Arbitrator`, "leaf" for the others."""
+    if isinstance(behavior, FinishPlanArbitrator):  # before PriorityArbitrator, its base
+        return "finish_plan"
+    for cls, kind in ((PriorityArbitrator, "priority"), (RandomArbitrator, "random"),
+                      (SequenceArbitrator, "sequence"), (Arbitrator, "arbitrator")):
+        if isinstance(behavior, cls):
+            return kind
+    return "composite" if behavior.children else "leaf"
+
+
+@dataclass(frozen=True)
+class TreeNode:
+    """One behaviour of a `TreeStructure`."""
+
+    index: int  # depth-first number: the root is 0, a parent comes before its options
+    name: str
+    kind: str  # see `node_kind`
+    parent: int  # index of the parent; -1 for the root
+    depth: int  # 0 for the root
+    description: str  # ``behavior.describe()``, as `render_tree` shows it in parentheses
+    label: str  # the parent's ``option_label`` for it, as `render_tree` shows it in braces
+    interruptible: bool = False  # a stage of a sequence that the next stage may interrupt
+    skippable: bool = False  # a stage of a sequence that may be passed over
+
+
+class TreeStructure:
+    """The shape of a behaviour tree, computed once from its root (`of`), and the numbering
+    that turns the behaviours of a `CycleRecord` into node indices (`index`, `indices`).
+
+    The numbering holds for this very tree: a structure keeps its root, and a tree built anew
+    (even of the same shape) needs a structure of its own."""
+
+    def __init__(self, root: Behavior[Any, Any]) -> None:
+        self.root = root
+        nodes: list[TreeNode] = []
+        self._index: dict[int, int] = {}
+
+        def visit(node: Behavior[Any, Any], parent: Behavior[Any, Any] | None, position: int,
+                  parent_index: int, depth: int) -> None:
+            index = len(nodes)
+            self._index[id(node)] = index
+            label, interruptible, skippable = "", False, False
+            if isinstance(parent, Arbitrator):
+                label = parent.option_label(position)
+            if isinstance(parent, SequenceArbitrator):
+                stage = parent.stages[position]
+                interruptible, skippable = stage.interruptible, stage.skippable
+            nodes.append(TreeNode(index, node.name, node_kind(node), parent_index, depth,
+                                  node.describe(), label, interruptible, skippable))
+            for k, child in enumerate(node.children):
+                visit(child, node, k, index, depth + 1)
+
+        visit(root, None, 0, -1, 0)
+        self.nodes: tuple[TreeNode, ...] = tuple(nodes)
+
+    @classmethod
+    def of(cls, root: Behavior[Any, Any]) -> TreeStructure:
+        """Walk the tree under ``root`` once."""
+        return cls(root)
+
+    def __len__(self) -> int:
+        return len(self.nodes)
+
+    def index(self, behavior: Behavior[Any, Any]) -> int | None:
+        """The node index of ``behavior``, or None if it is not part of this tree."""
+        return self._index.get(id(behavior))
+
+    def indices(self, behaviors: Iterable[Behavior[Any, Any]]) -> tuple[int, ...]:
+        """The node indices of ``behaviors`` (e.g. a record's path), leaving out any that are
+        not part of this tree."""
+        out = []
+        for behavior in behaviors:
+            index = self._index.get(id(behavior))
+            if index is not None:
+                out.append(index)
+        return tuple(out)
 
 
 def _marker(behavior: Behavior[Any, Any], record: CycleRecord | None) -> str:
