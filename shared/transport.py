@@ -157,6 +157,8 @@ class LinkCounters:
     delivered: int = 0  # datagrams received and accepted from this peer
     reliable_delivered: int = 0
     latest_superseded: int = 0  # latest-value messages dropped because a newer one had arrived
+    reliable_stale: int = 0  # reliable messages numbered for an earlier run of this process (answered, not delivered)
+    peer_restarts: int = 0  # times the peer came back with a new boot (our pending messages renumbered)
 
 
 @dataclass
@@ -248,15 +250,23 @@ class LinkEndpoint(SecureEndpoint):
         link.counters.delivered += 1
         link.last_heard = self.clock()
         if link.rx_boot != dg.boot:  # the peer (re)started: its reliable ids start afresh
+            if link.rx_boot is not None:
+                self._renumber(link)  # and what we still owe it is numbered afresh for it
             link.rx_boot, link.rx_next, link.rx_buffer, link.rx_latest = dg.boot, 0, {}, {}
         # acknowledgements of what we sent
         ack, ab = env.get("ack"), env.get("ab")
         if isinstance(ack, int) and ab == self.boot:
             for rid in [r for r in link.unacked if r <= ack]:
                 del link.unacked[rid]
-        # reliable messages: in order, once
+        # reliable messages: in order, once. Ids numbered for an earlier run of this process
+        # ("ab" names another boot of ours) are not ours to order: answer, so that the peer
+        # learns our boot and numbers them afresh
+        stale = ab is not None and ab != self.boot
         for rid, typ, payload in rel:
             link.ack_due = True
+            if stale:
+                link.counters.reliable_stale += 1
+                continue
             if link.rx_next <= rid < link.rx_next + 4096 and rid not in link.rx_buffer:
                 link.rx_buffer[rid] = (typ, payload)
         while link.rx_next in link.rx_buffer:
@@ -273,6 +283,18 @@ class LinkEndpoint(SecureEndpoint):
             self.inbox.append(Message(dg.sender, str(typ), payload, False, dg.timestamp))
         if link.ack_due and rel:
             self._flush_link(link)  # acknowledge at once: the sender's timer is short
+
+    @staticmethod
+    def _renumber(link: PeerLink) -> None:
+        """The peer restarted: it expects reliable ids from 0 again. What it has not acked is
+        renumbered from 0, in order, and sent at the next flush."""
+        pending = [link.unacked[r] for r in sorted(link.unacked)]
+        link.unacked = {}
+        for i, p in enumerate(pending):
+            p.rid, p.tries, p.last_sent = i, 0, float("-inf")
+            link.unacked[i] = p
+        link.next_rid = len(pending)
+        link.counters.peer_restarts += 1
 
     # -- sending ---------------------------------------------------------------------------------
     def send_reliable(self, peer: int, typ: str, payload: Any, flush: bool = True) -> None:

@@ -128,3 +128,59 @@ async def test_large_batches_are_split_into_datagrams():
     finally:
         for t in ts:
             t.close()
+
+
+async def test_a_restarted_coach_gets_the_robots_reliable_messages_again():
+    """The robot's reliable ids went on from where the old coach acked them; the new coach
+    answers ids numbered for its predecessor, the robot learns the new boot and numbers what it
+    still owes afresh from 0."""
+    clock, coach, robot, ts, raddr = await pair()
+    try:
+        for i in range(5):
+            robot.send_reliable(0, "text", {"i": i})
+        await run_for(clock, [coach, robot], 0.3)
+        assert [m.payload["i"] for m in coach.inbox] == list(range(5))
+        caddr = ts[0].get_extra_info("sockname")
+        ts[0].close()  # the coach process ends ...
+        await asyncio.sleep(0.05)
+        coach2 = LinkEndpoint(KEY, 0, clock, accepted_senders=range(1, 16), seed=1)
+        ct2, _ = await open_endpoint(coach2, "127.0.0.1", caddr[1])  # ... and starts again on its port
+        coach2.add_peer(3, None)
+        ts = (ct2, ts[1])
+        for i in range(5, 9):
+            robot.send_reliable(0, "text", {"i": i})
+            await run_for(clock, [coach2, robot], 0.05)
+        await run_for(clock, [coach2, robot], 1.0)
+        assert [m.payload["i"] for m in coach2.inbox if m.type == "text"] == [5, 6, 7, 8]
+        assert robot.peers[0].counters.peer_restarts == 1 and coach2.peers[3].counters.reliable_stale > 0
+        assert not robot.peers[0].unacked
+    finally:
+        for t in ts:
+            t.close()
+
+
+async def test_a_restarted_robot_gets_the_coachs_reliable_messages_again():
+    clock, coach, robot, ts, raddr = await pair()
+    try:
+        robot.send_latest(0, "state", "robot_state", {})
+        await run_for(clock, [coach, robot], 0.2)
+        for i in range(4):
+            coach.send_reliable(3, "referee", {"i": i})
+        await run_for(clock, [coach, robot], 0.3)
+        assert [m.payload["i"] for m in robot.inbox] == list(range(4))
+        ts[1].close()  # the robot restarts on the same port
+        await asyncio.sleep(0.05)
+        robot2 = LinkEndpoint(KEY, 3, clock, accepted_senders=range(0, 1), seed=2)
+        rt2, _ = await open_endpoint(robot2, "127.0.0.1", raddr[1])
+        robot2.add_peer(0, ts[0].get_extra_info("sockname"))
+        ts = (ts[0], rt2)
+        # numbered 4 for the robot that was: the new one answers, the coach numbers it afresh
+        coach.send_reliable(3, "referee", {"i": 4})
+        await run_for(clock, [coach, robot2], 0.3)
+        coach.send_reliable(3, "referee", {"i": 5})
+        await run_for(clock, [coach, robot2], 1.0)
+        assert [m.payload["i"] for m in robot2.inbox if m.type == "referee"] == [4, 5]
+        assert coach.peers[3].counters.peer_restarts == 1
+    finally:
+        for t in ts:
+            t.close()
