@@ -116,6 +116,7 @@ class _Scene:
     gains: tuple[float, float, float]
     items: list  # (kind, geometry, colour), farthest first
     noise: int  # which noise frame
+    light: np.ndarray | None = None  # the gains as a lookup table, made on first use
 
 
 class _Frame:
@@ -650,14 +651,16 @@ class OmniCamera:
         c, s = math.cos(phi), math.sin(phi)
         p = self.params
         parts = []
-        light = (*sc.gains, 0.0)
+        light = sc.light
+        if light is None:  # the frame's gains as a lookup table (cv2.multiply by a scalar is three times slower)
+            light = sc.light = np.clip(np.rint(self._ramp[:, None] * np.asarray(sc.gains)[None, :]), 0, 255).astype(np.uint8).reshape(256, 1, 3)
         for name, tex, res in (("near", self._tex_near, p.texture_res_near), ("far", self._tex_far, p.texture_res_far)):
             g = P[name + "_g"]
             if g is not None:
                 M = np.array([[c / res, -s / res, (px - self._tx0) / res - 0.5], [-s / res, -c / res, (self._ty0 - py) / res - 0.5]], np.float32)
                 coords = cv2.transform(g, M)
                 floor = cv2.remap(tex, coords, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
-                parts.append(cv2.multiply(floor, light, dst=floor).reshape(-1, 3))  # this frame's light
+                parts.append(cv2.LUT(floor, light, dst=floor).reshape(-1, 3))  # this frame's light
         parts.append(_STRUT_AND_DARK)
         # objects: the same polygons and ellipses as the whole render, filled into a label image
         # (cheap in C, only their area is touched) and read at the pixels

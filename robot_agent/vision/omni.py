@@ -180,11 +180,10 @@ class OmniVision(Vision):
     def _adapt(self, samples: np.ndarray, cls: np.ndarray) -> None:
         """Auto white balance and exposure from the carpet's colour (paper 4.1)."""
         p = self.params
-        sub, csub = samples.reshape(-1, 3)[::7], cls.ravel()[::7]  # a sparse, spread-out sample
-        green = sub[csub == GREEN]
-        if len(green) < 100:
+        mask = (cls == GREEN).view(np.uint8)
+        if cv2.countNonZero(mask) < 700:
             return
-        mean = green.mean(axis=0)
+        mean = np.asarray(cv2.mean(np.ascontiguousarray(samples), mask=mask)[:3])  # every carpet sample, in one pass
         target = np.asarray(p.carpet_reference) / np.maximum(mean, 1.0)
         lo, hi = p.gain_limits
         self._gain = np.clip((1.0 - p.gain_smoothing) * self._gain + p.gain_smoothing * target, lo, hi)
