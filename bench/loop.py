@@ -4,7 +4,10 @@
    simulator, both coaches with their dashboards, every robot. Measured: per-robot cycle compute
    p50/p99, the share of cycles that missed the 33 ms deadline, and for each kind of process its
    CPU share (CPU seconds per wall second, summed over processes of that kind) and peak resident
-   memory, and the peak of all processes together.
+   memory, and the peak of all processes together: `total_peak_pss_mib` (proportional set size:
+   a page shared by k processes counts 1/k in each, so the sum is the memory they hold
+   together) and `total_peak_rss_mib` (the plain sum of RSS, which counts every shared library
+   page and the shared memory-mapped field maps once per process: an upper bound).
 2. The same game in lock-step mode, `--lockstep-runs` times: simulated seconds per wall second
    (the speed-up) of each run, their median and best, and CPU milliseconds per simulated step of
    each kind of process. On a shared machine the speed of a core varies from second to second;
@@ -43,21 +46,29 @@ def _run(cfg: TribotsConfig, headless: bool, sample: bool) -> tuple[dict[str, An
     handles = {name: psutil.Process(p.pid) for name, p in game.procs}
     cpu: dict[str, float] = {}
     peak_rss: dict[str, int] = {}
-    total_peak = 0
+    total_peak = total_peak_pss = 0
+    rounds = 0
     try:
         while sim.poll() is None:
-            total = 0
+            total = total_pss = 0
+            with_pss = rounds % 4 == 0  # PSS reads /proc/PID/smaps: every other second is enough
+            rounds += 1
             for name, h in handles.items():
                 try:
                     with h.oneshot():
                         ct = h.cpu_times()
-                        rss = h.memory_info().rss
+                        if with_pss:
+                            m = h.memory_full_info()
+                            rss, total_pss = m.rss, total_pss + m.pss
+                        else:
+                            rss = h.memory_info().rss
                 except psutil.Error:
                     continue
                 cpu[name] = ct.user + ct.system
                 peak_rss[name] = max(peak_rss.get(name, 0), rss)
                 total += rss
             total_peak = max(total_peak, total)
+            total_peak_pss = max(total_peak_pss, total_pss)
             time.sleep(0.5 if sample else 0.2)
         wall = time.monotonic() - t0
         game.stop(["sim"])
@@ -75,7 +86,11 @@ def _run(cfg: TribotsConfig, headless: bool, sample: bool) -> tuple[dict[str, An
     for e in kinds.values():
         e["cpu_share"] = round(e["cpu_share"], 3)
         e["peak_rss_mib"] = round(e["peak_rss_mib"], 1)
-    proc = {"kinds": kinds, "total_peak_rss_mib": round(total_peak / 2**20, 1), "wall_s": round(wall, 2), "run_dir": str(run_dir)}
+    # the sum of RSS counts every shared page (libraries, the memory-mapped field maps) once per
+    # process; the sum of PSS splits each shared page among its sharers: what all the processes
+    # together hold in memory
+    proc = {"kinds": kinds, "total_peak_rss_mib": round(total_peak / 2**20, 1), "total_peak_pss_mib": round(total_peak_pss / 2**20, 1),
+            "wall_s": round(wall, 2), "run_dir": str(run_dir)}
     return report, proc
 
 
@@ -113,7 +128,7 @@ def run_loop_bench(a: argparse.Namespace) -> dict[str, Any]:
             "pose_error_m_mean": _mean([r["pose_error_m_mean"] for r in robots]),
         },
         "components": {k: getattr(base.robot, k) for k in ("camera", "vision", "world_model", "behavior")},
-        "goals": {"deadline_miss_share_max": 0.01, "total_peak_rss_mib_max": 1536, "lockstep_speedup_min": 10},
+        "goals": {"deadline_miss_share_max": 0.01, "total_peak_pss_mib_max": 1536, "lockstep_speedup_min": 10},
     }
     if not a.no_lockstep:
         d["game"].update(mode="lockstep", duration_s=a.lockstep_duration or a.duration)

@@ -72,7 +72,6 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
-from scipy import ndimage
 
 from shared.geometry import FIELD, FieldGeometry
 
@@ -130,7 +129,10 @@ class FieldDistanceMap:
             n = int(abs(a.a1 - a.a0) * a.r / res * 3) + 2
             ang = np.linspace(a.a0, a.a1, n)
             self._mark(owner, a.cx + a.r * np.cos(ang), a.cy + a.r * np.sin(ang), len(segs) + k)
-        # nearest marking cell of every cell
+        # nearest marking cell of every cell (imported here: a robot that finds the map in the
+        # cache never needs scipy.ndimage and its memory)
+        from scipy import ndimage
+
         _, (ix, iy) = ndimage.distance_transform_edt(owner < 0, return_indices=True)
         near = owner[ix, iy]  # (nx, ny): index of the nearest marking
         qx = (self.x0 + (np.arange(nx) + 0.5) * res)[:, None] * np.ones((1, ny))

@@ -25,9 +25,9 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from robot_agent.world_model.ball import LinearFit, fit_linear
+from shared.lsap import linear_sum_assignment
 
 log = logging.getLogger(__name__)
 
