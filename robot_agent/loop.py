@@ -19,6 +19,7 @@ at which a busy machine preempts the process.)
 from __future__ import annotations
 
 import asyncio
+import gc
 import json
 import logging
 import math
@@ -143,6 +144,10 @@ def _release_free_memory() -> None:
         ctypes.CDLL("libc.so.6").malloc_trim(0)
     except (OSError, AttributeError):  # not glibc: nothing to do
         pass
+    # what exists now (modules, maps, tables) lives as long as the process: out of the garbage
+    # collector's sight, so that its full collections during play walk only what play creates
+    gc.collect()
+    gc.freeze()
 
 
 class RobotAgent:
