@@ -89,3 +89,41 @@ async def test_framing_garbage_and_reconnect():
         await client.stop()
         server.close()
         await server.wait_closed()
+
+
+async def test_every_command_of_the_protocol_reaches_the_coach_with_its_target():
+    """Every command of REFBOX.md, for our team, the other one and both, and the per-robot ones
+    with a robotID, in one burst (many per TCP segment)."""
+    from shared.refbox_protocol import ALL_COMMANDS, BOTH_TEAMS, ONE_ROBOT
+
+    ours, theirs = "224.16.32.127", "224.16.32.127:1"
+    sent = []
+    for cmd in sorted(ALL_COMMANDS - {"WELCOME"}):
+        if cmd in BOTH_TEAMS:
+            sent.append(({"command": cmd, "targetTeam": ""}, (cmd, "both", None)))
+        elif cmd in ONE_ROBOT:
+            sent.append(({"command": cmd, "targetTeam": ours, "robotID": 4}, (cmd, "own", 4)))
+            sent.append(({"command": cmd, "targetTeam": theirs, "robotID": 2}, (cmd, "opponent", 2)))
+        else:
+            sent.append(({"command": cmd, "targetTeam": ours}, (cmd, "own", None)))
+            sent.append(({"command": cmd, "targetTeam": theirs}, (cmd, "opponent", None)))
+
+    async def handle(reader, writer):
+        writer.write(encode_msg({"command": "WELCOME", "targetTeam": ours}) + b"".join(encode_msg(m) for m, _ in sent))
+        await writer.drain()
+        await asyncio.sleep(2.0)
+        writer.close()
+
+    server = await asyncio.start_server(handle, "127.0.0.1", 0)
+    port = server.sockets[0].getsockname()[1]
+    got = []
+    client = RefBoxClient("127.0.0.1", port, lambda c, t, r: got.append((c, t, r)), worldstate("blue"))
+    try:
+        client.start()
+        assert await wait_for(lambda: len(got) >= len(sent))
+        assert got == [want for _, want in sent]
+        assert client.rejected == 0 and client.own_address == ours
+    finally:
+        await client.stop()
+        server.close()
+        await server.wait_closed()
