@@ -127,3 +127,53 @@ async def test_every_command_of_the_protocol_reaches_the_coach_with_its_target()
         await client.stop()
         server.close()
         await server.wait_closed()
+
+
+async def test_fuzzed_refbox_stream_is_counted_and_the_commands_between_get_through():
+    """Random bytes, truncated and bit-flipped JSON, a huge unterminated message: each framed
+    piece that is not a command is counted and logged; the real commands in between arrive."""
+    import random
+
+    rng = random.Random(5)
+    good = [encode_msg({"command": c, "targetTeam": ""}) for c in ("STOP", "START", "DROP_BALL", "START")]
+    junk = []
+    for i in range(60):
+        k = i % 4
+        if k == 0:
+            junk.append(rng.randbytes(rng.randint(1, 200)).replace(b"\0", b"") + b"\0")
+        elif k == 1:
+            m = encode_msg({"command": "KICKOFF", "targetTeam": ""})
+            junk.append(m[: rng.randint(1, len(m) - 2)] + b"\0")
+        elif k == 2:  # a bit flipped in the command's name: no command of the protocol
+            m = bytearray(encode_msg({"command": "CORNER", "targetTeam": ""})[:-1])
+            at = m.index(b"CORNER") + rng.randrange(6)
+            m[at] ^= 1 << rng.randrange(5)
+            junk.append(bytes(m).replace(b"\0", b"") + b"\0")
+        else:
+            junk.append(b"[1, 2, 3]\0")
+
+    async def handle(reader, writer):
+        writer.write(encode_msg({"command": "WELCOME", "targetTeam": "224.16.32.127"}))
+        for i, g in enumerate(good):
+            writer.write(b"".join(junk[i * 15:(i + 1) * 15]) + g)
+            await writer.drain()
+            await asyncio.sleep(0.02)
+        writer.write(b"{" + b"x" * 70000)  # never terminated: dropped by the framer, not kept
+        await writer.drain()
+        await asyncio.sleep(1.0)
+        writer.close()
+
+    server = await asyncio.start_server(handle, "127.0.0.1", 0)
+    port = server.sockets[0].getsockname()[1]
+    got = []
+    client = RefBoxClient("127.0.0.1", port, lambda c, t, r: got.append(c), worldstate("blue"))
+    try:
+        client.start()
+        assert await wait_for(lambda: len(got) >= 4)
+        await asyncio.sleep(0.3)
+        assert got == ["STOP", "START", "DROP_BALL", "START"]
+        assert client.rejected == len(junk)
+    finally:
+        await client.stop()
+        server.close()
+        await server.wait_closed()
