@@ -15,6 +15,10 @@
   its parts (`TreeAssembler`), keeps the activity that comes with every state, asks a robot for
   its structure when it does not have the version the robot runs, and serves both
   (`behavior_tree`, GET /api/robots/{n}/behavior); the snapshot carries only the activity.
+- Links (issue 5, "Impairment, live"): each robot's link health in the snapshot, the summary and
+  GET /api/links (`link_stats`); the impairment of each direction read and changed while the
+  game runs, through `coach_server.link_control.LinkControl` (`link_impairment`,
+  `set_link_impairment`, `set_links_impairment`, `link_outage`, `link_changes`).
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from coach_server.link_control import LinkControl
 from coach_server.refbox_client import RefBoxClient
 from coach_server.roles import RobotSituation, RoleAssigner
 from dashboard.models import (
@@ -39,6 +44,9 @@ from dashboard.models import (
     BehaviorActivityView,
     BehaviorNodeView,
     BehaviorTreeView,
+    DIRECTION_NAMES,
+    LinkChange,
+    LinkImpairmentView,
     LinkStats,
     PoseRobot,
     PoseView,
@@ -52,6 +60,7 @@ from shared.clock import make_clock
 from shared.config import TribotsConfig
 from shared.process import on_stop_signal
 from shared.geometry import team_sign, to_team_frame
+from shared.impairment import ImpairmentConfig
 from shared.messages import (
     BallMsg,
     BehaviorActivityMsg,
@@ -175,6 +184,7 @@ class CoachServer:
         for n in self.numbers:
             self.link.add_peer(n, None, cfg.link_impairment(team, n, "down"))
         self.robots: dict[int, RobotRecord] = {n: RobotRecord(n) for n in self.numbers}
+        self.link_control = LinkControl(self)
         self.roles = RoleAssigner()
         self.captain: int | None = None
         self.referee_log: list[RefereeMsg] = []
@@ -330,6 +340,7 @@ class CoachServer:
         self._assign_roles()
         self._send_team_state()
         self._ask_for_trees()
+        self.link_control.maintain()
 
     # -- referee -----------------------------------------------------------------------------------
     def on_referee(self, command: str, target: str, robot_id: int | None) -> None:
@@ -549,8 +560,13 @@ class CoachServer:
             text=structure.render(a.a, a.g, a.l, legend=True),
         )
 
-    def link_stats(self) -> list[LinkStats]:
+    def link_stats(self, whole_run: bool = False) -> list[LinkStats]:
+        """Each robot's link, both directions: counters where they are counted (the robot's come
+        with its newest state), one-way latency on the receiving side (recent datagrams, or the
+        whole run), the age of the newest state, and the impairment in force."""
         out = []
+        now = self.clock()
+        ctl = self.link_control
         for n in self.numbers:
             link = self.link.peers[n]
             c = link.counters
@@ -559,13 +575,41 @@ class CoachServer:
             rejected_up = rec.malformed + (self.link.rejected.by_sender.get(addr, 0) if addr else 0)
             # the robot's own counters arrive with its state (so they are as old as that state)
             st = rec.state.stats if rec.state is not None else None
-            out.append(LinkStats(robot=n, direction="robot_to_coach", sent=st.up_sent if st else 0, delivered=c.delivered,
+            age = round(max(0.0, now - rec.heard), 3) if rec.heard is not None else None
+            common = dict(robot=n, state_age_s=age)
+
+            def control(d: str) -> dict[str, Any]:
+                view = ctl.view(n, d)  # type: ignore[arg-type]
+                return dict(impairment=view.impairment, impairment_version=view.version, impairment_applied=view.applied,
+                            outage_remaining_s=view.outage_remaining_s)
+
+            out.append(LinkStats(**common, direction="robot_to_coach", sent=st.up_sent if st else 0, delivered=c.delivered,
                                  dropped_by_impairment=st.up_dropped if st else 0, rejected=rejected_up,
-                                 retransmitted=st.up_retransmitted if st else 0))
-            out.append(LinkStats(robot=n, direction="coach_to_robot", sent=c.sent, delivered=st.down_delivered if st else 0,
+                                 retransmitted=st.up_retransmitted if st else 0, rate_limited=st.up_rate_limited if st else 0,
+                                 latency_ms_p50=link.latency.ms(0.50, whole_run), latency_ms_p99=link.latency.ms(0.99, whole_run),
+                                 **control("up")))
+            out.append(LinkStats(**common, direction="coach_to_robot", sent=c.sent, delivered=st.down_delivered if st else 0,
                                  dropped_by_impairment=c.dropped_by_impairment, rejected=st.down_rejected if st else 0,
-                                 retransmitted=c.retransmitted))
+                                 retransmitted=c.retransmitted, rate_limited=c.rate_limited,
+                                 latency_ms_p50=st.down_latency_ms_p50 if st else None,
+                                 latency_ms_p99=st.down_latency_ms_p99 if st else None, **control("down")))
         return out
+
+    # -- link control (the dashboard's REST API calls these; see coach_server.link_control) --------
+    def link_impairment(self, robot: int, direction: str) -> LinkImpairmentView:
+        return self.link_control.view(robot, direction)  # type: ignore[arg-type]
+
+    def set_link_impairment(self, robot: int, direction: str, config: ImpairmentConfig, source: str) -> LinkImpairmentView:
+        return self.link_control.set(robot, direction, config, source)  # type: ignore[arg-type]
+
+    def set_links_impairment(self, config: ImpairmentConfig, direction: str, source: str) -> list[LinkImpairmentView]:
+        return self.link_control.set_all(config, direction, source)  # type: ignore[arg-type]
+
+    def link_outage(self, robot: int, seconds: float, direction: str, source: str) -> list[LinkImpairmentView]:
+        return self.link_control.outage(robot, seconds, direction, source)  # type: ignore[arg-type]
+
+    def link_changes(self) -> list[LinkChange]:
+        return list(self.link_control.changes)
 
     # -- running -----------------------------------------------------------------------------------
     async def _serve_http(self) -> None:
@@ -652,7 +696,7 @@ class CoachServer:
 
     def summary(self) -> dict[str, Any]:
         robots = {}
-        stats = {(s.robot, s.direction): s for s in self.link_stats()}
+        stats = {(s.robot, s.direction): s for s in self.link_stats(whole_run=True)}
         for n in self.numbers:
             r = self.robots[n]
             pe = np.asarray(r.pose_errors)
@@ -664,8 +708,8 @@ class CoachServer:
                 "ball_error_m_mean": round(float(be.mean()), 4) if be.size else None,
                 "ball_error_m_p95": round(float(np.percentile(be, 95)), 4) if be.size else None,
                 "role": r.role,
-                "up": stats[(n, "robot_to_coach")].model_dump(),
-                "down": stats[(n, "coach_to_robot")].model_dump(),
+                "up": stats[(n, DIRECTION_NAMES["up"])].model_dump(mode="json"),
+                "down": stats[(n, DIRECTION_NAMES["down"])].model_dump(mode="json"),
             }
         return {
             "team": self.team,
@@ -673,6 +717,8 @@ class CoachServer:
             "refbox": {"connections": self.refbox.connections, "rejected": self.refbox.rejected, "worldstates_sent": self.refbox.worldstates_sent},
             "rejected": {"total": self.link.rejected.total, "by_reason": self.link.rejected.by_reason},
             "role_epochs": self.roles.epoch,
+            "link_changes": [c.model_dump(mode="json", exclude_none=True) for c in self.link_control.changes],
+            "link_impairment_pushes": self.link_control.pushes,
             "cpu_s_playing": round(time.process_time() - self.cpu_at_first_truth, 3) if self.cpu_at_first_truth is not None else None,
             "robots": robots,
         }

@@ -3,7 +3,14 @@
 `create_app(source)` builds the app around a `DashboardSource` (the coach implements it):
 
 - GET /                the page (static/index.html; its scripts and styles under /static)
-- GET /api/state       the `TeamSnapshot`;  GET /api/robots, /api/links: parts of it
+- GET /api/state       the `TeamSnapshot`;  GET /api/robots, /api/links: parts of it (each
+                       link direction with its health and impairment, `LinkStats`)
+- GET /api/links/{robot}/{direction}/impairment, PUT the same: one direction ("up": robot to
+                       coach, "down": coach to robot) of one robot's link (`LinkImpairmentView`;
+                       the body of PUT is an `ImpairmentConfig`, which replaces the old one)
+- PUT /api/links/impairment?direction=both|up|down   every link of the team at once
+- POST /api/links/{robot}/outage   {"seconds": S, "direction": "both"|"up"|"down"}: cut now
+- GET /api/links/changes   the log of those changes, with time and source
 - GET /api/robots/{n}/behavior   robot n's behaviour tree with its activity (`BehaviorTreeView`),
                        404 with the reason when there is none
 - GET /api/field       the `FieldView` of `shared.geometry.FIELD`
@@ -11,6 +18,12 @@
 - GET /api/health      {"status": "ok"}
 - WS  /ws              pushes the snapshot as JSON at `ws_hz` until the client leaves
 - GET /docs, /redoc    API documentation, served from local files (no CDN), and /openapi.json
+
+Changes (PUT, POST) go through `authorize_write` (a hook: none by default; a bearer-token check
+belongs there) and are refused whole: 422 with the field and the reason for a bad body or
+parameter (FastAPI's validation), 404 for a robot not in the team, 409 for a change that cannot
+be made now. The source that is logged with a change is the client's address, prefixed by the
+``X-Tribots-Source`` header if there is one (the page sends "dashboard").
 
 Every client of /ws has its own task. It sends the newest snapshot each period and never queues:
 a slow client simply gets fewer frames, and one whose send does not finish within
@@ -24,11 +37,12 @@ import asyncio
 import contextlib
 import logging
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import fastapi_offline
-from fastapi import FastAPI, HTTPException, Request, WebSocket
+from fastapi import Depends, FastAPI, HTTPException, Query, Request, WebSocket
 from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html, get_swagger_ui_oauth2_redirect_html
 from fastapi.responses import FileResponse, HTMLResponse
 from fastapi.staticfiles import StaticFiles
@@ -37,7 +51,21 @@ from starlette.websockets import WebSocketDisconnect
 
 from shared.geometry import FIELD, FieldGeometry
 
-from .models import BehaviorTreeView, DashboardConfig, FieldView, LinkStats, RobotView, TeamSnapshot
+from shared.impairment import ImpairmentConfig
+
+from .models import (
+    BehaviorTreeView,
+    DashboardConfig,
+    Direction,
+    Directions,
+    FieldView,
+    LinkChange,
+    LinkImpairmentView,
+    LinkStats,
+    OutageRequest,
+    RobotView,
+    TeamSnapshot,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -58,6 +86,14 @@ class DashboardSource(Protocol):
     a `links() -> list[LinkStats]` method; without one, /api/links uses `snapshot().links`; and
     a `behavior_tree(number) -> BehaviorTreeView` method that raises LookupError with the reason
     when the robot has no tree (without one, /api/robots/{n}/behavior answers 404).
+
+    Link control (without these, those routes answer 404): `link_impairment(robot, direction)
+    -> LinkImpairmentView`, `set_link_impairment(robot, direction, config, source)`,
+    `set_links_impairment(config, direction, source) -> list[LinkImpairmentView]`,
+    `link_outage(robot, seconds, direction, source) -> list[LinkImpairmentView]` and
+    `link_changes() -> list[LinkChange]`; they raise LookupError for a robot not in the team and
+    another exception with the reason (RuntimeError) for a change that cannot be made now, and
+    change nothing then. They are called from the app's event loop.
     """
 
     def snapshot(self) -> TeamSnapshot: ...
@@ -67,6 +103,25 @@ class Health(BaseModel):
     """Answer of GET /api/health."""
 
     status: str
+
+
+SOURCE_HEADER = "X-Tribots-Source"
+
+
+def change_source(request: Request) -> str:
+    """Who asks for a change, for the log: the header's name (if any) and the client address."""
+    who = "".join(ch for ch in request.headers.get(SOURCE_HEADER, "rest")[:40] if ch.isprintable()) or "rest"
+    client = f"{request.client.host}:{request.client.port}" if request.client else "?"
+    return f"{who} {client}"
+
+
+async def write_access(request: Request) -> None:
+    """The hook for write protection of the routes that change something: the app's
+    `authorize_write(request)` (if given to `create_app`) raises an HTTPException (401, 403) to
+    refuse. None by default: the coach binds 127.0.0.1."""
+    check = request.app.state.authorize_write
+    if check is not None:
+        check(request)
 
 
 def source_links(source: DashboardSource) -> list[LinkStats]:
@@ -160,6 +215,7 @@ def create_app(
     viser_url: str | None = None,
     field: FieldGeometry = FIELD,
     ws_send_timeout: float = 2.0,
+    authorize_write: Callable[[Request], None] | None = None,
 ) -> FastAPI:
     """The dashboard app around `source`.
 
@@ -177,6 +233,7 @@ def create_app(
         redoc_url=None,
     )
     app.state.viser_url = viser_url
+    app.state.authorize_write = authorize_write
     cache = _SnapshotCache(source, max_age=period / 2.0)
     field_view = FieldView.from_geometry(field)
 
@@ -215,10 +272,66 @@ def create_app(
         except LookupError as e:
             raise HTTPException(status_code=404, detail=str(e.args[0]) if e.args else f"no behaviour tree for robot {number}") from None
 
-    @app.get("/api/links", response_model=list[LinkStats], tags=["state"])
+    @app.get("/api/links", response_model=list[LinkStats], tags=["links"])
     async def links() -> list[LinkStats]:
-        """Radio link counters, per robot and direction."""
+        """Every link of the team, per robot and direction: health (sent, delivered, dropped by
+        the impairment, rate-limited, rejected, retransmitted, one-way latency p50/p99, age of
+        the newest state) and the impairment in force."""
         return source_links(source)
+
+    def control(name: str) -> Callable[..., Any]:
+        method = getattr(source, name, None)
+        if not callable(method):
+            raise HTTPException(status_code=404, detail="this dashboard's source has no link control")
+        return method
+
+    def call(name: str, *args: Any) -> Any:
+        try:
+            return control(name)(*args)
+        except LookupError as e:
+            raise HTTPException(status_code=404, detail=str(e.args[0]) if e.args else "no such robot") from None
+        except (RuntimeError, ValueError) as e:
+            raise HTTPException(status_code=409, detail=str(e)) from None
+
+    not_found = {404: {"description": "no such robot in the team (the reason is in 'detail')"}}
+    changes = {**not_found, 409: {"description": "the change cannot be made now (the reason is in 'detail')"}}
+
+    @app.get("/api/links/changes", response_model=list[LinkChange], tags=["links"])
+    async def link_changes() -> list[LinkChange]:
+        """Every change of a link's impairment since the coach started, oldest first."""
+        return call("link_changes")
+
+    @app.get("/api/links/{robot}/{direction}/impairment", response_model=LinkImpairmentView, tags=["links"],
+             responses=not_found)
+    async def get_link_impairment(robot: int, direction: Direction) -> LinkImpairmentView:
+        """The impairment of one direction of a robot's link ("up": robot to coach, "down":
+        coach to robot)."""
+        return call("link_impairment", robot, direction)
+
+    @app.put("/api/links/{robot}/{direction}/impairment", response_model=LinkImpairmentView, tags=["links"],
+             responses=changes, dependencies=[Depends(write_access)])
+    async def put_link_impairment(robot: int, direction: Direction, config: ImpairmentConfig, request: Request) -> LinkImpairmentView:
+        """Replace the impairment of one direction of a robot's link (fields left out take their
+        defaults, those of a perfect link). Down is in force at once; up is pushed to the robot,
+        and `applied` turns true once the robot reports it."""
+        return call("set_link_impairment", robot, direction, config, change_source(request))
+
+    @app.put("/api/links/impairment", response_model=list[LinkImpairmentView], tags=["links"],
+             responses=changes, dependencies=[Depends(write_access)])
+    async def put_links_impairment(
+        config: ImpairmentConfig,
+        request: Request,
+        direction: Directions = Query("both", description="both, up (robot to coach) or down (coach to robot)"),
+    ) -> list[LinkImpairmentView]:
+        """Replace the impairment of every link of the team, in one or both directions."""
+        return call("set_links_impairment", config, direction, change_source(request))
+
+    @app.post("/api/links/{robot}/outage", response_model=list[LinkImpairmentView], tags=["links"],
+              responses=changes, dependencies=[Depends(write_access)])
+    async def post_link_outage(robot: int, outage: OutageRequest, request: Request) -> list[LinkImpairmentView]:
+        """Cut a robot's link now for `seconds` (on the link's clock: simulation time in
+        lock-step mode), in one or both directions; a running cut is replaced."""
+        return call("link_outage", robot, outage.seconds, outage.direction, change_source(request))
 
     @app.get("/api/field", response_model=FieldView, tags=["static"])
     async def get_field() -> FieldView:

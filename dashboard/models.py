@@ -10,6 +10,13 @@ know about its server (GET /api/config), `BehaviorTreeView` a robot's behaviour 
 activity (GET /api/robots/{number}/behavior; the snapshot carries only the activity, as
 `BehaviorActivityView`, with node indices into that tree). The response models of the routes are these classes,
 so the OpenAPI schema at /openapi.json is generated from them.
+
+Link control (GET /api/links, GET/PUT /api/links/{robot}/{direction}/impairment, PUT
+/api/links/impairment, POST /api/links/{robot}/outage, GET /api/links/changes): `LinkStats` is
+one direction of one robot's link with its health and impairment, `LinkImpairmentView` the
+impairment of one link direction, `OutageRequest` the body of an outage, `LinkChange` an entry
+of the log of changes. Directions are "up" (robot to coach, `robot_to_coach` in `LinkStats`)
+and "down" (coach to robot, `coach_to_robot`).
 """
 
 from __future__ import annotations
@@ -19,11 +26,15 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from shared.geometry import FieldGeometry
+from shared.impairment import ImpairmentConfig
 
 Team = Literal["blue", "yellow"]
 BallSource = Literal["own", "team", "truth"]
 RefereeTarget = Literal["own", "opponent", "both", ""]
 LinkDirection = Literal["robot_to_coach", "coach_to_robot"]
+Direction = Literal["up", "down"]  # up: robot to coach, down: coach to robot
+Directions = Literal["both", "up", "down"]
+DIRECTION_NAMES: dict[str, LinkDirection] = {"up": "robot_to_coach", "down": "coach_to_robot"}
 
 
 class _Model(BaseModel):
@@ -154,15 +165,66 @@ class RefereeView(_Model):
 
 
 class LinkStats(_Model):
-    """Counters of one direction of the radio link between a robot and the coach."""
+    """One direction of the radio link between a robot and the coach: its health and its
+    impairment. Counters are counted where it happens: for robot_to_coach, sent, dropped,
+    rate_limited and retransmitted by the robot (they come with its newest state, so they are
+    as old as that), delivered, rejected and the latency by the coach; for coach_to_robot the
+    other way round."""
 
     robot: int
     direction: LinkDirection
-    sent: int
-    delivered: int
-    dropped_by_impairment: int = Field(description="lost on purpose by the link impairment model")
-    rejected: int = Field(description="arrived but refused by the receiver (malformed, stale, ...)")
-    retransmitted: int
+    sent: int = Field(description="datagrams the sender handed to the link (before the impairment)")
+    delivered: int = Field(description="datagrams the receiver accepted")
+    dropped_by_impairment: int = Field(description="lost on purpose by the impairment: its loss model and outages")
+    rejected: int = Field(description="arrived but refused by the receiver (malformed, stale, duplicate, ...)")
+    retransmitted: int = Field(description="reliable messages the sender sent again")
+    rate_limited: int = Field(default=0, description="dropped by the impairment's rate limit (not in dropped_by_impairment)")
+    latency_ms_p50: float | None = Field(
+        default=None, description="median one-way latency of the recent datagrams, ms (simulation time in lock-step); None: none measured"
+    )
+    latency_ms_p99: float | None = Field(default=None, description="99th percentile of the same, ms")
+    state_age_s: float | None = Field(
+        default=None, description="age of the newest state the coach has of this robot, s (None: never heard)"
+    )
+    impairment: ImpairmentConfig | None = Field(default=None, description="the impairment of this direction")
+    impairment_version: int = Field(default=0, description="changes made to it since the start (0: as configured)")
+    impairment_applied: bool = Field(
+        default=True, description="robot_to_coach: the robot reports that it applies this version (the coach pushes it)"
+    )
+    outage_remaining_s: float = Field(default=0.0, description="seconds until a running outage ends (0: none)")
+
+
+class LinkImpairmentView(_Model):
+    """The impairment of one direction of one robot's link, and whether it is in force."""
+
+    robot: int
+    direction: Direction
+    impairment: ImpairmentConfig
+    version: int = Field(description="changes made to this link direction since the start (0: as configured)")
+    applied: bool = Field(description="in force: always for down; for up once the robot has reported this version")
+    applied_version: int = Field(description="the version in force (up: the one the robot reported last)")
+    outage_remaining_s: float = Field(description="seconds until a running outage ends (0: none)")
+
+
+class OutageRequest(_Model):
+    """Body of POST /api/links/{robot}/outage: cut the link now for `seconds`."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+    seconds: float = Field(gt=0.0, le=3600.0, allow_inf_nan=False, description="length of the outage, s (on the link's clock)")
+    direction: Directions = Field(default="both", description="up: robot to coach, down: coach to robot, or both")
+
+
+class LinkChange(_Model):
+    """One change of a link's impairment, as logged by the coach."""
+
+    time: float = Field(description="the coach's link clock: simulation time in lock-step mode, seconds since the coach started in real time")
+    source: str = Field(description="who made it, e.g. 'rest 127.0.0.1:53211' or 'dashboard 127.0.0.1:53211'")
+    robot: int | None = Field(description="None: every robot of the team")
+    direction: Directions
+    kind: Literal["impairment", "outage"]
+    impairment: ImpairmentConfig | None = Field(default=None, description="the new impairment (kind 'impairment')")
+    seconds: float | None = Field(default=None, description="length of the outage (kind 'outage')")
 
 
 class PoseRobot(_Model):

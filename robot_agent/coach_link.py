@@ -5,6 +5,12 @@ until the control loop calls `poll`, and sends go out at once without blocking.
 The robot goes on playing on its own when the coach is silent: it keeps its last role, its last
 referee state, and drops team information that has grown old.
 
+The impairment of what the robot sends to the coach (the link's "up" direction) is applied
+here, on the sending side: from the configuration at start, then as the coach orders
+(`LinkImpairmentMsg`, reliable: the whole impairment and any cut, with the coach's version,
+which goes back in every state message's `LoopStatsMsg` until the coach sees it). Its counters
+(`link_counts`, `link_summary`) are the robot's side of the link's health.
+
 Behaviour-tree introspection (paper 5.1.5): a `TreeReporter` watches the `BehaviorTree` that the
 behaviour component runs. It walks the tree once to get its `BehaviorStructure` (sent to the
 coach by `CoachClient.send_tree`), then, once a cycle, notes which nodes gained and lost control
@@ -22,6 +28,7 @@ from robot_agent.interfaces import TeamInfo, TeammateInfo
 from shared.impairment import ImpairmentConfig
 from shared.messages import (
     KIND_DESCRIPTIONS,
+    LinkImpairmentMsg,
     MAX_CHANGES,
     MAX_PATH,
     STAGE_INTERRUPTIBLE,
@@ -74,6 +81,7 @@ class CoachClient:
         self.malformed = 0
         self.tree_requested = False  # the coach asked for the behaviour tree's structure
         self.tree_parts_sent = 0
+        self.impairment_version = 0  # of the coach's LinkImpairmentMsg applied (0: the configuration)
         self._transport = None
 
     async def start(self) -> None:
@@ -110,9 +118,62 @@ class CoachClient:
                 del self.texts[:-50]
             elif isinstance(msg, BehaviorTreeRequestMsg):
                 self.tree_requested = True
+            elif isinstance(msg, LinkImpairmentMsg):
+                self.apply_impairment(msg)
             else:
                 log.warning("robot %d: unexpected %s from the coach", self.number, m.type)
         return refs, texts, new_role
+
+    def apply_impairment(self, msg: LinkImpairmentMsg) -> None:
+        """The coach's impairment of this robot's link to it (what the robot sends)."""
+        self.link.peers[COACH].impairment.configure(msg.impairment)
+        if msg.cut_start is not None:
+            self.link.cut(COACH, msg.cut_s, start_shared=msg.cut_start)
+        self.impairment_version = msg.version
+        log.info("robot %d: up-link impairment version %d: %s%s", self.number, msg.version,
+                 msg.impairment.model_dump(exclude_defaults=True) or "perfect",
+                 f", cut {msg.cut_s:g} s from {msg.cut_start:.3f}" if msg.cut_start is not None else "")
+
+    def link_counts(self) -> dict[str, Any]:
+        """The robot's side of its link, for `LoopStatsMsg` (sent with every state)."""
+        link = self.link.peers[COACH]
+        c = link.counters
+        return {
+            "up_sent": c.sent,
+            "up_dropped": c.dropped_by_impairment,
+            "up_retransmitted": c.retransmitted,
+            "up_rate_limited": c.rate_limited,
+            "up_impairment_version": self.impairment_version,
+            "down_delivered": c.delivered,
+            "down_rejected": self.link.rejected.total + self.malformed,
+            "down_latency_ms_p50": link.latency.ms(0.50),
+            "down_latency_ms_p99": link.latency.ms(0.99),
+        }
+
+    def link_summary(self) -> dict[str, Any]:
+        """The robot's side of its link over the whole run, for its statistics file."""
+        link = self.link.peers[COACH]
+        c = link.counters
+        imp = link.impairment
+        return {
+            "link_up": {
+                "sent": c.sent,
+                "dropped_by_impairment": c.dropped_by_impairment,
+                "rate_limited": c.rate_limited,
+                "retransmitted": c.retransmitted,
+                "impairment": imp.config.model_dump(mode="json"),
+                "impairment_version": self.impairment_version,
+                "impairment_stats": vars(imp.stats).copy(),
+            },
+            "link_down": {
+                "delivered": c.delivered,
+                "rejected": self.link.rejected.total + self.malformed,
+                "rejected_by_reason": self.link.rejected.by_reason,
+                "latency_ms_p50": link.latency.ms(0.50, whole_run=True),
+                "latency_ms_p99": link.latency.ms(0.99, whole_run=True),
+                "latency_samples": len(link.latency),
+            },
+        }
 
     def team_info(self, max_age: float = 2.0) -> TeamInfo:
         """Team facts from the coach, if not older than `max_age` seconds of the robot's clock."""

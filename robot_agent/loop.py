@@ -361,18 +361,10 @@ class RobotAgent:
                     log.exception("cycle %d failed", frame.step)
                 self.drivers.write(STOP, frame.step)
 
-    def _link_counts(self) -> dict[str, int]:
-        c = self.coach.link.peers[0].counters
-        return {
-            "up_sent": c.sent,
-            "up_dropped": c.dropped_by_impairment,
-            "up_retransmitted": c.retransmitted,
-            "down_delivered": c.delivered,
-            "down_rejected": self.coach.link.rejected.total + self.coach.malformed,
-        }
+    def _link_counts(self) -> dict[str, Any]:
+        return self.coach.link_counts()
 
     def summary(self) -> dict[str, Any]:
-        link = self.coach.link.peers[0].counters
         return {
             "team": self.team,
             "number": self.number,
@@ -384,16 +376,7 @@ class RobotAgent:
             "referee_received": [m.index for m in self.coach.referee],
             "referee_commands": [m.command for m in self.coach.referee],
             "role": self.context.role,
-            "link_up": {
-                "sent": link.sent,
-                "dropped_by_impairment": link.dropped_by_impairment,
-                "retransmitted": link.retransmitted,
-            },
-            "link_down": {
-                "delivered": link.delivered,
-                "rejected": self.coach.link.rejected.total + self.coach.malformed,
-                "rejected_by_reason": self.coach.link.rejected.by_reason,
-            },
+            **self.coach.link_summary(),
             "sim_link_rejected": self.drivers.endpoint.rejected.total,
         }
 

@@ -11,6 +11,7 @@ models, and the untyped string messages that the strategy interprets.
 | text          | both           | reliable      | TextMsg          |
 | behavior_tree | robot -> coach | reliable [1]  | BehaviorTreeMsg  |
 | behavior_tree_request | coach -> robot | latest-value [2] | BehaviorTreeRequestMsg |
+| link_impairment | coach -> robot | reliable [3] | LinkImpairmentMsg |
 
 Behaviour-tree introspection (paper 5.1.5, Figure 10). A robot whose behaviour is built on the
 behaviour framework sends the *structure* of its tree once (at start, when it changes, and when
@@ -25,6 +26,10 @@ tree send neither.
 latest-value (one channel a part), because the coach asks again until it has the whole: that
 also reaches a coach that restarted and so no longer follows the robot's reliable stream.
 [2] The coach repeats its request (every few seconds) until it has the structure.
+[3] The impairment of the robot's link to the coach (the "up" direction) lives in the robot,
+on the sending side; the coach pushes every change, the robot applies it and reports the version
+it applied in its `LoopStatsMsg`; the coach pushes again while the two differ (a restarted robot
+starts from its configuration file).
 
 All positions are in the team frame (own goal at x = -9). `parse` turns a (type, payload) pair
 into its model or raises `ValueError` saying what is wrong; receivers count and drop those.
@@ -38,6 +43,8 @@ from typing import Any, Literal
 
 import orjson
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
+
+from shared.impairment import ImpairmentConfig
 
 
 class _Strict(BaseModel):
@@ -68,6 +75,10 @@ class LoopStatsMsg(_Strict):
     up_retransmitted: int = Field(0, ge=0)
     down_delivered: int = Field(0, ge=0)
     down_rejected: int = Field(0, ge=0)
+    up_rate_limited: int = Field(0, ge=0)  # dropped by the up impairment's rate limit
+    up_impairment_version: int = Field(0, ge=0)  # of the last `LinkImpairmentMsg` applied (0: the configuration's)
+    down_latency_ms_p50: float | None = Field(None, ge=0.0, allow_inf_nan=False)  # coach -> robot, one way
+    down_latency_ms_p99: float | None = Field(None, ge=0.0, allow_inf_nan=False)
 
 
 # -- behaviour-tree introspection -----------------------------------------------------------------
@@ -369,6 +380,18 @@ class TextMsg(_Strict):
     text: str = Field(max_length=512)
 
 
+class LinkImpairmentMsg(_Strict):
+    """The impairment a robot applies to what it sends to the coach, and optionally a cut of
+    that direction: ``cut_s`` seconds from ``cut_start`` on the shared clock (simulation time
+    in lock-step mode; see `shared.transport`), so that a late delivery cuts only what is left
+    of it. ``cut_s = 0`` with a start ends a running cut."""
+
+    version: int = Field(ge=0)  # the coach's count of changes to this link
+    impairment: ImpairmentConfig
+    cut_start: float | None = Field(None, allow_inf_nan=False)
+    cut_s: float = Field(0.0, ge=0.0, le=3600.0)
+
+
 MESSAGE_TYPES: dict[str, type[BaseModel]] = {
     "robot_state": RobotStateMsg,
     "team_state": TeamStateMsg,
@@ -378,6 +401,7 @@ MESSAGE_TYPES: dict[str, type[BaseModel]] = {
     "text": TextMsg,
     "behavior_tree": BehaviorTreeMsg,
     "behavior_tree_request": BehaviorTreeRequestMsg,
+    "link_impairment": LinkImpairmentMsg,
 }
 
 

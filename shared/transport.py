@@ -11,24 +11,37 @@ every rejection by reason and sender, never raising past the receive callback. `
 adds the coach-link envelope:
 
     {"ab": boot being acked, "ack": highest in-order reliable id received,
-     "r": [[rid, type, payload], ...], "l": [[channel, seq, type, payload], ...]}
+     "r": [[rid, type, payload], ...], "l": [[channel, seq, type, payload], ...],
+     "tb": time base of the sender's clock (optional)}
 
 Nothing here blocks: sends go through the link's `Impairment` straight to the socket, received
 messages are appended to `inbox`, timers run in `tick(now)`, which the owner calls periodically
 (the robot every cycle, the coach at its exchange rate). All times come from the owner's clock, so
 lock-step runs work in simulation time.
+
+Time bases. The impairment of a link runs on the *link clock* (`LinkEndpoint.link_time`):
+simulation time in lock-step mode (a `FollowClock` without the offset it keeps for the time
+before the game), the owner's clock in real time. One-way latency (`PeerLink.latency`) is the
+datagram's timestamp to its arrival, both on the *shared clock* (`LinkEndpoint.shared_time`):
+simulation time in lock-step, the machine's monotonic clock in real time. A sender puts the
+base of its shared clock into every envelope ("tb": shared time = timestamp + tb) so that the
+receiver can compare; a sender whose lock-step clock has not seen simulation time yet leaves it
+out, and no latency is measured from that datagram.
 """
 
 from __future__ import annotations
 
 import asyncio
 import logging
+import math
 import os
 import socket
+from array import array
 from collections import deque
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from shared.clock import FollowClock, WallClock
 from shared.impairment import Impairment, ImpairmentConfig
 from shared.wire import MAX_PAYLOAD, Datagram, Kind, ReplayWindow, WireError, decode, encode, payload_size
 
@@ -39,6 +52,17 @@ Address = tuple[str, int]
 
 def new_boot_id() -> int:
     return int.from_bytes(os.urandom(4), "big")
+
+
+def clock_bases(clock: Callable[[], float]) -> tuple[float, float | None]:
+    """(link base, shared base) of an owner's clock: link time = clock() + link base, shared
+    time = clock() + shared base (None while a lock-step clock has no simulation time yet).
+    Other clocks (tests) are their own link and shared clock."""
+    if isinstance(clock, FollowClock):
+        return -clock.offset, (-clock.offset if clock.base is not None else None)
+    if isinstance(clock, WallClock):
+        return 0.0, clock.t0
+    return 0.0, 0.0
 
 
 def tune_socket(sock: socket.socket, size: int = 1 << 20) -> None:
@@ -152,13 +176,44 @@ class LinkCounters:
     """Per peer: datagrams this side sent and received on the link."""
 
     sent: int = 0  # datagrams handed to the link (before impairment)
-    dropped_by_impairment: int = 0
+    dropped_by_impairment: int = 0  # lost on purpose: loss model and outages
+    rate_limited: int = 0  # dropped by the impairment's rate limit (not in dropped_by_impairment)
     retransmitted: int = 0  # reliable messages sent again
     delivered: int = 0  # datagrams received and accepted from this peer
     reliable_delivered: int = 0
     latest_superseded: int = 0  # latest-value messages dropped because a newer one had arrived
     reliable_stale: int = 0  # reliable messages numbered for an earlier run of this process (answered, not delivered)
     peer_restarts: int = 0  # times the peer came back with a new boot (our pending messages renumbered)
+
+
+class LatencyRecord:
+    """One-way latencies of the datagrams received from a peer, in seconds of the shared clock:
+    the newest `window` for live figures, and the whole run (up to `keep`) for the summary."""
+
+    def __init__(self, window: int = 512, keep: int = 1_000_000) -> None:
+        self.recent: deque[float] = deque(maxlen=window)
+        self.all = array("f")
+        self.keep = keep
+
+    def add(self, seconds: float) -> None:
+        self.recent.append(seconds)
+        if len(self.all) < self.keep:
+            self.all.append(seconds)
+
+    def __len__(self) -> int:
+        return len(self.all)
+
+    @staticmethod
+    def _quantile(xs: list[float], q: float) -> float | None:
+        if not xs:
+            return None
+        xs.sort()
+        return xs[min(len(xs) - 1, max(0, math.ceil(q * len(xs)) - 1))]
+
+    def ms(self, q: float, whole_run: bool = False) -> float | None:
+        """The q-quantile (0..1) in milliseconds, of the recent window or the whole run."""
+        v = self._quantile(list(self.all if whole_run else self.recent), q)
+        return None if v is None else round(1000.0 * v, 2)
 
 
 @dataclass
@@ -189,6 +244,7 @@ class PeerLink:
         self.rx_latest: dict[str, int] = {}
         self.ack_due = False
         self.last_heard: float | None = None  # clock time of the last accepted datagram
+        self.latency = LatencyRecord()
 
 
 class LinkEndpoint(SecureEndpoint):
@@ -248,7 +304,12 @@ class LinkEndpoint(SecureEndpoint):
             if self.on_new_address is not None:
                 self.on_new_address(dg.sender, addr)
         link.counters.delivered += 1
-        link.last_heard = self.clock()
+        link.last_heard = now = self.clock()
+        tb = env.get("tb")
+        if type(tb) in (int, float) and math.isfinite(tb):
+            own = clock_bases(self.clock)[1]
+            if own is not None:
+                link.latency.add(max(0.0, (now + own) - (dg.timestamp + tb)))
         if link.rx_boot != dg.boot:  # the peer (re)started: its reliable ids start afresh
             if link.rx_boot is not None:
                 self._renumber(link)  # and what we still owe it is numbered afresh for it
@@ -338,7 +399,10 @@ class LinkEndpoint(SecureEndpoint):
         if not rel and not lat and not link.ack_due:
             return
         link.ack_due = False
-        base = {"ab": link.rx_boot, "ack": link.rx_next - 1}
+        base: dict[str, Any] = {"ab": link.rx_boot, "ack": link.rx_next - 1}
+        shared_base = clock_bases(self.clock)[1]
+        if shared_base is not None:
+            base["tb"] = round(shared_base, 6)  # in the size: every datagram carries it
         # pack greedily into datagrams of at most MAX_PAYLOAD bytes
         items = [("r", x) for x in rel] + [("l", x) for x in lat]
         env: dict[str, Any] = {**base, "r": [], "l": []}
@@ -354,20 +418,45 @@ class LinkEndpoint(SecureEndpoint):
         self._emit(link, env, now)
 
     def _emit(self, link: PeerLink, env: dict[str, Any], now: float) -> None:
+        link_base = clock_bases(self.clock)[0]
         data = self.pack(Kind.COACH_LINK, env)
         link.counters.sent += 1
-        before = link.impairment.stats.dropped
-        for d in link.impairment.submit(now, data):
+        imp = link.impairment
+        dropped, limited = imp.stats.dropped, imp.stats.rate_limited
+        for d in imp.submit(now + link_base, data):
             self.send_to(d, link.addr)  # type: ignore[arg-type]
-        link.counters.dropped_by_impairment += link.impairment.stats.dropped - before
+        link.counters.dropped_by_impairment += imp.stats.dropped - dropped
+        link.counters.rate_limited += imp.stats.rate_limited - limited
+
+    def link_time(self) -> float:
+        """Now on the clock the impairments run on: simulation time in lock-step mode."""
+        return self.clock() + clock_bases(self.clock)[0]
+
+    def shared_time(self) -> float | None:
+        """Now on the clock that all processes of a game share (None before a lock-step clock
+        has seen simulation time)."""
+        base = clock_bases(self.clock)[1]
+        return None if base is None else self.clock() + base
+
+    def cut(self, peer: int, seconds: float, start_shared: float | None = None) -> None:
+        """Cut the link to `peer` for `seconds` from now, or from `start_shared` (shared-clock
+        time, e.g. when another process ordered the cut). Datagrams already in flight arrive."""
+        link = self.peers.get(peer) or self.add_peer(peer)
+        start = self.link_time()
+        if start_shared is not None:
+            link_base, shared_base = clock_bases(self.clock)
+            if shared_base is not None:
+                start = start_shared - shared_base + link_base
+        link.impairment.cut(start, seconds)
 
     def tick(self) -> None:
         """Timers: release delayed datagrams, retransmit what is unacknowledged, send due acks."""
         now = self.clock()
+        link_now = now + clock_bases(self.clock)[0]
         for link in self.peers.values():
             if link.addr is None:
                 continue
-            for d in link.impairment.due(now):
+            for d in link.impairment.due(link_now):
                 self.send_to(d, link.addr)
             if link.unacked or link.ack_due:
                 self._flush_link(link)

@@ -174,17 +174,29 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
             })
             up, down = c.get("up", {}), c.get("down", {})
             ru, rd = r.get("link_up", {}), r.get("link_down", {})
+            # each figure from the side that counts it: the sender's counters and impairment, the
+            # receiver's deliveries, rejections and one-way latency (whole run, shared clock)
             links.append({
                 "team": team, "robot": n, "direction": "robot_to_coach",
                 "sent": ru.get("sent", 0), "delivered": up.get("delivered", 0),
                 "dropped_by_impairment": ru.get("dropped_by_impairment", 0),
                 "rejected": up.get("rejected", 0), "retransmitted": ru.get("retransmitted", 0),
+                "rate_limited": ru.get("rate_limited", 0),
+                "latency_ms_p50": up.get("latency_ms_p50"), "latency_ms_p99": up.get("latency_ms_p99"),
+                "state_age_s": up.get("state_age_s"),
+                "impairment": ru.get("impairment", up.get("impairment")),
+                "impairment_version": ru.get("impairment_version", 0),
             })
             links.append({
                 "team": team, "robot": n, "direction": "coach_to_robot",
                 "sent": down.get("sent", 0), "delivered": rd.get("delivered", 0),
                 "dropped_by_impairment": down.get("dropped_by_impairment", 0),
                 "rejected": rd.get("rejected", 0), "retransmitted": down.get("retransmitted", 0),
+                "rate_limited": down.get("rate_limited", 0),
+                "latency_ms_p50": rd.get("latency_ms_p50"), "latency_ms_p99": rd.get("latency_ms_p99"),
+                "state_age_s": down.get("state_age_s"),
+                "impairment": down.get("impairment"),
+                "impairment_version": down.get("impairment_version", 0),
             })
     steps = sim.get("steps") or 0
     coach_cpu = [c for c in (coaches[t].get("cpu_s_playing") for t in TEAMS) if c is not None]

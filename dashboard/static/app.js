@@ -4,6 +4,13 @@
 // received (frames) and the last one (last); each robot row has the id robot-<team>-<number>
 // and its believed position in data-x / data-y.
 //
+// The links panel: a row per robot and direction (id link-<robot>-<robot_to_coach|coach_to_robot>)
+// with the health figures; data-loss-share is the share of the datagrams sent in the last 5 s
+// that the impairment dropped, data-dropped-share that of all. Below it, sliders (loss, delay,
+// jitter) and the other fields of the chosen link's impairment: a change PUTs the whole form to
+// /api/links/.../impairment; "outage now" POSTs to /api/links/<n>/outage. window.tribots.links
+// holds the shares by row id and the last status line.
+//
 // The behaviour tree panel shows one robot's tree (tabs, or a click on its row), marked as in
 // the paper's Figure 10. The snapshots carry only each robot's tree activity (version, active
 // path, gained and lost node indices); the structure is fetched once per version from
@@ -506,16 +513,243 @@
     setCell(c[6], r.compute_ms_p50.toFixed(1) + " / " + r.compute_ms_p99.toFixed(1), "");
   }
 
+  // ---------------------------------------------------------------- links: health and impairment
+
+  const LOSS_WINDOW_MS = 5000; // the "loss 5 s" column: dropped share of what was sent in this window
+  const DIRS = { robot_to_coach: "up", coach_to_robot: "down" };
+  const linkHistory = {}; // row id -> [[ms, sent, dropped]], oldest first
+  const lc = { key: null, versions: "", busy: false, robots: "" }; // the control form's state
+  tribots.links = { share: {}, total: {}, status: "", requests: 0, errors: 0 };
+
+  function recentShare(id, l) {
+    const now = performance.now();
+    const h = linkHistory[id] || (linkHistory[id] = []);
+    const last = h[h.length - 1];
+    if (!last || last[1] !== l.sent || last[2] !== l.dropped_by_impairment) h.push([now, l.sent, l.dropped_by_impairment]);
+    while (h.length > 2 && h[1][0] <= now - LOSS_WINDOW_MS) h.shift();
+    const first = h[0], newest = h[h.length - 1];
+    const sent = newest[1] - first[1];
+    if (sent < 0) { h.splice(0, h.length - 1); return null; } // the counters restarted
+    return sent > 0 ? (newest[2] - first[2]) / sent : null;
+  }
+
+  function pct(x) {
+    return x === null || x === undefined ? "\u2013" : (100 * x).toFixed(x > 0 && x < 0.1 ? 1 : 0) + "%";
+  }
+
+  function describeImpairment(c) {
+    if (!c) return "\u2013";
+    const parts = [];
+    if (c.loss > 0) parts.push("loss " + pct(c.loss));
+    if (c.burst_p > 0) parts.push("GE p" + c.burst_p + " r" + c.burst_r + (c.burst_loss < 1 ? " l" + c.burst_loss : ""));
+    if (c.delay_ms > 0 || c.jitter_ms > 0) {
+      const dist = c.jitter_ms > 0 && c.jitter_distribution !== "normal" ? " " + c.jitter_distribution.slice(0, 3) : "";
+      parts.push(Math.round(c.delay_ms) + (c.jitter_ms > 0 ? "\u00b1" + Math.round(c.jitter_ms) : "") + " ms" + dist);
+    }
+    if (c.duplicate > 0) parts.push("dup " + pct(c.duplicate));
+    if (c.reorder > 0) parts.push("reord " + pct(c.reorder) + "/" + Math.round(c.reorder_ms) + "ms");
+    if (c.rate_pps) parts.push("\u2264" + c.rate_pps + "/s");
+    if (c.rate_bytes_s) parts.push("\u2264" + c.rate_bytes_s + "B/s");
+    if (c.outage_start_s !== null && c.outage_start_s !== undefined && c.outage_s > 0) parts.push("cut@" + c.outage_start_s + "s+" + c.outage_s + "s");
+    return parts.length ? parts.join(", ") : "perfect";
+  }
+
   function fillLinkRow(row, l) {
-    const c = cells(row, 7);
-    setCell(c[0], String(l.robot), "");
-    setCell(c[1], l.direction === "robot_to_coach" ? "robot \u2192 coach" : "coach \u2192 robot", "left");
+    const id = row.id;
+    const share = recentShare(id, l);
+    const total = l.sent > 0 ? l.dropped_by_impairment / l.sent : 0;
+    row.dataset.lossShare = share === null ? "" : share.toFixed(4);
+    row.dataset.droppedShare = total.toFixed(4);
+    tribots.links.share[id] = share;
+    tribots.links.total[id] = total;
+    const up = l.direction === "robot_to_coach";
+    // the robot counts what it sends up and tells with its state: old when the state is old
+    const stale = up && l.state_age_s !== null && l.state_age_s !== undefined && l.state_age_s > STALE_AGE_S;
+    row.className = (up ? "link-up" : "link-down") + (stale ? " stale" : "");
+    row.title = stale ? "the robot's counters of this direction come with its state, which is " + fmtAge(l.state_age_s) + " old" : "";
+    const c = cells(row, 12);
+    setCell(c[0], up ? String(l.robot) : "", "num");
+    setCell(c[1], up ? "\u2191 up" : "\u2193 down", "left");
+    c[1].title = up ? "robot \u2192 coach" : "coach \u2192 robot";
     setCell(c[2], String(l.sent), "");
     setCell(c[3], String(l.delivered), "");
     setCell(c[4], String(l.dropped_by_impairment), l.dropped_by_impairment > 0 ? "bad" : "");
-    setCell(c[5], String(l.rejected), l.rejected > 0 ? "bad" : "");
-    setCell(c[6], String(l.retransmitted), "");
+    c[4].title = pct(total) + " of all sent";
+    setCell(c[5], pct(share), share > 0 ? "bad loss" : "loss");
+    setCell(c[6], String(l.rate_limited ?? 0), l.rate_limited > 0 ? "bad" : "");
+    setCell(c[7], String(l.rejected), l.rejected > 0 ? "bad" : "");
+    setCell(c[8], String(l.retransmitted), "");
+    const lat = (x) => (x === null || x === undefined ? "\u2013" : x < 10 ? x.toFixed(1) : String(Math.round(x)));
+    setCell(c[9], lat(l.latency_ms_p50) + " / " + lat(l.latency_ms_p99), "");
+    const age = l.state_age_s;
+    setCell(c[10], up ? (age === null || age === undefined ? "\u2013" : fmtAge(age)) : "", up && age > STALE_AGE_S ? "bad" : "");
+    let text = describeImpairment(l.impairment);
+    let cls = "left impairment";
+    if (l.outage_remaining_s > 0) {
+      text = "OUTAGE " + l.outage_remaining_s.toFixed(1) + " s; " + text;
+      cls += " bad";
+    }
+    if (l.impairment && !l.impairment_applied) {
+      text += " (pending)";
+      cls += " pending";
+    }
+    setCell(c[11], text, cls);
+    c[11].title = l.impairment ? "version " + l.impairment_version + (l.impairment_applied ? "" : ", not yet confirmed by the robot") : "";
   }
+
+  // the control form: loads the chosen link's impairment, and PUTs the whole form on a change
+
+  const SLIDERS = {
+    loss: (v) => pct(v),
+    delay_ms: (v) => Math.round(v) + " ms",
+    jitter_ms: (v) => Math.round(v) + " ms",
+  };
+  const SLIDER_IDS = { loss: "lc-loss", delay_ms: "lc-delay", jitter_ms: "lc-jitter" };
+  const NUMBERS = ["burst_p", "burst_r", "burst_loss", "duplicate", "reorder", "reorder_ms", "rate_burst_s", "outage_s"];
+  const OPTIONAL = ["rate_pps", "rate_bytes_s", "outage_start_s"]; // empty: none
+  const DEFAULTS = { loss: 0, burst_p: 0, burst_r: 1, burst_loss: 1, delay_ms: 0, jitter_ms: 0, jitter_distribution: "normal",
+    duplicate: 0, reorder: 0, reorder_ms: 100, outage_start_s: null, outage_s: 0, rate_pps: null, rate_bytes_s: null, rate_burst_s: 0.2 };
+
+  function showSliders() {
+    for (const [k, fmt] of Object.entries(SLIDERS)) $(SLIDER_IDS[k] + "-out").textContent = fmt(Number($(SLIDER_IDS[k]).value));
+  }
+
+  function loadForm(c) {
+    c = Object.assign({}, DEFAULTS, c || {});
+    for (const k of Object.keys(SLIDERS)) $(SLIDER_IDS[k]).value = String(c[k]);
+    for (const k of NUMBERS) $("lc-" + k).value = String(c[k]);
+    for (const k of OPTIONAL) $("lc-" + k).value = c[k] === null || c[k] === undefined ? "" : String(c[k]);
+    $("lc-jitter_distribution").value = c.jitter_distribution;
+    showSliders();
+  }
+
+  function formConfig() {
+    const c = { jitter_distribution: $("lc-jitter_distribution").value };
+    for (const k of Object.keys(SLIDERS)) c[k] = Number($(SLIDER_IDS[k]).value);
+    for (const k of NUMBERS) {
+      const v = $("lc-" + k).value;
+      c[k] = v === "" ? DEFAULTS[k] : Number(v);
+    }
+    for (const k of OPTIONAL) {
+      const v = $("lc-" + k).value;
+      c[k] = v === "" ? null : Number(v);
+    }
+    return c;
+  }
+
+  function target() {
+    return { robot: $("lc-robot").value, direction: $("lc-direction").value };
+  }
+
+  function targetLinks(links) {
+    const t = target();
+    return links.filter((l) => (t.robot === "all" || String(l.robot) === t.robot) && (t.direction === "both" || DIRS[l.direction] === t.direction));
+  }
+
+  function setStatus(text, bad) {
+    const el = $("lc-status");
+    el.textContent = text;
+    el.className = bad ? "bad" : "";
+    tribots.links.status = text;
+  }
+
+  function errorText(status, body) {
+    const d = body && body.detail;
+    if (Array.isArray(d)) return d.map((e) => (e.loc || []).slice(1).join(".") + ": " + e.msg).join("; ");
+    return d ? String(d) : "HTTP " + status;
+  }
+
+  async function send(method, url, body) {
+    const headers = { "Content-Type": "application/json", "X-Tribots-Source": "dashboard" };
+    const token = window.localStorage && localStorage.getItem("tribotsToken"); // for a coach that wants a bearer token
+    if (token) headers.Authorization = "Bearer " + token;
+    tribots.links.requests += 1;
+    const response = await fetch(url, { method, headers, body: JSON.stringify(body) });
+    let data = null;
+    try { data = await response.json(); } catch (err) { data = null; }
+    if (!response.ok) {
+      tribots.links.errors += 1;
+      throw new Error(method + " " + url + ": " + errorText(response.status, data));
+    }
+    return data;
+  }
+
+  async function applyForm() {
+    const t = target();
+    const config = formConfig();
+    const urls = t.robot === "all"
+      ? ["/api/links/impairment?direction=" + t.direction]
+      : (t.direction === "both" ? ["up", "down"] : [t.direction]).map((d) => "/api/links/" + t.robot + "/" + d + "/impairment");
+    lc.busy = true;
+    try {
+      let views = [];
+      for (const url of urls) views = views.concat(await send("PUT", url, config)); // validation is the same for each
+      const pending = views.filter((v) => !v.applied).length;
+      setStatus((t.robot === "all" ? "all robots" : "robot " + t.robot) + ", " + t.direction + ": " + describeImpairment(config) +
+        (pending ? " (up: pushed to the robot, waiting for it to confirm)" : ""), false);
+    } catch (err) {
+      setStatus(err.message, true);
+    } finally {
+      lc.busy = false;
+    }
+  }
+
+  async function outageNow(robot) {
+    const seconds = Number($("lc-outage-seconds").value);
+    const direction = $("lc-outage-direction").value;
+    try {
+      await send("POST", "/api/links/" + robot + "/outage", { seconds, direction });
+      setStatus("robot " + robot + ": outage of " + seconds + " s, " + direction, false);
+    } catch (err) {
+      setStatus(err.message, true);
+    }
+  }
+
+  function renderLinkControls(links) {
+    const robots = Array.from(new Set(links.map((l) => l.robot))).sort((a, b) => a - b);
+    const key = robots.join(",");
+    if (key !== lc.robots) {
+      lc.robots = key;
+      const select = $("lc-robot");
+      const chosen = select.value;
+      select.replaceChildren(new Option("all robots", "all"), ...robots.map((n) => new Option("robot " + n, String(n))));
+      select.value = robots.includes(Number(chosen)) ? chosen : "all";
+      $("lc-outage-buttons").replaceChildren(...robots.map((n) => {
+        const b = document.createElement("button");
+        b.type = "button";
+        b.id = "lc-outage-" + n;
+        b.textContent = "robot " + n;
+        b.title = "cut robot " + n + "'s link now";
+        b.addEventListener("click", () => outageNow(n));
+        return b;
+      }));
+    }
+    // load the form when the chosen link changes, or when its impairment was changed elsewhere
+    const chosen = targetLinks(links);
+    const t = target();
+    const formKey = t.robot + "/" + t.direction;
+    const versions = chosen.map((l) => l.robot + DIRS[l.direction] + ":" + l.impairment_version).join(",");
+    const editing = document.activeElement && document.activeElement.closest && document.activeElement.closest("#link-controls");
+    if (formKey !== lc.key || (versions !== lc.versions && !editing && !lc.busy)) {
+      lc.key = formKey;
+      lc.versions = versions;
+      loadForm(chosen.length ? chosen[0].impairment : null);
+    }
+  }
+
+  for (const k of Object.keys(SLIDERS)) {
+    $(SLIDER_IDS[k]).addEventListener("input", showSliders);
+    $(SLIDER_IDS[k]).addEventListener("change", applyForm);
+  }
+  for (const k of NUMBERS.concat(OPTIONAL, ["jitter_distribution"])) $("lc-" + k).addEventListener("change", applyForm);
+  for (const id of ["lc-robot", "lc-direction"]) $(id).addEventListener("change", () => {
+    lc.key = null; // reload the form from the newly chosen link
+    if (tribots.last) renderLinkControls(tribots.last.links);
+  });
+  $("lc-perfect").addEventListener("click", () => {
+    loadForm(DEFAULTS);
+    applyForm();
+  });
 
   let lastHistoryKey = "";
 
@@ -810,6 +1044,7 @@
     const dirOrder = { robot_to_coach: 0, coach_to_robot: 1 };
     const links = snapshot.links.slice().sort((a, b) => a.robot - b.robot || dirOrder[a.direction] - dirOrder[b.direction]);
     syncRows($("link-rows"), links, (l) => "link-" + l.robot + "-" + l.direction, fillLinkRow);
+    renderLinkControls(links);
     renderTree(snapshot);
   }
 
