@@ -38,7 +38,7 @@ import numpy as np
 
 from coach_server.link_control import LinkControl
 from coach_server.refbox_client import RefBoxClient
-from coach_server.roles import RobotSituation, RoleAssigner
+from coach_server.roles import Candidate, OptimalRoleAssigner, TeamSituation
 from dashboard.models import (
     BallView,
     BehaviorActivityView,
@@ -185,7 +185,10 @@ class CoachServer:
             self.link.add_peer(n, None, cfg.link_impairment(team, n, "down"))
         self.robots: dict[int, RobotRecord] = {n: RobotRecord(n) for n in self.numbers}
         self.link_control = LinkControl(self)
-        self.roles = RoleAssigner()
+        self.roles = OptimalRoleAssigner()
+        cam = (cfg.robot.components.get("camera") or {}).get("params") or {}
+        # robots that carry the goalkeeper's stereo pair (the omni camera's stereo_numbers)
+        self.keeper_cameras = frozenset(cam.get("stereo_numbers", (1,))) if cfg.robot.camera == "omni" else frozenset()
         self.captain: int | None = None
         self.referee_log: list[RefereeMsg] = []
         self.score = {"blue": 0, "yellow": 0}
@@ -291,9 +294,14 @@ class CoachServer:
         self.captain = min(claims, key=key).number
 
     def _assign_roles(self) -> None:
-        active = [RobotSituation(n, self.robots[n].state.x, self.robots[n].state.y) for n in self.numbers if self.active(n) and self.robots[n].state]
+        active = []
+        for n in self.numbers:
+            s = self.robots[n].state
+            if s is not None and self.active(n):
+                active.append(Candidate(n, s.x, s.y, stuck=s.stuck, lost=s.lost, keeper_camera=n in self.keeper_cameras))
+        team = TeamSituation((self.ball.x, self.ball.y) if self.ball else None, possession=self.captain is not None)
         before = self.roles.epoch
-        roles = self.roles.assign(active, (self.ball.x, self.ball.y) if self.ball else None)
+        roles = self.roles.assign(active, team)
         if self.roles.epoch != before:
             for n, role in roles.items():
                 if self.robots[n].role != role:

@@ -33,7 +33,8 @@ def test_roles_captain_and_team_ball():
     feed(c, 2, "robot_state", state(2, 0.8, 0.0, possession=True, ball=ball))
     feed(c, 3, "robot_state", state(3, -4.0, 1.0, possession=True, ball=BallMsg(x=-3.7, y=1.0, confidence=0.5, age=0.2)))
     c.exchange()
-    assert {n: r.role for n, r in c.robots.items()} == {1: "goalkeeper", 2: "attacker", 3: "defender"}
+    # robot 2 has the ball: the team attacks (goalkeeper, attacker, supporter for three robots)
+    assert {n: r.role for n, r in c.robots.items()} == {1: "goalkeeper", 2: "attacker", 3: "supporter"}
     assert pending(c, 2, "role") == [{"role": "attacker", "epoch": 1}]
     assert c.ball is not None and c.ball.x == 1.0  # the more confident own observation
     assert c.captain == 2  # both claim the ball: the one nearer to the team's ball leads
@@ -50,7 +51,8 @@ def test_silent_robot_loses_its_role():
         feed(c, n, "robot_state", state(n, x, 0.0))
     c.exchange()
     assert not c.active(1)
-    assert c.roles.roles == {2: "goalkeeper", 3: "attacker"}
+    # the robot nearer the own goal takes it over
+    assert c.roles.roles == {2: "attacker", 3: "goalkeeper"}
 
 
 def test_text_relay():
