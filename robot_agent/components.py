@@ -26,6 +26,7 @@ REGISTRY: dict[str, dict[str, str]] = {
     },
     "behavior": {
         "simple_play": "robot_agent.behavior.simple_play:SimplePlay",
+        "tribots": "robot_agent.behavior.strategy:TribotsStrategy",
     },
 }
 

@@ -250,12 +250,13 @@ def dribble_command(s: Situation, target: Point, p: DribbleParams = DribbleParam
     err = wrap(math.atan2(dy, dx) - b.phi)
     k = max(0.0, math.cos(err))
     v = min(p.speed, math.sqrt(2.0 * p.brake_accel * dist)) * k * k
-    v_now, _ = s.vector_to_robot(b.vx, b.vy)
+    rvx0, rvy0, rom0 = s.motion_reference()
+    v_now, _ = s.vector_to_robot(rvx0, rvy0)
     v = clip(v, v_now - p.accel * s.dt, v_now + p.accel * s.dt)
     v = max(v, 0.0)
     om = clip(p.k_phi * err, -p.omega, p.omega)
-    if not (abs(om) < abs(b.omega) and om * b.omega >= 0.0):
-        om = clip(om, b.omega - p.alpha * s.dt, b.omega + p.alpha * s.dt)
+    if not (abs(om) < abs(rom0) and om * rom0 >= 0.0):
+        om = clip(om, rom0 - p.alpha * s.dt, rom0 + p.alpha * s.dt)
     return DriveCommand(v, 0.0, om, "none", 0.0, True)
 
 
@@ -303,8 +304,9 @@ def turn_with_ball_command(s: Situation, heading: float, p: TurnWithBallParams =
     point `pivot_distance` in front (the robot moves sideways against the turn), dribbler on."""
     b = s.belief
     om = clip(p.k_phi * wrap(heading - b.phi), -p.omega, p.omega)
-    if not (abs(om) < abs(b.omega) and om * b.omega >= 0.0):
-        om = clip(om, b.omega - p.alpha * s.dt, b.omega + p.alpha * s.dt)
+    rom0 = s.motion_reference()[2]
+    if not (abs(om) < abs(rom0) and om * rom0 >= 0.0):
+        om = clip(om, rom0 - p.alpha * s.dt, rom0 + p.alpha * s.dt)
     return DriveCommand(0.0, -om * p.pivot_distance, om, "none", 0.0, True)
 
 

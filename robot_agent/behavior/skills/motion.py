@@ -142,14 +142,15 @@ def drive(
         vx, vy = vx * p.max_speed / v, vy * p.max_speed / v
     wmax = p.max_omega if omega_limit is None else min(omega_limit, p.max_omega)
     om = 0.0 if heading is None else clip(p.k_phi * wrap(heading - b.phi), -wmax, wmax)
-    # acceleration limits against the believed motion (team frame)
-    dvx, dvy = vx - b.vx, vy - b.vy
+    # acceleration limits against the believed (or the commanded) motion (team frame)
+    rvx0, rvy0, rom0 = s.motion_reference()
+    dvx, dvy = vx - rvx0, vy - rvy0
     dv = math.hypot(dvx, dvy)
     amax = p.max_accel * s.dt
     if dv > amax:
-        vx, vy = b.vx + dvx * amax / dv, b.vy + dvy * amax / dv
-    if not (abs(om) < abs(b.omega) and om * b.omega >= 0.0):  # slowing a turn is always allowed
-        om = clip(om, b.omega - p.max_alpha * s.dt, b.omega + p.max_alpha * s.dt)
+        vx, vy = rvx0 + dvx * amax / dv, rvy0 + dvy * amax / dv
+    if not (abs(om) < abs(rom0) and om * rom0 >= 0.0):  # slowing a turn is always allowed
+        om = clip(om, rom0 - p.max_alpha * s.dt, rom0 + p.max_alpha * s.dt)
     rvx, rvy = s.vector_to_robot(vx, vy)
     return DriveCommand(rvx, rvy, om, kick, kick_speed if kick != "none" else 0.0, dribbler and kick == "none")
 

@@ -36,13 +36,18 @@ class Situation:
     """One cycle's input of the skills. `dt` is the cycle time the acceleration limits use.
 
     `min_ball_confidence`: below this the ball counts as unknown. `teammate_radius`: an obstacle
-    this close to a team-mate's reported position is that team-mate, not an opponent."""
+    this close to a team-mate's reported position is that team-mate, not an opponent.
+    `commanded`: the team-frame velocity (vx, vy, omega) commanded in the previous cycle, if the
+    user keeps it; the acceleration limits of the motion skills then act on it rather than on
+    the believed velocity (which lags the command by the latencies, so that limits against it
+    accelerate more slowly than the limit says). None: the believed velocity."""
 
     belief: WorldBelief
     context: GameContext
     dt: float = 1.0 / 30.0
     min_ball_confidence: float = 0.05
     teammate_radius: float = 0.5
+    commanded: tuple[float, float, float] | None = None
 
     # -- the robot -----------------------------------------------------------------------------
     @property
@@ -75,6 +80,14 @@ class Situation:
     def direction_to(self, x: float, y: float) -> float:
         """Team-frame angle of the way from the robot to (x, y)."""
         return math.atan2(y - self.belief.y, x - self.belief.x)
+
+    def motion_reference(self) -> tuple[float, float, float]:
+        """The team-frame velocity (vx, vy, omega) the acceleration limits act on: `commanded`
+        if given, else the believed velocity."""
+        if self.commanded is not None:
+            return self.commanded
+        b = self.belief
+        return (b.vx, b.vy, b.omega)
 
     def heading_error(self, heading: float) -> float:
         """How far the robot must turn (counter-clockwise positive) to face `heading`."""

@@ -1,0 +1,404 @@
+"""Playing the ball: what the captain (the robot with the ball in its mouth) does with it, and
+how the field players get the ball. Leaves built on the skills of
+`robot_agent.behavior.skills`, with the strategy's conditions.
+
+With the ball (``Captain``, highest priority first):
+
+==========================  ================================================  ======================
+behaviour                   invocation                                        commitment
+==========================  ================================================  ======================
+ClearBall                   ball in the mouth in the own danger zone, a       ball in the mouth
+                            free way forward
+ShootAtGoal                 ball in the mouth, within reach of the goal, an   the same
+                            aim that beats the keeper on a clear line
+PlayPass (sequence)         AnnouncePass can be invoked                       eq. (11)
+  AnnouncePass              ball in the mouth, a better placed team-mate on   false (one cycle:
+                            a clear line (pass readiness)                     it announces)
+  KickPass                  ball in the mouth, the pass still possible        the same
+EscapePressure              ball in the mouth, pressed or held too long       ball in the mouth
+                            without progress, a free way forward
+DribbleTowardsGoal          ball in the mouth, the dribble point not reached  not within half of it
+TurnToGoalWithBall          ball in the mouth, not facing the goal aim        the same (hysteresis)
+KickBallForward             ball in the mouth                                 the same
+==========================  ================================================  ======================
+
+Getting the ball (besides `attack`): ``InterceptRollingBall`` (a rolling ball, met where the
+robot can reach it in time, facing it; the receiver of a pass uses it), ``GetBall`` (round the
+ball to behind it, facing the goal aim; the goalkeeper and the pressing supporter use it).
+"""
+
+from __future__ import annotations
+
+import math
+
+from robot_agent.behavior.framework import SequenceArbitrator, Stage
+from robot_agent.behavior.skills import (
+    ApproachBall,
+    ApproachParams,
+    Dribble,
+    InterceptBall,
+    InterceptParams,
+    Pass,
+    PassParams,
+    Shoot,
+    ShootParams,
+    TurnWithBall,
+    choose_goal_aim,
+    turn_with_ball_command,
+)
+from robot_agent.behavior.skills.kicks import KickPlan, plan_pass
+from robot_agent.behavior.skills.situation import Point, wrap
+from robot_agent.behavior.strategy.common import Play, dosed_kick, free_direction, kick_command
+from robot_agent.behavior.strategy.situation import PlaySituation
+from robot_agent.behavior.strategy.team import PASS_OFF, pass_message
+from robot_agent.interfaces import DriveCommand
+from shared.geometry import FIELD, ROBOT
+
+__all__ = [
+    "ClearBall",
+    "DribbleTowardsGoal",
+    "EscapePressure",
+    "GetBall",
+    "InterceptRollingBall",
+    "KickBallForward",
+    "PassPlan",
+    "PlayPass",
+    "ShootAtGoal",
+    "TurnToGoalWithBall",
+    "choose_receiver",
+    "in_danger_zone",
+]
+
+_HL, _HW = FIELD.half_length, FIELD.half_width
+_SHOOT = ShootParams(max_distance=10.0)
+_SCRAMBLE = ShootParams(max_distance=10.0, min_margin=-0.8)
+
+
+def in_danger_zone(s: PlaySituation, x: float, y: float) -> bool:
+    """(x, y) is in front of the own goal, near the penalty area."""
+    p = s.params
+    return x < -_HL + p.clear_depth and abs(y) < p.clear_half_width
+
+
+# ----------------------------------------------------------------------------------------------
+# with the ball
+# ----------------------------------------------------------------------------------------------
+
+
+class ShootAtGoal(Shoot):
+    """A shot at the goal's free corner (the `Shoot` skill) from within `shoot_distance` (farther
+    the more aggressive the team), scrambling closer than `scramble_distance` (an aim the keeper
+    may just reach is still taken). The plan is made once a cycle."""
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(_SHOOT, name)
+        self._memo: tuple[PlaySituation | None, KickPlan | None] = (None, None)
+
+    def plan(self, s: PlaySituation) -> KickPlan | None:  # type: ignore[override]
+        if self._memo[0] is s:
+            return self._memo[1]
+        plan = None
+        p = s.params
+        reach = p.shoot_distance + (p.aggressive_shoot_distance - p.shoot_distance) * s.team.aggressiveness
+        if s.ball_in_mouth and s.goal_distance <= reach:
+            a = choose_goal_aim(s, _SCRAMBLE if s.goal_distance < p.scramble_distance else self.params)
+            if a is not None:
+                plan = KickPlan("flat", s.team.kick_speed, a[0])
+        self._memo = (s, plan)
+        return plan
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        cmd = super().output(s)
+        return kick_command(s, cmd.kick, cmd.kick_speed) if cmd.kick != "none" else cmd
+
+
+def choose_receiver(s: PlaySituation) -> tuple[int, Point] | None:
+    """The team-mate to pass to, once a cycle (cached in the situation): a field player
+    `pass_min_distance`..`pass_max_distance` away on a clear line, free of opponents, and
+    closer to the opponent goal than the captain by `pass_gain` (more the less ready the team is
+    to pass: none at readiness 0); of those the one nearest to the goal."""
+    memo = s.__dict__.get("_receiver", False)
+    if memo is not False:
+        return memo
+    out = None
+    ready = s.team.pass_readiness
+    if ready > 0.0 and s.ball_in_mouth:
+        p = s.params
+        start = s.mouth
+        gain = p.pass_gain * (1.5 - ready) / 1.0 if ready < 1.0 else 0.5 * p.pass_gain
+        mine = s.goal_distance
+        best = None
+        for m in s.field_mates:
+            d = math.hypot(m.x - start[0], m.y - start[1])
+            if not p.pass_min_distance <= d <= p.pass_max_distance or m.age > 1.0:
+                continue
+            theirs = math.hypot(_HL - m.x, m.y)
+            if theirs > mine - gain:
+                continue
+            if any((ox - m.x) ** 2 + (oy - m.y) ** 2 < (0.9 + r) ** 2 for ox, oy, r in s.opponents):
+                continue  # marked
+            if not s.clear_line(start, (m.x, m.y), end_margin=0.6):
+                continue
+            if best is None or theirs < best[0]:
+                best = (theirs, m.number, (m.x, m.y))
+        if best is not None:
+            out = (best[1], best[2])
+    s.__dict__["_receiver"] = out
+    return out
+
+
+class PassPlan:
+    """The memory a `PlayPass` sequence shares between its stages: to whom, where, kicked."""
+
+    def __init__(self) -> None:
+        self.receiver: int | None = None
+        self.point: Point | None = None
+        self.kicked = False
+
+    def reset(self) -> None:
+        self.receiver, self.point, self.kicked = None, None, False
+
+
+class AnnouncePass(Play):
+    """The captain announces a pass (paper 5.2): it chooses the receiver (`choose_receiver`) and
+    tells the team (``pass <receiver> <x> <y>`` to all) as it gains control; its output turns
+    with the ball towards the receiver. A one-cycle stage (commitment false): the kick follows.
+
+    invocation: ball in the mouth and a receiver."""
+
+    def __init__(self, plan: PassPlan, name: str | None = None) -> None:
+        super().__init__(name)
+        self.plan = plan
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return s.pose_known and s.ball_in_mouth and choose_receiver(s) is not None
+
+    def commitment(self, s: PlaySituation) -> bool:
+        return False
+
+    def gain_control(self, s: PlaySituation) -> None:
+        r = choose_receiver(s)
+        assert r is not None  # inside the domain
+        self.plan.receiver, self.plan.point = r
+        self.plan.kicked = False
+        s.context.outbox.append(("all", pass_message(r[0], r[1][0], r[1][1])))
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        pt = self.plan.point or s.opponent_goal
+        return turn_with_ball_command(s, s.direction_to(*pt))
+
+
+class KickPass(Pass):
+    """The pass itself (the `Pass` skill: turn with the ball, then a flat kick dosed by the
+    distance, or a chip over an obstacle) to the announced point.
+
+    invocation and commitment: ball in the mouth and a pass to the point possible."""
+
+    def __init__(self, plan: PassPlan, name: str | None = None) -> None:
+        super().__init__(target=lambda s: plan.point or s.opponent_goal, params=PassParams(max_distance=8.0), name=name)
+        self.pass_plan = plan
+        self._memo: tuple[PlaySituation | None, KickPlan | None] = (None, None)
+
+    def plan(self, s: PlaySituation) -> KickPlan | None:  # type: ignore[override]
+        if self._memo[0] is s:
+            return self._memo[1]
+        pt = self.pass_plan.point
+        plan = None if pt is None or not s.ball_in_mouth else plan_pass(s, pt, self.params)
+        self._memo = (s, plan)
+        return plan
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        cmd = super().output(s)
+        if cmd.kick != "none":
+            self.pass_plan.kicked = True
+            return kick_command(s, cmd.kick, cmd.kick_speed)
+        return cmd
+
+
+class PlayPass(SequenceArbitrator[PlaySituation, DriveCommand]):
+    """AnnouncePass, then KickPass. When the sequence ends without the kick (the captain lost
+    the ball, or something of higher priority came), it calls the pass off (``pass_off``)."""
+
+    def __init__(self, name: str = "PlayPass") -> None:
+        self.pass_plan = PassPlan()
+        super().__init__([Stage(AnnouncePass(self.pass_plan, "AnnouncePass")), Stage(KickPass(self.pass_plan, "KickPass"))], name)
+
+    def lose_control(self, s: PlaySituation) -> None:
+        super().lose_control(s)
+        if self.pass_plan.receiver is not None and not self.pass_plan.kicked:
+            s.context.outbox.append(("all", PASS_OFF))
+        self.pass_plan.reset()
+
+
+class _KickWithBall(Play):
+    """Turn with the ball to a direction chosen when it gains control (kept while active) and
+    kick once aimed. Subclasses give `wants(s)` and `direction(s)` -> (heading, speed) | None."""
+
+    tolerance = math.radians(10.0)
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(name)
+        self.choice: tuple[float, float] | None = None
+
+    def wants(self, s: PlaySituation) -> bool:
+        raise NotImplementedError
+
+    def direction(self, s: PlaySituation) -> tuple[float, float] | None:
+        raise NotImplementedError
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return s.pose_known and s.ball_in_mouth and self.wants(s) and self._direction(s) is not None
+
+    def commitment(self, s: PlaySituation) -> bool:
+        return s.pose_known and s.ball_in_mouth
+
+    def _direction(self, s: PlaySituation) -> tuple[float, float] | None:
+        key = "_dir_" + self.name
+        if key not in s.__dict__:
+            s.__dict__[key] = self.direction(s)
+        return s.__dict__[key]
+
+    def gain_control(self, s: PlaySituation) -> None:
+        self.choice = self._direction(s)
+
+    def lose_control(self, s: PlaySituation) -> None:
+        self.choice = None
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        heading, speed = self.choice if self.choice is not None else (s.heading, s.params.forward_kick_speed)
+        if abs(wrap(heading - s.heading)) < self.tolerance and abs(s.belief.omega) < 1.2:
+            return kick_command(s, "flat", dosed_kick(s, heading, speed))
+        return turn_with_ball_command(s, heading)
+
+
+class ClearBall(_KickWithBall):
+    """In the own danger zone: play the ball up the field past the opponents, hard."""
+
+    tolerance = math.radians(15.0)
+
+    def wants(self, s: PlaySituation) -> bool:
+        return in_danger_zone(s, *s.mouth)
+
+    def direction(self, s: PlaySituation) -> tuple[float, float] | None:
+        mx, my = s.mouth
+        free = free_direction(s, mx, my, 0.0, s.heading)
+        if free is None:  # up the field, to the side where it is
+            a = math.atan2(math.copysign(_HW - 1.5, my if abs(my) > 0.3 else 1.0) - my, 6.0)
+            return (a, s.params.clear_kick_speed)
+        return (free[0], s.params.clear_kick_speed)
+
+
+class EscapePressure(_KickWithBall):
+    """Pressed by an opponent (or held for `hold_time` with an obstacle ahead): turn with the ball
+    to a free way forward and play it there, dosed to stay on the field. Memory: since when the
+    robot holds the ball (updated in `transition`)."""
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(name)
+        self.held_since: float | None = None
+
+    def transition(self, s: PlaySituation) -> None:
+        if s.ball_in_mouth:
+            if self.held_since is None:
+                self.held_since = s.time
+        else:
+            self.held_since = None
+
+    def wants(self, s: PlaySituation) -> bool:
+        if s.pressed and _opponent_ahead(s, 1.2):
+            return True
+        held = self.held_since is not None and s.time - self.held_since > s.params.hold_time
+        return held and _opponent_ahead(s, s.params.blocked_distance)
+
+    def direction(self, s: PlaySituation) -> tuple[float, float] | None:
+        mx, my = s.mouth
+        aim = s.goal_aim
+        base = math.atan2(aim[1] - my, aim[0] - mx)
+        free = free_direction(s, mx, my, base, s.heading)
+        if free is None:
+            return None
+        return (free[0], min(free[1], s.params.forward_kick_speed))
+
+
+def _opponent_ahead(s: PlaySituation, reach: float) -> bool:
+    """An obstacle within `reach` in front of the robot (in the way of its dribbling)."""
+    b = s.belief
+    c, sn = math.cos(b.phi), math.sin(b.phi)
+    for ox, oy, r in s.obstacles:
+        fx, fy = c * (ox - b.x) + sn * (oy - b.y), -sn * (ox - b.x) + c * (oy - b.y)
+        if 0.0 < fx < reach + r + ROBOT.radius and abs(fy) < r + ROBOT.radius + 0.15:
+            return True
+    return False
+
+
+def dribble_point(s: PlaySituation) -> Point:
+    """Where the captain dribbles: a place in front of the goal to shoot from, then the aim."""
+    p = s.params
+    b = s.belief
+    if b.x < p.dribble_to_x - 0.5:
+        return (p.dribble_to_x, 0.3 * b.y)
+    return s.goal_aim
+
+
+class DribbleTowardsGoal(Dribble):
+    """Dribble (the `Dribble` skill: forward only, gently) towards a place in front of the goal
+    to shoot from (`dribble_point`); a shot interrupts it as soon as one opens (priority)."""
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(dribble_point, name=name)
+
+
+class TurnToGoalWithBall(TurnWithBall):
+    """At the dribble point without a shot: turn with the ball to face the goal aim."""
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(point=lambda s: s.goal_aim, name=name)
+
+
+class KickBallForward(Play):
+    """The last resort with the ball: kick it along the heading, dosed to stay on the field.
+
+    invocation and commitment: ball in the mouth."""
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return s.pose_known and s.ball_in_mouth
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        return kick_command(s, "flat", dosed_kick(s, s.heading, s.params.forward_kick_speed))
+
+
+# ----------------------------------------------------------------------------------------------
+# getting the ball
+# ----------------------------------------------------------------------------------------------
+
+
+class GetBall(ApproachBall):
+    """Go round the ball to behind it and take it facing the goal aim (the `ApproachBall`
+    skill). `applies(s)` narrows the domain (default: always)."""
+
+    def __init__(self, params: ApproachParams, name: str | None = None) -> None:
+        super().__init__(target=lambda s: s.goal_aim, params=params, name=name)
+
+    def applies(self, s: PlaySituation) -> bool:
+        return True
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return s.pose_known and s.ball_known and not s.ball_in_mouth and self.applies(s)
+
+
+class InterceptRollingBall(InterceptBall):
+    """Meet a rolling ball where the robot can reach it in time, facing it (the `InterceptBall`
+    skill); not a ball a team-mate dribbles. `applies(s)` narrows the domain."""
+
+    def __init__(self, params: InterceptParams, name: str | None = None) -> None:
+        super().__init__(params, name)
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.mate_with_ball is None
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return super().invocation(s) and self.applies(s)
+
+    def commitment(self, s: PlaySituation) -> bool:
+        return super().commitment(s) and self.applies(s)
+

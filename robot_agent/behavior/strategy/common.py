@@ -1,0 +1,205 @@
+"""Building blocks shared by the strategy's modules: guarded arbitrators (a role or a referee
+phase as the precondition of a whole subtree), the base of positioning behaviours, standing
+still, and the geometry of legal targets (out of the own goal area, out of a keep-off circle,
+the ball played forward past the opponents).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+
+from robot_agent.behavior.framework import Behavior, OptionConditions, PriorityArbitrator
+from robot_agent.behavior.skills import drive
+from robot_agent.behavior.skills.situation import Point, clip, wrap
+from robot_agent.behavior.strategy.situation import PlaySituation
+from robot_agent.interfaces import DriveCommand
+from shared.geometry import FIELD, ROBOT
+
+__all__ = [
+    "Guarded",
+    "Play",
+    "Position",
+    "StandStill",
+    "dosed_kick",
+    "free_direction",
+    "kick_command",
+    "keep_outside",
+    "legal_target",
+]
+
+_HL, _HW = FIELD.half_length, FIELD.half_width
+
+Play = Behavior[PlaySituation, DriveCommand]
+
+
+class Guarded(PriorityArbitrator[PlaySituation, DriveCommand]):
+    """A highest priority first arbitrator over a subtree that applies only while `guard(s)`
+    holds: a role ("the role subtree's invocation is the role") or a referee phase.
+
+        invoc(s)  = guard(s) and OR_o invoc_o(s)                       (5), guarded
+        commit(s) = guard(s) and (OR_o invoc_o(s) or commit_{i_{t-1}}(s))  (6), guarded
+
+    The guard is asked first, so a subtree that does not apply costs one test. Inside the
+    subtree the selection is eq. (4) unchanged; when the guard becomes false the parent takes
+    control from the subtree at once (a role change is followed in the same cycle)."""
+
+    def __init__(self, guard: Callable[[PlaySituation], bool], options: Iterable[Play], name: str, when: str = "") -> None:
+        super().__init__(options, name)
+        self.guard = guard
+        self.when = when
+
+    def describe(self) -> str:
+        return f"{self.kind}{', when ' + self.when if self.when else ''}"
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return self.guard(s) and super().invocation(s)
+
+    def commitment(self, s: PlaySituation) -> bool:
+        return self.guard(s) and super().commitment(s)
+
+    def commitment_rule(self, conditions: OptionConditions[PlaySituation, DriveCommand]) -> bool:
+        return super().commitment_rule(conditions)
+
+
+class StandStill(Play):
+    """Stand still, dribbler off (the referee stopped the game). Always applicable within its
+    parent's guard."""
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return True
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        return DriveCommand(0.0, 0.0, 0.0, "none", 0.0, False)
+
+
+def legal_target(s: PlaySituation, x: float, y: float, keeper: bool = False) -> Point:
+    """A target on the field (within the margin), for field players out of the own goal area."""
+    m = s.params.motion.field_margin
+    x = clip(x, -_HL - m, _HL + m)
+    y = clip(y, -_HW - m, _HW + m)
+    if not keeper:
+        gax = -_HL + FIELD.goal_area_depth + ROBOT.radius + 0.1
+        gay = FIELD.goal_area_width / 2.0 + ROBOT.radius + 0.1
+        if x < gax and abs(y) < gay:
+            if gax - x < gay - abs(y):
+                x = gax
+            else:
+                y = math.copysign(gay, y if y != 0.0 else 1.0)
+    return (x, y)
+
+
+def keep_outside(x: float, y: float, circle: tuple[float, float, float] | None) -> Point:
+    """A point inside the circle (cx, cy, r) moves to the nearest point of the circle that is
+    on the field (the circle may reach beyond the lines near a corner or a touch line)."""
+    if circle is None:
+        return (x, y)
+    cx, cy, r = circle
+    dx, dy = x - cx, y - cy
+    d = math.hypot(dx, dy)
+    if d >= r:
+        return (x, y)
+    a0 = math.atan2(dy, dx) if d > 1e-6 else math.atan2(-cy, -_HL - cx)
+    step = math.radians(15.0)
+    for k in range(13):  # 0, +15, -15, +30, ... degrees away from the direct way out
+        a = a0 + step * ((k + 1) // 2) * (1 if k % 2 else -1)
+        nx, ny = cx + r * math.cos(a), cy + r * math.sin(a)
+        if FIELD.in_field(nx, ny, 0.2):
+            return (nx, ny)
+    return (cx + r * math.cos(a0), cy + r * math.sin(a0))
+
+
+_FREE_TURNS = tuple(math.radians(a) for a in (0.0, 25.0, -25.0, 50.0, -50.0, 75.0, -75.0))
+
+
+def free_direction(s: PlaySituation, x0: float, y0: float, base: float, prefer: float, length: float = 2.5) -> tuple[float, float] | None:
+    """A direction to play the ball forward from (x0, y0) past the obstacles: `base` turned by
+    up to 75 degrees, not backwards, a clear way for `length` and room on the field; of those
+    the nearest to `prefer`. Returns the direction and a kick speed at which the ball stops on
+    the field, or None."""
+    best = None
+    decel = s.params.rolling_decel
+    for k in _FREE_TURNS:
+        a = base + k
+        c, sn = math.cos(a), math.sin(a)
+        if c < 0.15:
+            continue
+        room = (_HL - x0) / c if c > 1e-6 else math.inf
+        if sn > 1e-6:
+            room = min(room, (_HW - y0) / sn)
+        elif sn < -1e-6:
+            room = min(room, (-_HW - y0) / sn)
+        room -= 0.3
+        if room < length:
+            continue
+        if not s.clear_line((x0, y0), (x0 + c * length, y0 + sn * length)):
+            continue
+        cost = abs(wrap(a - prefer)) + 0.3 * abs(k)
+        if best is None or cost < best[0]:
+            best = (cost, a, math.sqrt(2.0 * decel * max(room - 0.5, 0.0)))
+    return (best[1], best[2]) if best is not None else None
+
+
+def dosed_kick(s: PlaySituation, heading: float, speed: float) -> float:
+    """A kick speed along `heading` from the mouth at most `speed` at which the ball stops on the
+    field (rolling friction); the robot's own motion, which the ball keeps, counted. Towards the
+    opponent goal mouth the ball may run into the goal."""
+    b = s.belief
+    c, sn = math.cos(heading), math.sin(heading)
+    x0, y0 = b.x + ROBOT.mouth_distance * c, b.y + ROBOT.mouth_distance * sn
+    room = (_HL - x0) / c if c > 1e-6 else ((-_HL - x0) / c if c < -1e-6 else math.inf)
+    if c > 1e-6 and abs(y0 + sn * room) < FIELD.goal_width / 2.0:
+        room = math.inf  # into the goal
+    if sn > 1e-6:
+        room = min(room, (_HW - y0) / sn)
+    elif sn < -1e-6:
+        room = min(room, (-_HW - y0) / sn)
+    v = min(speed, math.sqrt(2.0 * s.params.rolling_decel * max(room - 0.8, 0.0)))
+    return max(v - (b.vx * c + b.vy * sn), 0.3)
+
+
+KICK_CREEP = 0.4  # m/s forward while kicking: the ball comes into the kicker's reach
+
+
+def kick_command(s: PlaySituation, kind: str, speed: float) -> DriveCommand:
+    """Kick now: keep moving forward (at least `KICK_CREEP`) so that a ball resting a few cm in
+    front of the kicker plate comes into its reach (the kick is armed for one step and fires only
+    with the ball in the mouth), no turning, dribbler off."""
+    vx, _ = s.vector_to_robot(s.belief.vx, s.belief.vy)
+    return DriveCommand(max(vx, KICK_CREEP), 0.0, 0.0, kind, speed, False)
+
+
+class Position(Play):
+    """Go to a place of the formation and hold it, facing where `place` says; around the
+    obstacles (and the ball, and a set play's keep-off circle). Subclasses give `applies`
+    (the precondition, cheap) and `place` (asked in `output` only).
+
+    invocation and commitment: the pose is known and `applies`."""
+
+    avoid_ball = True
+    keeper = False  # may enter the own goal area
+    search_turn = False  # heading None: keep turning (searching)
+
+    def applies(self, s: PlaySituation) -> bool:
+        return True
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        raise NotImplementedError
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return s.pose_known and self.applies(s)
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        x, y, h = self.place(s)
+        keep = s.keep_off
+        if keep is not None and not (s.own_set_piece and s.taker):
+            x, y = keep_outside(x, y, keep)
+            extra: tuple[tuple[float, float, float], ...] = ((keep[0], keep[1], max(keep[2] - ROBOT.radius - 0.25, 0.1)),)
+        else:
+            extra = ()
+        x, y = legal_target(s, x, y, self.keeper)
+        motion = s.params.keeper_motion if self.keeper else s.params.motion
+        cmd = drive(s, (x, y), h, motion, avoid_ball=self.avoid_ball, extra_obstacles=extra)
+        if h is None and self.search_turn:
+            cmd = DriveCommand(cmd.vx, cmd.vy, s.params.search_omega, cmd.kick, cmd.kick_speed, cmd.dribbler)
+        return cmd

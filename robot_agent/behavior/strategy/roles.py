@@ -1,0 +1,398 @@
+"""Normal play: the role subtrees (paper 5.2: "every robot is assigned with a role that specifies
+its behavior"), the captain's subtree and the receiver of a pass.
+
+Each role subtree is a `Guarded` priority arbitrator whose guard is the role the coach assigned
+(`GameContext.role`), so a role change is followed in the cycle it arrives. The positions are
+those of `formation`; the ball play that of `ball_play`; the 5.3 behaviours those of
+`perception`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from robot_agent.behavior.skills import ApproachParams, InterceptParams, mark_point
+from robot_agent.behavior.skills.defence import MarkParams
+from robot_agent.behavior.skills.situation import Point, clip
+from robot_agent.behavior.strategy.attack import (
+    ApproachMemory,
+    ClearOnContact,
+    CrossFromGoalLine,
+    KickPastOpponent,
+    ShootNow,
+    ShootOnContact,
+    TakeBallToGoal,
+)
+from robot_agent.behavior.strategy.ball_play import (
+    ClearBall,
+    DribbleTowardsGoal,
+    EscapePressure,
+    GetBall,
+    InterceptRollingBall,
+    KickBallForward,
+    PlayPass,
+    ShootAtGoal,
+    TurnToGoalWithBall,
+)
+from robot_agent.behavior.strategy.common import Guarded, Play, Position, keep_outside
+from robot_agent.behavior.strategy.formation import block_place, keeper_place, offer_place, support_place
+from robot_agent.behavior.strategy.perception import FaceBallForStereo, ScanForBall, SpreadOut
+from robot_agent.behavior.strategy.situation import PlaySituation
+from robot_agent.behavior.strategy.params import StrategyParams
+from shared.geometry import FIELD
+
+__all__ = ["make_normal_play"]
+
+_HL, _HW = FIELD.half_length, FIELD.half_width
+DEFENDER_ROLES = ("defender_left", "defender_right", "defender")
+
+
+# ----------------------------------------------------------------------------------------------
+# the goalkeeper
+# ----------------------------------------------------------------------------------------------
+
+
+class KeepGoal(Position):
+    """On the arc in front of the own goal, on the way to the ball, facing it."""
+
+    keeper = True
+    avoid_ball = False
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.ball_known
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        bx, by = s.ball
+        x, y = keeper_place(s, bx, by)
+        return (x, y, s.face(bx, by))
+
+
+class SaveShot(Position):
+    """A ball rolling towards the own goal: to where it crosses the keeper's line, facing it.
+    invocation: the ball rolls towards the goal mouth and crosses the line within 3 s."""
+
+    keeper = True
+    avoid_ball = False
+
+    def _crossing(self, s: PlaySituation) -> float | None:
+        if not s.ball_known:
+            return None
+        ball = s.belief.ball
+        if ball.vx > -0.3:
+            return None
+        line_x = -_HL + s.params.keeper_radius
+        t = (line_x - ball.x) / ball.vx
+        if not 0.0 <= t <= 3.0:
+            return None
+        y = ball.y + ball.vy * t
+        return y if abs(y) < FIELD.goal_width / 2.0 + 0.5 else None
+
+    def applies(self, s: PlaySituation) -> bool:
+        return self._crossing(s) is not None
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        y = self._crossing(s)
+        bx, by = s.ball
+        half = FIELD.goal_width / 2.0
+        return (-_HL + s.params.keeper_radius, clip(y if y is not None else 0.0, -half, half), s.face(bx, by))
+
+
+class KeeperClearsBall(GetBall):
+    """A slow ball close to the keeper, on the field side of it, in front of the goal: get it
+    (then the keeper's `ClearBall` plays it away)."""
+
+    def applies(self, s: PlaySituation) -> bool:
+        bx, by = s.ball
+        return (s.ball_distance < s.params.keeper_clear_distance and s.ball_speed < 1.0
+                and -_HL + 0.2 < bx < -_HL + FIELD.penalty_area_depth and bx > s.belief.x + 0.1)
+
+
+def make_goalkeeper(p: StrategyParams) -> Play:
+    approach = ApproachParams(motion=p.keeper_motion, dribbler_distance=1.5)
+    return Guarded(lambda s: s.role == "goalkeeper", [
+        ClearBall("KeeperClearBall"),
+        KickBallForward("KeeperKicksAway"),
+        SaveShot("SaveShot"),
+        KeeperClearsBall(approach, "KeeperGetsBall"),
+        FaceBallForStereo("FaceBallForStereo"),
+        KeepGoal("KeepGoal"),
+        ScanForBall("ScanForBall"),
+    ], "Goalkeeper", when="role goalkeeper")
+
+
+# ----------------------------------------------------------------------------------------------
+# the captain and the receiver
+# ----------------------------------------------------------------------------------------------
+
+
+def make_captain() -> Play:
+    """A field player with the ball in its mouth, whatever its role."""
+    return Guarded(lambda s: s.role != "goalkeeper" and s.ball_in_mouth, [
+        ClearBall("ClearBall"),
+        ShootNow("ShootNow"),
+        ShootAtGoal("ShootAtGoal"),
+        PlayPass("PlayPass"),
+        EscapePressure("EscapePressure"),
+        DribbleTowardsGoal("DribbleTowardsGoal"),
+        TurnToGoalWithBall("TurnToGoalWithBall"),
+        KickBallForward("KickBallForward"),
+    ], "Captain", when="ball in the mouth")
+
+
+class InterceptPass(InterceptRollingBall):
+    """The receiver of an announced pass meets the rolling ball (facing it)."""
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.pass_to_me is not None and s.mate_with_ball is None and s.ball_rolling_to_me
+
+
+class WaitForPass(Position):
+    """The receiver of an announced pass stops at the announced point and turns to the ball."""
+
+    avoid_ball = False
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.pass_to_me is not None and s.ball_known and s.ball_distance > s.params.receive_distance
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        a = s.pass_to_me
+        assert a is not None
+        bx, by = s.ball
+        return (a.x, a.y, s.face(bx, by))
+
+
+def make_receiver(p: StrategyParams) -> Play:
+    intercept = InterceptParams(motion=p.motion, min_ball_speed=0.4, keep_ball_speed=0.2)
+    return Guarded(lambda s: s.role != "goalkeeper" and s.pass_to_me is not None and not s.ball_in_mouth, [
+        InterceptPass(intercept, "InterceptPass"),
+        WaitForPass("WaitForPass"),
+    ], "ReceivePass", when="a pass announced to it")
+
+
+class KeepOffPassLine(Position):
+    """A pass to another team-mate is announced and this robot stands near its line: step off
+    it, sideways (the others keep away from the ball, 5.2)."""
+
+    def _line(self, s: PlaySituation) -> tuple[float, float, float] | None:
+        a = s.pass_to_other
+        if a is None or not s.ball_known:
+            return None
+        bx, by = s.ball
+        dx, dy = a.x - bx, a.y - by
+        ln = math.hypot(dx, dy)
+        if ln < 0.5:
+            return None
+        ux, uy = dx / ln, dy / ln
+        rx, ry = s.belief.x - bx, s.belief.y - by
+        along = rx * ux + ry * uy
+        if along < -0.5 or along > ln + 0.5:
+            return None
+        across = -rx * uy + ry * ux
+        return (ux, uy, across)
+
+    def applies(self, s: PlaySituation) -> bool:
+        line = self._line(s)
+        return line is not None and abs(line[2]) < s.params.keep_off_pass_line
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        line = self._line(s)
+        assert line is not None
+        ux, uy, across = line
+        side = 1.0 if across >= 0.0 else -1.0
+        k = (s.params.keep_off_pass_line + 0.3 - abs(across)) * side
+        bx, by = s.ball
+        return (s.belief.x - uy * k, s.belief.y + ux * k, s.face(bx, by))
+
+
+# ----------------------------------------------------------------------------------------------
+# the attacker
+# ----------------------------------------------------------------------------------------------
+
+
+class OfferForPass(Position):
+    """A team-mate has the ball: offer a pass ahead of it and across (`offer_place`), facing the
+    ball; do not take the ball from the captain."""
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.mate_with_ball is not None and s.ball_known
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        m = s.mate_with_ball
+        assert m is not None
+        bx, by = s.ball
+        x, y = offer_place(s, bx, by)
+        return (x, y, s.face(bx, by))
+
+
+def make_go_for_ball(name: str, guard, when: str) -> Play:
+    """The ways of going for the ball (`attack`), sharing one approach memory."""
+    memory = ApproachMemory()
+    return Guarded(guard, [
+        ShootOnContact(memory, "ShootOnContact"),
+        CrossFromGoalLine(memory, "CrossFromGoalLine"),
+        KickPastOpponent(memory, "KickPastOpponent"),
+        TakeBallToGoal(memory, "TakeBallToGoal"),
+    ], name, when=when)
+
+
+def make_attacker(p: StrategyParams) -> Play:
+    return Guarded(lambda s: s.role == "attacker", [
+        OfferForPass("OfferForPass"),
+        make_go_for_ball("GoForBall", lambda s: True, ""),
+        SpreadOut("SpreadOut"),
+    ], "Attacker", when="role attacker")
+
+
+# ----------------------------------------------------------------------------------------------
+# the supporter
+# ----------------------------------------------------------------------------------------------
+
+
+class PressBall(GetBall):
+    """An aggressive team (aggressiveness >= `press_threshold`) attacks an opponent's ball with a
+    second player: the supporter, if it is the second nearest to the ball; at the threshold in
+    the own half only, the farther up the field the more aggressive."""
+
+    def applies(self, s: PlaySituation) -> bool:
+        if s.team.aggressiveness < s.params.press_threshold or s.mate_with_ball is not None:
+            return False
+        bx, by = s.ball
+        if not s.opponent_at_ball:
+            return False
+        # in the own half at the press threshold, anywhere at full aggressiveness
+        if bx > (s.team.aggressiveness - s.params.press_threshold) / (1.0 - s.params.press_threshold) * _HL:
+            return False
+        mine = s.ball_distance
+        nearer = sum(1 for m in s.field_mates if math.hypot(m.x - bx, m.y - by) < mine)
+        return nearer <= 1 and mine < 4.0
+
+
+class WaitForRebound(Position):
+    """With the ball in the opponent half: wait in front of the goal on the far side for
+    rebounds and passes, off the line of a shot (`support_place`)."""
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.ball_known and s.ball[0] > 0.0
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        x, y = support_place(s)
+        bx, by = s.ball
+        return (x, y, s.face(bx, by))
+
+
+class Support(Position):
+    """Offer itself ahead of and across from the ball (`support_place`), facing it."""
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.ball_known
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        x, y = support_place(s)
+        bx, by = s.ball
+        return (x, y, s.face(bx, by))
+
+
+def _first_at_ball(s: PlaySituation) -> bool:
+    """A field player first at a rolling ball, or that the ball rolls to, plays it."""
+    return s.ball_known and s.ball_speed >= 0.8 and s.mate_with_ball is None and (s.first_at_ball or s.ball_rolling_to_me)
+
+
+def make_supporter(p: StrategyParams) -> Play:
+    approach = ApproachParams(motion=p.motion)
+    return Guarded(lambda s: s.role == "supporter", [
+        KeepOffPassLine("KeepOffPassLine"),
+        make_go_for_ball("PlayBallFirst", _first_at_ball, "first at the ball"),
+        PressBall(approach, "PressBall"),
+        OfferForPass("OfferForPass"),
+        WaitForRebound("WaitForRebound"),
+        Support("Support"),
+        SpreadOut("SpreadOut"),
+    ], "Supporter", when="role supporter")
+
+
+# ----------------------------------------------------------------------------------------------
+# the defenders
+# ----------------------------------------------------------------------------------------------
+
+
+class BlockShotLine(Position):
+    """On the line ball -> own goal (`block_place`), offset to the own side, facing the ball;
+    out of the way of the team-mate nearest to the ball."""
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.ball_known
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        bx, by = s.ball
+        x, y = block_place(s, bx, by, s.side)
+        if not s.nearest_to_ball:
+            x, y = keep_outside(x, y, (bx, by, 0.6 * s.params.support_distance))
+        return (x, y, s.face(bx, by))
+
+
+class MarkOpponent(Position):
+    """The defender away from the ball's side marks the opponent nearest to the own goal in the
+    own half (goal side of it, the `Mark` skill's point), facing the ball. Memory: the side of
+    the field the ball is on, with hysteresis (updated in `transition`)."""
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(name)
+        self.ball_side = 1.0
+        self.params = MarkParams()
+
+    def transition(self, s: PlaySituation) -> None:
+        if s.ball_known and s.ball[1] * self.ball_side < -0.5:
+            self.ball_side = -self.ball_side
+
+    def _opponent(self, s: PlaySituation) -> Point | None:
+        key = "_mark_opponent"
+        if key in s.__dict__:
+            return s.__dict__[key]
+        gx, gy = -_HL, 0.0
+        best = None
+        line = max(s.team.defensive_line + 2.0, 0.0)
+        if s.ball_known:
+            bx, by = s.ball
+            for ox, oy, _ in s.opponents:
+                if ox > line or (ox - bx) ** 2 + (oy - by) ** 2 < 1.44:
+                    continue
+                d = math.hypot(ox - gx, oy - gy)
+                if best is None or d < best[0]:
+                    best = (d, (ox, oy))
+        out = None if best is None else best[1]
+        s.__dict__[key] = out
+        return out
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.ball_known and s.side != 0.0 and s.side != self.ball_side and self._opponent(s) is not None
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        opp = self._opponent(s)
+        assert opp is not None
+        x, y = mark_point(opp, self.params)
+        bx, by = s.ball
+        return (x, y, s.face(bx, by))
+
+
+def make_defender(p: StrategyParams) -> Play:
+    memory = ApproachMemory()
+    return Guarded(lambda s: s.role in DEFENDER_ROLES, [
+        KeepOffPassLine("KeepOffPassLine"),
+        ClearOnContact(memory, "ClearDanger"),
+        make_go_for_ball("PlayBallFirst", _first_at_ball, "first at the ball"),
+        MarkOpponent("MarkOpponent"),
+        BlockShotLine("BlockShotLine"),
+        SpreadOut("SpreadOut"),
+    ], "Defender", when="role defender, defender_left or defender_right")
+
+
+def make_normal_play(p: StrategyParams) -> Play:
+    """The game runs: the goalkeeper, the captain, the receiver of a pass, then the roles."""
+    return Guarded(lambda s: s.phase == "running", [
+        make_goalkeeper(p),
+        make_captain(),
+        make_receiver(p),
+        make_attacker(p),
+        make_supporter(p),
+        make_defender(p),
+    ], "NormalPlay", when="the game runs")

@@ -1,0 +1,474 @@
+"""Set plays for both sides (paper 2.2: the MSL referee; `robot_agent.referee_state`): kick-off,
+free kick, goal kick, corner, kick-in (THROWIN), penalty, drop ball; and the referee's stops
+(stand still, park, game over).
+
+Own set plays: the *taker* (`PlaySituation.taker`: the attacker) stands behind the ball facing
+where it will play it (``PrepareSetPiece``); after START it takes the ball and plays it
+(``TakeSetPiece``: get the ball, then shoot, pass or play it into space, the target chosen once)
+and must not touch it again before someone else has (``WaitAfterSetPiece``); the ball must be
+played within the set piece time (MSL: 7 s), so after `release_time` the taker kicks it the way
+it faces (``ReleaseBall``). A penalty is a finish-plan decision (``PenaltyKick``, a
+`FinishPlanArbitrator` over ``ShootLeftCorner`` and ``ShootRightCorner``): once a corner is chosen
+it stays, even if the keeper moves. The others take positions out of the taker's way
+(``SupportSetPlay``, ``KickoffPosition``, ``PenaltyPosition``).
+
+Opponent set plays: everyone keeps the distance the rules ask (`PlaySituation.keep_off`: 2 m plus
+a margin, 3 m at a penalty, out of the centre circle and in the own half at a kick-off)
+(``KeepDistance``, ``KickoffDefence``), the goalkeeper keeps the goal (on the line at a penalty),
+and the watcher (5.3, `perception.WatchSetPlay`) sees the ball and tells the team when the set
+play has been taken.
+
+Drop ball: both teams keep 1 m (the simulator's referee wants 0.8 m) until START; then the game
+simply runs (``DropBallContest`` for the team's nearest, ``DropBallPosition`` for the others).
+"""
+
+from __future__ import annotations
+
+import math
+
+from robot_agent.behavior.framework import FinishPlanArbitrator
+from robot_agent.behavior.skills import ApproachBall, ApproachParams, drive, turn_with_ball_command
+from robot_agent.behavior.skills.kicks import aim_heading_ok
+from robot_agent.behavior.skills.situation import Point, clip, wrap
+from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, dosed_kick, kick_command
+from robot_agent.behavior.strategy.formation import block_place, keeper_place, support_place
+from robot_agent.behavior.strategy.params import StrategyParams
+from robot_agent.behavior.strategy.perception import WatchSetPlay
+from robot_agent.behavior.strategy.situation import PlaySituation
+from robot_agent.interfaces import DriveCommand
+from shared.geometry import FIELD
+
+__all__ = ["make_drop_ball", "make_game_over", "make_opponent_set_play", "make_own_set_play", "make_stopped", "set_piece_target"]
+
+_HL, _HW = FIELD.half_length, FIELD.half_width
+
+
+# ----------------------------------------------------------------------------------------------
+# the referee's stops
+# ----------------------------------------------------------------------------------------------
+
+
+class Park(Play):
+    """PARK: drive off the field to a spot beside the own half's touch line (one a robot), and
+    stand there. invocation: the last referee command was PARK."""
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return s.pose_known and s.last_command == "PARK"
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        n = s.context.number
+        spot = (-1.0 - 1.2 * (n - 1), -_HW - 0.6)
+        if s.distance_to(*spot) < 0.1:
+            return DriveCommand(0.0, 0.0, 0.0, "none", 0.0, False)
+        cmd = drive(s, spot, math.pi / 2.0, s.params.motion, speed_limit=1.0)
+        return DriveCommand(cmd.vx, cmd.vy, cmd.omega, "none", 0.0, False)
+
+
+def make_stopped() -> Play:
+    return Guarded(lambda s: s.phase == "stopped", [Park("Park"), StandStill("StandStill")], "Stopped", when="the referee stopped the game")
+
+
+def make_game_over() -> Play:
+    return Guarded(lambda s: s.phase == "ended", [StandStill("StandStillAfterGame")], "GameOver", when="the game ended")
+
+
+# ----------------------------------------------------------------------------------------------
+# own set plays
+# ----------------------------------------------------------------------------------------------
+
+
+def set_piece_target(s: PlaySituation) -> Point:
+    """Where the taker plays the ball, the first with a free way: the goal from close (a
+    penalty always), a team-mate 1.5-6 m away (ahead preferred), open space forward; else the
+    goal."""
+    bx, by = s.set_piece_ball
+    aim = s.goal_aim
+    if s.set_piece == "penalty":
+        return aim
+    p = s.params
+    if s.set_piece != "kickoff" and math.hypot(_HL - bx, by) < p.set_piece_shot_distance and s.clear_line((bx, by), aim):
+        return aim
+    mates = []
+    for m in s.field_mates:
+        d = math.hypot(m.x - bx, m.y - by)
+        if 1.5 <= d <= p.set_piece_pass_max:
+            mates.append((m.x - bx - 0.5 * d, m.x, m.y))
+    for _, mx, my in sorted(mates, reverse=True):
+        if s.clear_line((bx, by), (mx, my), end_margin=0.6):
+            return (mx, my)
+    forward = math.atan2(-by, _HL - bx)
+    for k in (0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5):
+        a = forward + k
+        tx = clip(bx + 4.0 * math.cos(a), -_HL + 0.5, _HL - 0.5)
+        ty = clip(by + 4.0 * math.sin(a), -_HW + 0.5, _HW - 0.5)
+        if math.hypot(tx - bx, ty - by) > 2.0 and s.clear_line((bx, by), (tx, ty)):
+            return (tx, ty)
+    return s.opponent_goal
+
+
+class SetPieceMemory:
+    """What the own set play remembers: the target chosen, and the set piece (its START time)
+    in which this robot has played the ball."""
+
+    def __init__(self) -> None:
+        self.target: Point | None = None
+        self.target_for: float | None = None  # START time of the set piece the target is for
+        self.played_at: float | None = None
+
+    def choose_target(self, s: PlaySituation) -> None:
+        """Choose the target once a set piece."""
+        ref = s.context.referee
+        start = None if ref is None else ref.set_piece_start_time
+        if self.target is None or self.target_for != start:
+            self.target = set_piece_target(s)
+            self.target_for = start
+
+    def played(self, s: PlaySituation) -> bool:
+        ref = s.context.referee
+        return ref is not None and self.played_at is not None and self.played_at == ref.set_piece_start_time
+
+    def note_played(self, s: PlaySituation) -> None:
+        ref = s.context.referee
+        self.played_at = None if ref is None else ref.set_piece_start_time
+
+
+class PrepareSetPiece(Position):
+    """The taker before START: behind the ball, `taker_distance` from it, facing the target."""
+
+    keeper = True  # a goal kick is taken from inside the goal area
+    avoid_ball = True
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.referee_phase == "pre_set_piece" and s.taker
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        bx, by = s.set_piece_ball
+        tx, ty = set_piece_target(s)
+        gx, gy = tx - bx, ty - by
+        gn = math.hypot(gx, gy) or 1.0
+        d = s.params.taker_distance
+        return (bx - gx / gn * d, by - gy / gn * d, math.atan2(gy, gx))
+
+
+class GetSetPieceBall(ApproachBall):
+    """After START: take the ball into the mouth facing the chosen target (`ApproachBall`)."""
+
+    def __init__(self, memory: SetPieceMemory, params: ApproachParams, name: str | None = None) -> None:
+        super().__init__(target=lambda s: memory.target or s.opponent_goal, params=params, name=name)
+        self.memory = memory
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return super().invocation(s) and not self.memory.played(s)
+
+
+class PlaySetPiece(Play):
+    """With the ball after START: turn with it to the target and kick, a shot at full speed, a
+    pass arriving at ~1.5 m/s, a ball into space stopping soon after (dosed)."""
+
+    def __init__(self, memory: SetPieceMemory, name: str | None = None) -> None:
+        super().__init__(name)
+        self.memory = memory
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return s.pose_known and s.ball_in_mouth
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        tx, ty = self.memory.target or s.opponent_goal
+        heading = s.direction_to(tx, ty)
+        if abs(wrap(heading - s.heading)) < math.radians(7.0) and abs(s.belief.omega) < 1.0:
+            self.memory.note_played(s)
+            if tx >= _HL - 1e-6:
+                return kick_command(s, "flat", s.team.kick_speed)
+            d = s.distance_to(tx, ty)
+            to_mate = any(math.hypot(m.x - tx, m.y - ty) < 0.3 for m in s.mates)
+            arrive = 1.5 if to_mate else 0.5
+            speed = clip(math.sqrt(arrive**2 + 2.0 * s.params.rolling_decel * d), 1.5, 5.0)
+            return kick_command(s, "flat", speed)
+        return turn_with_ball_command(s, heading)
+
+
+class ReleaseBall(Play):
+    """The set piece time runs out (`release_time` after START; MSL: 7 s): with the ball, kick
+    it the way the robot faces; without, drive into the ball with the kicker armed."""
+
+    def __init__(self, memory: SetPieceMemory, name: str | None = None) -> None:
+        super().__init__(name)
+        self.memory = memory
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return (s.pose_known and s.referee_phase == "set_piece" and s.set_piece_elapsed > s.params.release_time
+                and not self.memory.played(s) and s.ball_known)
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        if s.ball_in_mouth:
+            self.memory.note_played(s)
+            return kick_command(s, "flat", dosed_kick(s, s.heading, 3.0))
+        bx, by = s.ball
+        cmd = drive(s, (bx, by), s.face(bx, by), s.params.motion, speed_limit=1.0, avoid=False)
+        return DriveCommand(cmd.vx, cmd.vy, cmd.omega, "flat", 3.0, False)
+
+
+class TakeSetPiece(FinishPlanArbitrator[PlaySituation, DriveCommand]):
+    """The taker after START (finish plan: once it has the ball it plays it, even if the way
+    it came no longer looks best): GetSetPieceBall, then PlaySetPiece. The target is chosen as
+    it gains control and kept for the set piece."""
+
+    def __init__(self, memory: SetPieceMemory, params: ApproachParams, name: str = "TakeSetPiece") -> None:
+        self.memory = memory
+        super().__init__([PlaySetPiece(memory, "PlaySetPiece"), GetSetPieceBall(memory, params, "GetSetPieceBall")], name)
+
+    def gain_control(self, s: PlaySituation) -> None:
+        self.memory.choose_target(s)
+        super().gain_control(s)
+
+
+class WaitAfterSetPiece(Play):
+    """The taker has played the ball: it must not touch it again before another robot has
+    (double touch); it stands, facing the ball, until the game runs."""
+
+    def __init__(self, memory: SetPieceMemory, name: str | None = None) -> None:
+        super().__init__(name)
+        self.memory = memory
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return s.pose_known and self.memory.played(s) and not s.ball_in_mouth
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        bx, by = s.ball
+        cmd = drive(s, s.position, s.face(bx, by), s.params.motion, avoid=False)
+        return DriveCommand(cmd.vx, cmd.vy, cmd.omega, "none", 0.0, False)
+
+
+class ShootCorner(Play):
+    """A penalty shot at one corner (`side` +1 left, -1 right): get the ball facing the corner,
+    then kick at full speed once aimed. invocation: the own penalty is being taken by this
+    robot, not yet kicked, and the keeper is not on that side; commitment: not yet kicked (the
+    choice of the corner stays, eq. (7))."""
+
+    def __init__(self, side: float, params: ApproachParams, name: str | None = None) -> None:
+        super().__init__(name)
+        self.side = side
+        self.aim = (_HL, side * 0.7)
+        self.approach = ApproachBall(target=self.aim, params=params, name=f"{self.name}.approach")
+        self.kicked_at: float | None = None
+
+    def _taking(self, s: PlaySituation) -> bool:
+        ref = s.context.referee
+        start = ref.set_piece_start_time if ref is not None else None
+        return (s.pose_known and s.ball_known and s.referee_phase == "set_piece" and s.set_piece == "penalty"
+                and s.own_set_piece and s.taker and not (self.kicked_at is not None and self.kicked_at == start))
+
+    def _keeper_y(self, s: PlaySituation) -> float:
+        for ox, oy, _ in s.opponents:
+            if ox > _HL - 1.5 and abs(oy) < FIELD.goal_width / 2.0 + 0.8:
+                return oy
+        return 0.0
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return self._taking(s) and self._keeper_y(s) * self.side <= 0.2
+
+    def commitment(self, s: PlaySituation) -> bool:
+        return self._taking(s)
+
+    def transition(self, s: PlaySituation) -> None:
+        self.approach.transition(s)
+
+    def gain_control(self, s: PlaySituation) -> None:
+        self.approach.gain_control(s)
+
+    def lose_control(self, s: PlaySituation) -> None:
+        self.approach.lose_control(s)
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        if s.ball_in_mouth:
+            if aim_heading_ok(s, self.aim, 0.15, math.radians(5.0)):
+                ref = s.context.referee
+                self.kicked_at = ref.set_piece_start_time if ref is not None else None
+                return kick_command(s, "flat", s.team.kick_speed)
+            return turn_with_ball_command(s, s.direction_to(*self.aim))
+        return self.approach.output(s)
+
+
+class KickoffPosition(Position):
+    """Own kick-off, not the taker: in the own half, the supporter ready for the pass."""
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.set_piece == "kickoff"
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        home = {"attacker": (-0.6, 2.5), "supporter": (-0.8, -2.8), "defender_left": (-4.0, 2.0),
+                "defender_right": (-4.0, -2.0), "defender": (-4.5, 0.0)}
+        x, y = home.get(s.role, home["defender"])
+        if s.role == "supporter" and s.context.number % 2 == 0:
+            y = -y
+        return (min(x, -0.5), y, s.face(0.0, 0.0))
+
+
+class PenaltyPosition(Position):
+    """Own penalty, not the taker: behind the ball, out of the penalty area."""
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.set_piece == "penalty"
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        bx, by = s.set_piece_ball
+        k = s.context.number
+        return (min(bx - 3.5, _HL - FIELD.penalty_area_depth - 1.5), clip(-3.0 + 1.5 * (k % 5), -_HW + 1.0, _HW - 1.0), s.face(bx, by))
+
+
+class SupportSetPlay(Position):
+    """Own set play, not the taker: the supporter (and an attacker that does not take it) offer
+    themselves for the pass, the defenders block as in play; at least 1.5 m from the ball,
+    out of the taker's way."""
+
+    def applies(self, s: PlaySituation) -> bool:
+        return True
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        bx, by = s.set_piece_ball
+        if s.role in ("supporter", "attacker"):
+            x, y = support_place(s) if s.ball_known else (bx + 2.0, by)
+        else:
+            x, y = block_place(s, bx, by, s.side)
+        if math.hypot(x - bx, y - by) < 2.0:
+            dx, dy = x - bx, y - by
+            dn = math.hypot(dx, dy) or 1.0
+            x, y = bx + dx / dn * 2.0, by + dy / dn * 2.0
+        return (x, y, s.face(bx, by))
+
+
+class KeepGoalAtSetPlay(Position):
+    """The goalkeeper at a set play: on the arc on the way to the ball; at an opponent penalty
+    on the goal line."""
+
+    keeper = True
+    avoid_ball = False
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        bx, by = s.set_piece_ball
+        if s.set_piece == "penalty" and not s.own_set_piece:
+            return (-_HL + 0.25, 0.0, s.face(bx, by))
+        x, y = keeper_place(s, bx, by)
+        return (x, y, s.face(bx, by))
+
+
+def make_own_set_play(p: StrategyParams) -> Play:
+    approach = ApproachParams(motion=p.motion, contact_speed=0.6)
+    memory = SetPieceMemory()
+    penalty = Guarded(lambda s: s.set_piece == "penalty" and s.referee_phase == "set_piece" and s.taker, [
+        FinishPlanArbitrator([ShootCorner(1.0, approach, "ShootLeftCorner"), ShootCorner(-1.0, approach, "ShootRightCorner")], "PenaltyKick"),
+    ], "OwnPenalty", when="the own penalty is taken by this robot")
+
+    def taker_after_start(s: PlaySituation) -> bool:
+        return s.referee_phase == "set_piece" and s.taker and s.set_piece != "penalty"
+
+    taker = Guarded(taker_after_start, [
+        WaitAfterSetPiece(memory, "WaitAfterSetPiece"),
+        ReleaseBall(memory, "ReleaseBall"),
+        TakeSetPiece(memory, approach),
+    ], "TakeOwnSetPiece", when="this robot takes the own set piece")
+    keeper = Guarded(lambda s: s.role == "goalkeeper", [KeepGoalAtSetPlay("KeepGoalAtOwnSetPlay")], "KeeperAtOwnSetPlay", when="role goalkeeper")
+    others = Guarded(lambda s: not s.taker and s.role != "goalkeeper", [
+        KickoffPosition("KickoffPosition"),
+        PenaltyPosition("PenaltyPosition"),
+        SupportSetPlay("SupportSetPlay"),
+    ], "OthersAtOwnSetPlay", when="not the taker")
+    return Guarded(lambda s: s.referee_phase in ("pre_set_piece", "set_piece") and s.own_set_piece and s.set_piece != "dropball", [
+        penalty,
+        PrepareSetPiece("PrepareSetPiece"),
+        taker,
+        keeper,
+        others,
+    ], "OwnSetPlay", when="an own set play")
+
+
+# ----------------------------------------------------------------------------------------------
+# opponent set plays
+# ----------------------------------------------------------------------------------------------
+
+
+class KickoffDefence(Position):
+    """Opponent kick-off: in the own half, out of the centre circle, in the way to the goal."""
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.set_piece == "kickoff"
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        r = FIELD.centre_circle_radius + s.params.distance_margin + 0.2
+        home = {"attacker": (-r, 0.0), "supporter": (-1.2, 3.0), "defender_left": (-4.0, 2.0),
+                "defender_right": (-4.0, -2.0), "defender": (-4.5, 0.0)}
+        x, y = home.get(s.role, home["defender"])
+        if s.role == "supporter" and s.context.number % 2 == 0:
+            y = -y
+        return (min(x, -0.5), y, s.face(0.0, 0.0))
+
+
+class KeepDistance(Position):
+    """Opponent set play: the positions of play (defenders block the way to the goal, the
+    supporter covers, the attacker stands in the way to the goal), out of the keep-off circle."""
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        bx, by = s.set_piece_ball
+        keep = s.keep_off
+        r = keep[2] + 0.1 if keep is not None else 2.5
+        if s.role in ("defender_left", "defender_right", "defender"):
+            x, y = block_place(s, bx, by, s.side)
+        else:
+            gx, gy = -_HL - bx, -by
+            gn = math.hypot(gx, gy) or 1.0
+            off = 0.0 if s.role == "attacker" else (1.0 if s.context.number % 2 else -1.0) * 1.2
+            x, y = bx + (gx * r - gy * off) / gn, by + (gy * r + gx * off) / gn
+        return (x, y, s.face(bx, by))
+
+
+def make_opponent_set_play(p: StrategyParams) -> Play:
+    keeper = Guarded(lambda s: s.role == "goalkeeper", [KeepGoalAtSetPlay("KeepGoalAtOpponentSetPlay")], "KeeperAtOpponentSetPlay", when="role goalkeeper")
+    return Guarded(lambda s: s.referee_phase in ("pre_set_piece", "set_piece") and not s.own_set_piece
+                   and s.set_piece not in (None, "dropball") and s.phase != "running", [
+        keeper,
+        WatchSetPlay("WatchSetPlay"),
+        KickoffDefence("KickoffDefence"),
+        KeepDistance("KeepDistance"),
+    ], "OpponentSetPlay", when="an opponent set play")
+
+
+# ----------------------------------------------------------------------------------------------
+# drop ball
+# ----------------------------------------------------------------------------------------------
+
+
+class DropBallContest(Position):
+    """Drop ball, the team's nearest field player: behind the ball on the way from the own
+    goal, just outside the distance, facing the opponent goal; ready to take it at START."""
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.role != "goalkeeper" and (s.role == "attacker" or s.nearest_to_ball)
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        bx, by = s.set_piece_ball
+        keep = s.keep_off
+        r = keep[2] + 0.05 if keep is not None else 1.5
+        gx, gy = _HL - bx, -by
+        gn = math.hypot(gx, gy) or 1.0
+        return (bx - gx / gn * r, by - gy / gn * r, math.atan2(gy, gx))
+
+
+class DropBallPosition(Position):
+    """Drop ball, the others: the positions of play, out of the 1 m circle."""
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        bx, by = s.set_piece_ball
+        if s.role in ("defender_left", "defender_right", "defender"):
+            x, y = block_place(s, bx, by, s.side)
+        else:
+            x, y = support_place(s) if s.ball_known else (bx - 2.0, by)
+        return (x, y, s.face(bx, by))
+
+
+def make_drop_ball(p: StrategyParams) -> Play:
+    keeper = Guarded(lambda s: s.role == "goalkeeper", [KeepGoalAtSetPlay("KeepGoalAtDropBall")], "KeeperAtDropBall", when="role goalkeeper")
+    return Guarded(lambda s: s.referee_phase == "pre_set_piece" and s.set_piece == "dropball", [
+        keeper,
+        DropBallContest("DropBallContest"),
+        DropBallPosition("DropBallPosition"),
+    ], "DropBall", when="a drop ball is prepared")

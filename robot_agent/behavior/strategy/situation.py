@@ -1,0 +1,365 @@
+"""`PlaySituation`: the skills' `Situation` with the facts of a whole game that the strategy's
+conditions ask for, each computed at most once a cycle (``functools.cached_property`` on a fresh
+situation per cycle): the referee phase as the team sees it, the role, the opponents and
+obstacles, where this robot meets the ball, whether it is the team's nearest field player, the
+captain's announcements, the keep-off circle of a set play, the goal aim, ...
+
+Conditions of behaviours must be cheap (they are asked several times a cycle by the arbitrators
+above them), so they read these cached facts rather than computing geometry themselves.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
+
+from robot_agent.behavior.skills import InterceptParams, meet_point
+from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, opponent_keeper
+from robot_agent.behavior.skills.situation import Point, Situation
+from robot_agent.behavior.strategy.params import StrategyParams, TeamStrategy
+from robot_agent.behavior.strategy.team import PassAnnouncement, TeamMemory
+from robot_agent.interfaces import TeammateInfo
+from shared.geometry import BALL, FIELD, ROBOT
+
+__all__ = ["PlaySituation", "FIELD_ROLES", "ROLES", "DEFAULT_PARAMS"]
+
+FIELD_ROLES = ("attacker", "supporter", "defender_left", "defender_right", "defender")
+ROLES = ("goalkeeper",) + FIELD_ROLES
+
+DEFAULT_PARAMS = StrategyParams()
+_HL, _HW = FIELD.half_length, FIELD.half_width
+_GOAL_AIMS = (0.6, -0.6, 0.3, -0.3, 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class PlaySituation(Situation):
+    """One cycle's input of the strategy. `memory` is the robot's `TeamMemory` (None: no
+    messages); `team` the live strategy parameters; `aim_memory` the goal aim chosen before (so
+    that the aim does not flip between two equal corners)."""
+
+    params: StrategyParams = DEFAULT_PARAMS
+    team: TeamStrategy = field(default_factory=TeamStrategy)
+    memory: TeamMemory | None = None
+    aim_memory: Any = None
+
+    # -- the game -----------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return self.belief.time
+
+    @cached_property
+    def referee_phase(self) -> str:
+        """The referee phase as the robot's `RefereeState` says ("running" without one)."""
+        ref = self.context.referee
+        return "running" if ref is None else ref.phase
+
+    @cached_property
+    def phase(self) -> str:
+        """The phase the team plays in: the referee phase, except that an opponent set play a
+        team-mate saw taken (``setplay_taken``) runs already (paper 5.3)."""
+        ph = self.referee_phase
+        if ph == "set_piece" and not self.own_set_piece and self.memory is not None:
+            taken = self.memory.set_play_taken_at
+            ref = self.context.referee
+            since = ref.phase_since if ref is not None else 0.0
+            if taken is not None and taken >= since - 0.05:
+                return "running"
+        return ph
+
+    @cached_property
+    def set_piece(self) -> str | None:
+        ref = self.context.referee
+        return None if ref is None else ref.set_piece
+
+    @cached_property
+    def own_set_piece(self) -> bool:
+        ref = self.context.referee
+        return bool(ref is not None and ref.own_set_piece)
+
+    @cached_property
+    def last_command(self) -> str | None:
+        ref = self.context.referee
+        return None if ref is None else ref.last_command
+
+    @cached_property
+    def set_piece_elapsed(self) -> float:
+        """Seconds since START of the set piece being taken (0 before)."""
+        ref = self.context.referee
+        if ref is None or ref.set_piece_start_time is None or self.referee_phase != "set_piece":
+            return 0.0
+        return max(0.0, self.time - ref.set_piece_start_time)
+
+    @cached_property
+    def role(self) -> str:
+        r = self.context.role
+        return r if r in ROLES else "defender"
+
+    @cached_property
+    def side(self) -> float:
+        """+1 for the left defender, -1 for the right, 0 otherwise."""
+        return {"defender_left": 1.0, "defender_right": -1.0}.get(self.role, 0.0)
+
+    # -- the others ---------------------------------------------------------------------------
+    @cached_property
+    def obstacles(self) -> list[tuple[float, float, float]]:  # type: ignore[override]
+        """Believed obstacles, and team-mates at their reported places not already among them."""
+        out = [(o.x, o.y, o.radius) for o in self.belief.obstacles]
+        for m in self.mates:
+            if all((m.x - x) ** 2 + (m.y - y) ** 2 > 0.16 for x, y, _ in out):
+                out.append((m.x, m.y, ROBOT.radius))
+        return out
+
+    @cached_property
+    def opponents(self) -> list[tuple[float, float, float]]:  # type: ignore[override]
+        lim = self.teammate_radius**2
+        mates = [(m.x, m.y) for m in self.mates]
+        return [
+            (o.x, o.y, o.radius)
+            for o in self.belief.obstacles
+            if all((o.x - mx) ** 2 + (o.y - my) ** 2 > lim for mx, my in mates)
+        ]
+
+    @cached_property
+    def mates(self) -> list[TeammateInfo]:
+        """The other robots of the team (as the coach last told)."""
+        return [m for m in self.belief.teammates if m.number != self.context.number]
+
+    @cached_property
+    def field_mates(self) -> list[TeammateInfo]:
+        return [m for m in self.mates if m.role != "goalkeeper"]
+
+    # -- the ball -----------------------------------------------------------------------------
+    @cached_property
+    def ball_known(self) -> bool:  # type: ignore[override]
+        ball = self.belief.ball
+        return ball.source != "none" and ball.confidence >= self.min_ball_confidence
+
+    @cached_property
+    def ball_in_mouth(self) -> bool:  # type: ignore[override]
+        return Situation.ball_in_mouth.fget(self)  # type: ignore[attr-defined]
+
+    @cached_property
+    def ball_speed(self) -> float:  # type: ignore[override]
+        return math.hypot(self.belief.ball.vx, self.belief.ball.vy)
+
+    @cached_property
+    def ball_distance(self) -> float:  # type: ignore[override]
+        return self.distance_to(self.belief.ball.x, self.belief.ball.y)
+
+    @cached_property
+    def meet(self) -> tuple[float, float, float]:
+        """(time, x, y) at which this robot meets the ball (`meet_point`)."""
+        p = self.params
+        return meet_point(self, InterceptParams(rolling_decel=p.rolling_decel, meet_speed=p.meet_speed))
+
+    def meet_time_of(self, x: float, y: float) -> float:
+        """Rough time a robot at (x, y) needs to the ball (straight, at `meet_speed`)."""
+        bx, by = self.ball
+        return max(math.hypot(bx - x, by - y) - 0.4, 0.0) / self.params.meet_speed
+
+    @cached_property
+    def my_ball_time(self) -> float:
+        t, mx, my = self.meet
+        return max(t, max(math.hypot(mx - self.belief.x, my - self.belief.y) - 0.4, 0.0) / self.params.meet_speed)
+
+    @cached_property
+    def nearest_to_ball(self) -> bool:
+        """No field-playing team-mate is (clearly) nearer to the ball than this robot."""
+        if not self.ball_known:
+            return False
+        bx, by = self.ball
+        mine = self.ball_distance
+        for m in self.field_mates:
+            d = math.hypot(m.x - bx, m.y - by)
+            if d < mine - 0.05 or (abs(d - mine) <= 0.05 and m.number < self.context.number):
+                return False
+        return True
+
+    @cached_property
+    def ball_rolling_to_me(self) -> bool:
+        """The ball rolls towards this robot and will pass it within reach."""
+        if not self.ball_known:
+            return False
+        ball = self.belief.ball
+        sp = self.ball_speed
+        if sp < 0.6:
+            return False
+        rx, ry = self.belief.x - ball.x, self.belief.y - ball.y
+        along = (rx * ball.vx + ry * ball.vy) / sp
+        if along <= 0.0 or along > sp * sp / (2.0 * self.params.rolling_decel) + 0.3:
+            return False
+        return abs(rx * ball.vy - ry * ball.vx) / sp < 0.9
+
+    @cached_property
+    def first_at_ball(self) -> bool:
+        """This robot meets the ball sooner than every field-playing team-mate (the attacker by
+        `first_margin`)."""
+        if not self.ball_known:
+            return False
+        mine = self.my_ball_time
+        for m in self.field_mates:
+            theirs = self.meet_time_of(m.x, m.y)
+            margin = self.params.first_margin if m.role == "attacker" else 0.0
+            if theirs < mine + margin:
+                return False
+        return True
+
+    @cached_property
+    def mate_with_ball(self) -> TeammateInfo | None:
+        """A team-mate that has the ball (the captain, if not this robot)."""
+        me = self.context.number
+        cap = self.context.captain
+        for m in self.mates:
+            if m.ball_possession or (cap is not None and cap != me and m.number == cap):
+                return m
+        return None
+
+    @cached_property
+    def opponent_at_ball(self) -> bool:
+        """An opponent within `contest_distance` of the ball."""
+        if not self.ball_known:
+            return False
+        bx, by = self.ball
+        c = self.params.contest_distance
+        return any((ox - bx) ** 2 + (oy - by) ** 2 < (c + r) ** 2 for ox, oy, r in self.opponents)
+
+    @cached_property
+    def pressed(self) -> bool:
+        """An opponent within `pressure_distance` of this robot."""
+        x, y = self.belief.x, self.belief.y
+        d = self.params.pressure_distance
+        return any((ox - x) ** 2 + (oy - y) ** 2 < (d + r) ** 2 for ox, oy, r in self.opponents)
+
+    @cached_property
+    def goal_distance(self) -> float:
+        """Of the ball (the mouth when holding it) to the opponent goal centre."""
+        bx, by = self.mouth if self.ball_in_mouth else self.ball
+        return math.hypot(_HL - bx, by)
+
+    @cached_property
+    def goal_aim(self) -> Point:
+        """Where on the opponent goal line to shoot from the ball: the aim the keeper reaches
+        latest (`beats_keeper`); the previous choice is kept unless another is clearly better."""
+        x0, y0 = self.mouth if self.ball_in_mouth else self.ball
+        keeper = opponent_keeper(self, ShootParams())
+        speed = self.team.kick_speed
+        best, best_y, prev = -math.inf, 0.0, -math.inf
+        mem = self.aim_memory
+        for ay in _GOAL_AIMS:
+            m = beats_keeper((x0, y0), (_HL, ay), speed, keeper)
+            if m > best:
+                best, best_y = m, ay
+            if mem is not None and mem.aim_y is not None and abs(ay - mem.aim_y) < 1e-9:
+                prev = m
+        if mem is not None:
+            if mem.aim_y is not None and prev > best - 0.05:
+                best_y = mem.aim_y
+            mem.aim_y = best_y
+        return (_HL, best_y)
+
+    # -- team play ----------------------------------------------------------------------------
+    @cached_property
+    def pass_to_me(self) -> PassAnnouncement | None:
+        return None if self.memory is None else self.memory.pass_to_me()
+
+    @cached_property
+    def pass_to_other(self) -> PassAnnouncement | None:
+        return None if self.memory is None else self.memory.pass_to_other()
+
+    # -- set plays ----------------------------------------------------------------------------
+    @cached_property
+    def set_piece_ball(self) -> Point:
+        """Where the ball of the set piece is: the centre at kick-off, else the believed ball,
+        else where it was at START."""
+        if self.set_piece == "kickoff":
+            return (0.0, 0.0)
+        if self.ball_known:
+            return self.ball
+        ref = self.context.referee
+        if ref is not None and ref.ball_at_set_piece is not None:
+            return ref.ball_at_set_piece
+        return self.ball
+
+    @cached_property
+    def keep_off(self) -> tuple[float, float, float] | None:
+        """The circle around the ball this robot must stay out of at a set play, or None."""
+        if self.referee_phase not in ("pre_set_piece", "set_piece"):
+            return None
+        sp = self.set_piece
+        bx, by = self.set_piece_ball
+        p = self.params
+        m = p.distance_margin
+        if sp == "dropball":
+            return (bx, by, p.dropball_distance + m)
+        if self.own_set_piece:
+            return None
+        if sp == "kickoff":
+            return (0.0, 0.0, FIELD.centre_circle_radius + m)
+        if sp == "penalty":
+            return (bx, by, max(self.team.set_piece_distance, p.penalty_distance) + m)
+        return (bx, by, self.team.set_piece_distance + m)
+
+    @cached_property
+    def taker(self) -> bool:
+        """Whether this robot takes the own set piece: the attacker, or if the team has none,
+        the field player nearest to the ball. Without news of the team-mates the coach's roles
+        are assumed to include an attacker."""
+        role = self.role
+        if role == "attacker":
+            return True
+        if role == "goalkeeper":
+            return False
+        mates = self.mates
+        if not mates or any(m.role == "attacker" for m in mates):
+            return False
+        bx, by = self.set_piece_ball
+        mine = math.hypot(self.belief.x - bx, self.belief.y - by)
+        for m in self.field_mates:
+            d = math.hypot(m.x - bx, m.y - by)
+            if d < mine or (d == mine and m.number < self.context.number):
+                return False
+        return True
+
+    @cached_property
+    def watcher(self) -> bool:
+        """Whether this robot watches the ball at an opponent set play (5.3): the attacker, or
+        if the team has none, the field player nearest to the ball."""
+        role = self.role
+        if role == "attacker":
+            return True
+        if role == "goalkeeper":
+            return False
+        if not self.mates or any(m.role == "attacker" for m in self.mates):
+            return False
+        bx, by = self.set_piece_ball
+        mine = math.hypot(self.belief.x - bx, self.belief.y - by)
+        return all(math.hypot(m.x - bx, m.y - by) > mine for m in self.field_mates)
+
+    # -- geometry helpers ---------------------------------------------------------------------
+    def clear_line(self, start: Point, end: Point, end_margin: float = 0.0, skip: Point | None = None) -> bool:
+        """No obstacle within reach of the ball's way start -> end (those within `end_margin`
+        of the end and one at `skip` do not count)."""
+        x0, y0 = start
+        dx, dy = end[0] - x0, end[1] - y0
+        ln2 = dx * dx + dy * dy
+        if ln2 < 1e-9:
+            return True
+        reach = BALL.radius + 0.05
+        for ox, oy, r in self.obstacles:
+            u = ((ox - x0) * dx + (oy - y0) * dy) / ln2
+            if u <= 0.0 or u > 1.0:
+                continue
+            if end_margin > 0.0 and (ox - end[0]) ** 2 + (oy - end[1]) ** 2 < end_margin * end_margin:
+                continue
+            if skip is not None and (ox - skip[0]) ** 2 + (oy - skip[1]) ** 2 < 0.09:
+                continue
+            if (x0 + u * dx - ox) ** 2 + (y0 + u * dy - oy) ** 2 < (r + reach) ** 2:
+                return False
+        return True
+
+    def face(self, x: float, y: float) -> float:
+        """Heading that faces (x, y) (the present heading if there)."""
+        b = self.belief
+        return math.atan2(y - b.y, x - b.x) if (x - b.x) ** 2 + (y - b.y) ** 2 > 1e-6 else b.phi

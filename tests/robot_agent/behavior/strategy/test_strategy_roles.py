@@ -1,0 +1,179 @@
+"""Roles of normal play and the 5.3 behaviours of the Tribots strategy in situations; a role
+change is followed at once; strategy parameters change decisions."""
+
+import math
+
+import pytest
+from strategy_helpers import NO_BALL, ball, belief, context, decide, holding, mate, towards
+
+from robot_agent.behavior.strategy import TribotsStrategy
+from robot_agent.behavior.strategy.formation import block_place
+from shared.geometry import FIELD
+
+
+def test_goalkeeper_keeps_the_goal_on_the_way_to_the_ball():
+    bel = belief(-8.4, 1.0, phi=math.atan2(-1.0, 3.4), b=ball(-5.0, 0.0))
+    cmd, path, _ = decide(bel, context("goalkeeper", number=1))
+    assert path[-2:] == ["Goalkeeper", "KeepGoal"]
+    assert towards(bel, cmd, -8.4, 0.0)
+
+
+def test_goalkeeper_saves_a_shot():
+    bel = belief(-8.4, 0.0, b=ball(-4.0, 0.0, -5.0, -0.6))
+    cmd, path, _ = decide(bel, context("goalkeeper", number=1))
+    assert path[-1] == "SaveShot"
+    assert cmd.vy < 0.0  # to where the ball crosses its line
+
+
+def test_goalkeeper_turns_to_the_ball_for_both_cameras():
+    """5.3: the ball 90 degrees to the left: the keeper turns left so that the perspective
+    camera sees it as well."""
+    bel = belief(-8.4, 0.0, phi=0.0, b=ball(-8.0, 3.0))
+    cmd, path, _ = decide(bel, context("goalkeeper", number=1))
+    assert path[-1] == "FaceBallForStereo"
+    assert cmd.omega > 0.0 and abs(cmd.vx) < 0.2 and abs(cmd.vy) < 0.2
+
+
+def test_goalkeeper_scans_left_and_right_without_the_ball():
+    """5.3: turning left and right so that the ball is not hidden in a dead angle."""
+    strat = TribotsStrategy("blue", 1, debug=True)
+    headings = []
+    for k in range(4):
+        t = 10.0 + k * 1.0  # a quarter of the scan period apart
+        bel = belief(-8.4, 0.0, phi=0.0, b=NO_BALL, t=t)
+        cmd, path, _ = decide(bel, context("goalkeeper", number=1), strat)
+        assert path[-1] == "ScanForBall"
+        headings.append(cmd.omega)
+    assert max(headings) > 0.0 > min(headings)
+
+
+@pytest.mark.parametrize("role", ["attacker", "supporter", "defender_left", "defender_right", "defender"])
+def test_field_players_spread_out_when_nobody_knows_the_ball(role):
+    """5.3: every field role has its own spot, and turns to look for the ball."""
+    from robot_agent.behavior.strategy.perception import SPREAD
+
+    bel = belief(0.0, 0.0, b=NO_BALL)
+    cmd, path, _ = decide(bel, context(role, number=3))
+    assert path[-1] == "SpreadOut"
+    assert cmd.omega > 0.0
+    spot = SPREAD[role]
+    assert towards(bel, cmd, *spot)
+
+
+def test_spread_spots_cover_the_field():
+    from robot_agent.behavior.strategy.perception import SPREAD
+
+    xs = sorted(x for x, _ in SPREAD.values())
+    assert xs[0] < -3.0 and xs[-1] > 2.0
+
+
+def test_attacker_goes_for_the_ball():
+    bel = belief(-2.0, 0.0, b=ball(1.0, 0.5))
+    cmd, path, _ = decide(bel, context("attacker"))
+    assert path[-3:-1] == ["Attacker", "GoForBall"]
+    assert towards(bel, cmd, 1.0, 0.5) or math.hypot(cmd.vx, cmd.vy) > 0.0
+
+
+def test_attacker_shoots_on_contact_near_the_goal():
+    bel = belief(5.0, 0.0, 0.0, b=ball(5.45, 0.0))
+    _, path, _ = decide(bel, context("attacker"))
+    assert path[-1] == "ShootOnContact"
+
+
+def test_attacker_kicks_the_ball_past_a_contesting_opponent():
+    bel = belief(-3.0, 0.0, 0.0, b=ball(-2.5, 0.0), obstacles=[(-2.0, 0.1)])
+    _, path, _ = decide(bel, context("attacker"))
+    assert path[-1] == "KickPastOpponent"
+
+
+def test_attacker_does_not_take_the_ball_from_the_captain():
+    bel = belief(2.0, 2.0, b=ball(1.0, 0.0), mates=[mate(3, 0.7, 0.0, "supporter", possession=True)])
+    cmd, path, _ = decide(bel, context("attacker"))
+    assert path[-1] == "OfferForPass"
+
+
+def test_captain_shoots_when_the_heading_scores():
+    bel = holding(5.0, 0.0, math.atan2(0.6, FIELD.half_length - 5.0))
+    cmd, path, _ = decide(bel, context("attacker"))
+    assert path[-2:] == ["Captain", "ShootNow"]
+    assert cmd.kick == "flat" and cmd.kick_speed == pytest.approx(7.0)
+
+
+def test_captain_dribbles_towards_the_goal_from_far():
+    bel = holding(-4.0, 1.0, 0.0)
+    cmd, path, _ = decide(bel, context("attacker", strategy={"pass_readiness": 0.0}))
+    assert path[-1] == "DribbleTowardsGoal" and cmd.dribbler and cmd.vx >= 0.0
+
+
+def test_captain_clears_the_ball_in_the_own_danger_zone():
+    bel = holding(-7.0, 1.0, 0.0)
+    cmd, path, _ = decide(bel, context("defender_left", number=4))
+    assert path[-1] == "ClearBall"
+    assert cmd.kick == "flat"
+
+
+def test_supporter_supports_ahead_and_across():
+    bel = belief(-1.0, -3.0, b=ball(-2.0, 2.0), mates=[mate(3, -2.5, 2.0, "attacker")])
+    _, path, _ = decide(bel, context("supporter", number=4))
+    assert path[-1] == "Support"
+
+
+def test_supporter_waits_for_rebounds_in_the_opponent_half():
+    bel = belief(4.0, -2.0, b=ball(3.0, 2.0), mates=[mate(3, 2.5, 2.0, "attacker")])
+    _, path, _ = decide(bel, context("supporter", number=4))
+    assert path[-1] == "WaitForRebound"
+
+
+def test_defender_blocks_the_line_to_the_goal():
+    bel = belief(-6.0, 0.0, b=ball(-1.0, 1.0), mates=[mate(3, -1.5, 1.0, "attacker")])
+    _, path, _ = decide(bel, context("defender_left", number=4))
+    assert path[-1] == "BlockShotLine"
+
+
+def test_defender_marks_an_opponent_on_the_other_side():
+    bel = belief(-6.0, 1.0, b=ball(-3.0, -3.0), obstacles=[(-5.0, 2.5)], mates=[mate(3, -3.5, -3.0, "attacker")])
+    cmd, path, _ = decide(bel, context("defender_left", number=4))
+    assert path[-1] == "MarkOpponent"
+
+
+def test_defender_clears_a_ball_in_the_danger_zone():
+    bel = belief(-6.0, 0.0, b=ball(-6.5, 1.0), mates=[mate(3, -2.0, 1.0, "attacker")])
+    _, path, _ = decide(bel, context("defender_right", number=4))
+    assert path[-1] == "ClearDanger"
+
+
+def test_unknown_role_plays_as_a_defender():
+    bel = belief(-6.0, 0.0, b=ball(-1.0, 1.0), mates=[mate(3, -1.5, 1.0, "attacker")])
+    _, path, _ = decide(bel, context("libero", number=4))
+    assert "Defender" in path
+
+
+def test_a_role_change_is_followed_at_once():
+    strat = TribotsStrategy("blue", 4, debug=True)
+    bel = belief(-6.0, 0.0, b=ball(-1.0, 1.0), mates=[mate(3, -1.5, 1.0, "attacker")])
+    _, path, _ = decide(bel, context("defender_left", number=4), strat)
+    assert "Defender" in path
+    _, path, _ = decide(bel, context("attacker", number=4), strat)
+    assert "Attacker" in path
+    record = strat.behavior_tree().last_record
+    assert "Defender" in record.lost and "Attacker" in record.gained
+
+
+def test_defensive_line_holds_the_defenders_back():
+    from robot_agent.behavior.strategy.params import TeamStrategy
+    from robot_agent.behavior.strategy.situation import PlaySituation
+    from robot_agent.interfaces import GameContext
+
+    bel = belief(-5.0, 0.0, b=ball(4.0, 0.0))
+    deep = PlaySituation(bel, GameContext("blue", 4), team=TeamStrategy(defensive_line=-5.0))
+    high = PlaySituation(bel, GameContext("blue", 4), team=TeamStrategy(defensive_line=0.0))
+    assert block_place(deep, 4.0, 0.0, 1.0)[0] <= -5.0 + 1e-9
+    assert block_place(high, 4.0, 0.0, 1.0)[0] > -5.0
+
+
+def test_aggressiveness_makes_the_supporter_press():
+    opp_ball = dict(b=ball(-2.0, 0.0), obstacles=[(-1.6, 0.0)], mates=[mate(3, -3.0, 0.0, "attacker")])
+    bel = belief(-4.5, 1.5, **opp_ball)
+    _, calm, _ = decide(bel, context("supporter", number=4, strategy={"aggressiveness": 0.2}))
+    _, eager, _ = decide(bel, context("supporter", number=4, strategy={"aggressiveness": 1.0}))
+    assert calm[-1] != "PressBall" and eager[-1] == "PressBall"
