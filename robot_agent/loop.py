@@ -236,7 +236,7 @@ class RobotAgent:
         self.tree_reporter.observe()  # the behaviour tree's gains and losses of this cycle
         self.last_command, self.last_belief = cmd, belief
         now = self.clock()
-        if now - self.last_state_sent >= 1.0 / self.cfg.robot.exchange_hz:
+        if now - self.last_state_sent >= 1.0 / self.cfg.robot.exchange_hz - 1e-6:  # (five 1/30 s cycles make 1/6 s)
             self.last_state_sent = now
             # the coach gets the picture of now, not the one predicted for the decision
             self._send_state(data.time, self.world_model.belief(data.time))

@@ -16,7 +16,7 @@ def report(tmp_path_factory):
     path = d / "report.json"
     proc = subprocess.run(
         [sys.executable, "-m", "tribots.cli", "game", "--headless", "--mode", "lockstep", "--duration", "30",
-         "--seed", "3", "--report", str(path), "--run-dir", str(d / "run")],
+         "--seed", "3", "--pipeline", "detections", "--report", str(path), "--run-dir", str(d / "run")],
         capture_output=True, text=True, timeout=600,
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -89,7 +89,7 @@ def lossy_report(tmp_path_factory):
     path = d / "report.json"
     proc = subprocess.run(
         [sys.executable, "-m", "tribots.cli", "game", "--headless", "--mode", "lockstep", "--duration", "20",
-         "--team-size", "3", "--seed", "4", "--loss", "0.3", "--delay-ms", "100", "--jitter-ms", "25",
+         "--team-size", "3", "--seed", "4", "--pipeline", "detections", "--loss", "0.3", "--delay-ms", "100", "--jitter-ms", "25",
          "--report", str(path), "--run-dir", str(d / "run")],
         capture_output=True, text=True, timeout=600,
     )

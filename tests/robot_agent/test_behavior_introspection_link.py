@@ -342,9 +342,22 @@ def uplink(agent: RobotAgent) -> list[tuple[str, str, dict]]:
     return out
 
 
+_NOW = [0.0]
+
+
+@pytest.fixture(autouse=True)
+def still_wall_clock(monkeypatch):
+    """The robots' wall clock moves only as `run_cycles` says: a slow or busy machine cannot
+    stretch a second (and change how many states it holds)."""
+    import shared.clock
+
+    _NOW[0] = shared.clock.time.monotonic()
+    monkeypatch.setattr(shared.clock.time, "monotonic", lambda: _NOW[0])
+
+
 def run_cycles(agent: RobotAgent, first: int, count: int) -> None:
     for k in range(first, first + count):
-        agent.clock.t0 -= 1 / 30  # real time passes: 30 cycles a second
+        _NOW[0] += 1 / 30  # real time passes: 30 cycles a second
         agent.cycle(frame(k))
 
 

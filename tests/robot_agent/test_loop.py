@@ -64,10 +64,16 @@ def test_a_cycle_per_frame_with_timing(agent):
     assert s["cycles"] == 30 and s["compute_ms_p50"] > 0
 
 
-def test_state_goes_to_the_coach_at_the_exchange_rate(agent):
+def test_state_goes_to_the_coach_at_the_exchange_rate(agent, monkeypatch):
+    import shared.clock
+
+    now = [shared.clock.time.monotonic()]
+    # the wall clock stands still but for the 1/30 s each cycle advances it: a slow or busy
+    # machine cannot stretch the second
+    monkeypatch.setattr(shared.clock.time, "monotonic", lambda: now[0])
     agent.coach.link.peers[0].addr = ("127.0.0.1", 9)
     for k in range(1, 31):
-        agent.clock.t0 -= 1 / 30  # a real-time second passes over 30 cycles
+        now[0] += 1 / 30  # a real-time second passes over 30 cycles
         agent.cycle(frame(k))
     ups = [d for d, addr in agent.sent if addr == ("127.0.0.1", 9)]
     assert 5 <= len(ups) <= 7  # 5-7 Hz (paper 3.2)
