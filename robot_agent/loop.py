@@ -35,6 +35,7 @@ from robot_agent.coach_link import CoachClient, TreeReporter, ball_msg
 from robot_agent.drivers.sim_driver import SimDrivers
 from robot_agent.interfaces import STOP, DriveCommand, GameContext, WorldBelief
 from robot_agent.referee_state import RefereeState
+from robot_agent.role_fallback import fallback_role
 from shared.clock import make_clock
 from shared.config import TribotsConfig
 from shared.process import on_stop_signal
@@ -175,6 +176,8 @@ class RobotAgent:
         )
         self.referee = RefereeState()
         self.context = GameContext(team=team, number=number, role=default_role(number), referee=self.referee)
+        self.coach_role = self.context.role  # the role the coach gave last (or the default)
+        self.role_fallback_cycles = 0  # cycles played by the fallback rule while the coach was silent
         self.stats = CycleStats(self.period)
         self.stats_path = stats_path
         self.stop_requested = False
@@ -203,11 +206,19 @@ class RobotAgent:
                 self.reset_pose()  # people carried the robot to its start spot
                 self.world_model.note_own_goal(own_goal_colour(self.team, second_half=True))
         if role is not None:
-            self.context.role = role.role
+            self.coach_role = role.role
+        heard = self.coach.link.peers[0].last_heard
+        team = self.coach.team
+        if heard is not None and now - heard > self.cfg.robot.role_fallback_s:
+            # the coach has been silent for long: the rule every robot computes alike (5.2)
+            mates = [(m.number, m.role) for m in team.mates] if team is not None else []
+            self.context.role = fallback_role(self.number, self.coach_role, mates)
+            self.role_fallback_cycles += 1
+        else:
+            self.context.role = self.coach_role
         self.context.orders = [t.text for t in texts]
         self.context.messages = [(t.sender, t.text) for t in texts]
         self.context.strategy = self.coach.strategy
-        team = self.coach.team
         self.context.captain = team.captain if team is not None else None
 
     def cycle(self, frame: Any, late_s: float = 0.0) -> None:
@@ -376,6 +387,7 @@ class RobotAgent:
             "referee_received": [m.index for m in self.coach.referee],
             "referee_commands": [m.command for m in self.coach.referee],
             "role": self.context.role,
+            "role_fallback_cycles": self.role_fallback_cycles,
             **self.coach.link_summary(),
             "sim_link_rejected": self.drivers.endpoint.rejected.total,
         }

@@ -72,6 +72,9 @@ class RobotConfig(_Section):
     exchange_hz: float = Field(6.0, gt=0.0, le=30.0, description="state messages to the coach: 5-7 Hz")
     prediction_s: float = Field(0.1, ge=0.0, le=1.0, description="predict the world this far ahead (4.3)")
     coach_silence_s: float = Field(1.0, gt=0.0)
+    role_fallback_s: float = Field(
+        3.0, gt=0.0, description="after the coach is silent this long, robots play roles by the rule they all compute alike"
+    )
     components: dict[str, dict[str, Any]] = Field(
         default_factory=dict, description='keyword arguments per component kind, e.g. {"camera": {"params": {...}}}'
     )

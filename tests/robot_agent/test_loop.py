@@ -111,3 +111,39 @@ def test_stats_percentiles_match_numpy():
     assert abs(s["components_ms"]["vision"]["p50"] - float(np.percentile(xs, 50)) / len(COMPONENTS)) < 1e-3
     m = st.message({"up_sent": 1, "up_dropped": 0, "up_retransmitted": 0, "down_delivered": 2, "down_rejected": 0})
     assert abs(m.compute_ms_p50 - float(np.percentile(xs[-300:], 50))) < 1e-3
+
+
+def test_a_silent_coach_leaves_the_role_then_the_fallback_rule_decides(agent, monkeypatch):
+    """Robot 2 was made goalkeeper, but the coach's last team state says robot 1 keeps the goal
+    too (one of them missed a change): while the coach is silent robot 2 keeps its role; after
+    role_fallback_s both follow the rule (the lower number keeps the goal); the coach's next
+    word counts again at once."""
+    import shared.clock
+    from shared.messages import MateMsg, TeamStateMsg
+
+    now = [shared.clock.time.monotonic()]
+    monkeypatch.setattr(shared.clock.time, "monotonic", lambda: now[0])
+    link = agent.coach.link
+    team = TeamStateMsg(time=0.0, mates=[MateMsg(number=1, x=-8, y=0, phi=0, role="goalkeeper", age=0.0),
+                                         MateMsg(number=3, x=-4, y=0, phi=0, role="attacker", age=0.0)])
+
+    def from_coach(*msgs):
+        for typ, payload, reliable in msgs:
+            link.inbox.append(Message(0, typ, payload, reliable, 0.0))
+        link.peers[0].last_heard = agent.clock()
+
+    from_coach(("role", dump(RoleMsg(role="goalkeeper", epoch=2)), True), ("team_state", dump(team), False))
+    agent.cycle(frame(1))
+    assert agent.context.role == "goalkeeper"
+    for k in range(2, 60):  # two seconds of silence: the last role stands
+        now[0] += 1 / 30
+        agent.cycle(frame(k))
+    assert agent.context.role == "goalkeeper" and agent.role_fallback_cycles == 0
+    for k in range(60, 100):  # past role_fallback_s (3 s): robot 1 keeps the goal, robot 2 defends
+        now[0] += 1 / 30
+        agent.cycle(frame(k))
+    assert agent.context.role == "defender" and agent.role_fallback_cycles > 0
+    now[0] += 1 / 30
+    from_coach(("team_state", dump(team), False))  # the coach speaks again: its role counts
+    agent.cycle(frame(100))
+    assert agent.context.role == "goalkeeper"
