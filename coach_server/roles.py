@@ -46,6 +46,26 @@ FORMATIONS: dict[str, dict[int, tuple[str, ...]]] = {
 }
 
 
+# five robots in the other formation styles (fewer robots: the balanced ones)
+STYLE_FIVE: dict[str, tuple[str, ...]] = {
+    "offensive": ("goalkeeper", "attacker", "supporter", "supporter", "defender"),
+    "defensive": ("goalkeeper", "attacker", "defender_left", "defender_right", "defender"),
+}
+
+
+def formation_of(situation: str, k: int, style: str = "balanced") -> list[str]:
+    """The roles for k active robots: the formation table of the situation, or of the style for
+    five; more than five robots: the rest support."""
+    if k <= 0:
+        return []
+    table = FORMATIONS[situation]
+    if k == 5 and style in STYLE_FIVE:
+        return list(STYLE_FIVE[style])
+    if k in table:
+        return list(table[k])
+    return formation_of(situation, max(table), style) + ["supporter"] * (k - max(table))
+
+
 @dataclass(frozen=True)
 class TeamSituation:
     """What the assignment decides upon besides the robots: the team's ball (team frame, None if
@@ -122,6 +142,7 @@ class OptimalRoleAssigner:
         self.keeper_camera_bonus, self.stuck_penalty = keeper_camera_bonus, stuck_penalty
         self.roles: dict[int, str] = {}
         self.situation = "defence"
+        self.formation_style = "balanced"  # the strategy parameter `formation`
         self.epoch = 0
 
     def _situation(self, team: TeamSituation) -> str:
@@ -135,14 +156,9 @@ class OptimalRoleAssigner:
             return "defence"
         return self.situation
 
-    @staticmethod
-    def formation(situation: str, k: int) -> list[str]:
-        table = FORMATIONS[situation]
-        if k <= 0:
-            return []
-        if k in table:
-            return list(table[k])
-        return list(table[max(table)]) + ["supporter"] * (k - max(table))
+    def formation(self, situation: str, k: int) -> list[str]:
+        """The roles for k robots in this situation, in the strategy's formation style."""
+        return formation_of(situation, k, self.formation_style)
 
     def cost(self, c: Candidate, role: str, anchor: tuple[float, float]) -> float:
         d = math.hypot(c.x - anchor[0], c.y - anchor[1])

@@ -27,18 +27,22 @@ import asyncio
 import bisect
 import json
 import logging
+import hmac
 import math
+import os
+import secrets
 import time
 from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
 from coach_server.link_control import LinkControl
 from coach_server.refbox_client import RefBoxClient
 from coach_server.roles import Candidate, OptimalRoleAssigner, TeamSituation
+from coach_server.strategy_control import StrategyControl
 from dashboard.models import (
     BallView,
     BehaviorActivityView,
@@ -61,6 +65,7 @@ from shared.config import TribotsConfig
 from shared.process import on_stop_signal
 from shared.geometry import team_sign, to_team_frame
 from shared.impairment import ImpairmentConfig
+from shared.strategy import StrategyParameters
 from shared.messages import (
     BallMsg,
     BehaviorActivityMsg,
@@ -140,6 +145,34 @@ class TreeAssembler:
         return len(parts), next(iter(parts.values())).parts
 
 
+def api_token_for(tc: Any, team: str) -> tuple[str, bool]:
+    """The bearer token that REST changes need: the configuration's, else the environment's
+    (TRIBOTS_API_TOKEN_BLUE / _YELLOW, then TRIBOTS_API_TOKEN), else a new random one (True: it
+    was generated and must be told to the user)."""
+    for token in (tc.api_token, os.environ.get(f"TRIBOTS_API_TOKEN_{team.upper()}"), os.environ.get("TRIBOTS_API_TOKEN")):
+        if token:
+            return token, False
+    return secrets.token_urlsafe(18), True
+
+
+def bearer_check(token: str) -> Callable[[Any], None]:
+    """`authorize_write` for the dashboard app: "Authorization: Bearer <token>" or 401/403."""
+    from fastapi import HTTPException
+
+    expected = token.encode()
+
+    def check(request: Any) -> None:
+        auth = request.headers.get("authorization", "")
+        scheme, _, given = auth.partition(" ")
+        if scheme.lower() != "bearer" or not given:
+            raise HTTPException(status_code=401, detail="changes need 'Authorization: Bearer <token>' (the coach printed "
+                                "its token at start-up, or see teams.<team>.api_token)", headers={"WWW-Authenticate": "Bearer"})
+        if not hmac.compare_digest(given.strip().encode(), expected):
+            raise HTTPException(status_code=403, detail="wrong API token")
+
+    return check
+
+
 @dataclass
 class RobotRecord:
     number: int
@@ -185,6 +218,8 @@ class CoachServer:
             self.link.add_peer(n, None, cfg.link_impairment(team, n, "down"))
         self.robots: dict[int, RobotRecord] = {n: RobotRecord(n) for n in self.numbers}
         self.link_control = LinkControl(self)
+        self.strategy = StrategyControl(self)
+        self.api_token, self.api_token_generated = api_token_for(self.tc, team)
         self.roles = OptimalRoleAssigner()
         cam = (cfg.robot.components.get("camera") or {}).get("params") or {}
         # robots that carry the goalkeeper's stereo pair (the omni camera's stereo_numbers)
@@ -349,7 +384,17 @@ class CoachServer:
         self._send_team_state()
         self._ask_for_trees()
         self.link_control.maintain()
+        self.strategy.maintain()
 
+    def strategy_view(self) -> dict[str, Any]:
+        return self.strategy.view()
+
+    def set_strategy(self, values: dict[str, Any], source: str) -> dict[str, Any]:
+        return self.strategy.change(values, source)
+
+    def on_strategy(self, params: StrategyParameters) -> None:
+        """A new strategy: what the coach itself decides with it (the formation of the roles)."""
+        self.roles.formation_style = params.formation
     # -- referee -----------------------------------------------------------------------------------
     def on_referee(self, command: str, target: str, robot_id: int | None) -> None:
         msg = RefereeMsg(index=len(self.referee_log), command=command, target=target, robot_id=robot_id, time=self.clock())
@@ -626,7 +671,11 @@ class CoachServer:
         from dashboard.app import create_app
 
         viser_url = f"http://{self.tc.http_host}:{self.viser_port}" if self.viser_port else None
-        app = create_app(self, title=f"tribots coach ({self.team})", ws_hz=self.cfg.coach.ws_hz, viser_url=viser_url)
+        app = create_app(self, title=f"tribots coach ({self.team})", ws_hz=self.cfg.coach.ws_hz, viser_url=viser_url,
+                         authorize_write=bearer_check(self.api_token))
+        if self.api_token_generated:
+            print(f"coach {self.team}: API token for changes: {self.api_token}  "
+                  f"(dashboard: http://{self.tc.http_host}:{self.tc.http_port}/#token={self.api_token})", flush=True)
         config = uvicorn.Config(app, host=self.tc.http_host, port=self.tc.http_port, log_level="warning", lifespan="off")
         server = uvicorn.Server(config)
         server.install_signal_handlers = lambda: None  # type: ignore[method-assign]
@@ -725,6 +774,8 @@ class CoachServer:
             "refbox": {"connections": self.refbox.connections, "rejected": self.refbox.rejected, "worldstates_sent": self.refbox.worldstates_sent},
             "rejected": {"total": self.link.rejected.total, "by_reason": self.link.rejected.by_reason},
             "role_epochs": self.roles.epoch,
+            "strategy": self.strategy.view(),
+            "strategy_pushes": self.strategy.pushes,
             "link_changes": [c.model_dump(mode="json", exclude_none=True) for c in self.link_control.changes],
             "link_impairment_pushes": self.link_control.pushes,
             "cpu_s_playing": round(time.process_time() - self.cpu_at_first_truth, 3) if self.cpu_at_first_truth is not None else None,

@@ -46,12 +46,12 @@ from fastapi import Depends, FastAPI, HTTPException, Query, Request, WebSocket
 from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html, get_swagger_ui_oauth2_redirect_html
 from fastapi.responses import FileResponse, HTMLResponse
 from fastapi.staticfiles import StaticFiles
-from pydantic import BaseModel
+from pydantic import BaseModel, ValidationError
 from starlette.websockets import WebSocketDisconnect
 
 from shared.geometry import FIELD, FieldGeometry
-
 from shared.impairment import ImpairmentConfig
+from shared.strategy import StrategyUpdate
 
 from .models import (
     BehaviorTreeView,
@@ -64,6 +64,7 @@ from .models import (
     LinkStats,
     OutageRequest,
     RobotView,
+    StrategyView,
     TeamSnapshot,
 )
 
@@ -282,7 +283,7 @@ def create_app(
     def control(name: str) -> Callable[..., Any]:
         method = getattr(source, name, None)
         if not callable(method):
-            raise HTTPException(status_code=404, detail="this dashboard's source has no link control")
+            raise HTTPException(status_code=404, detail=f"this dashboard's source has no {name.replace('_', ' ')}")
         return method
 
     def call(name: str, *args: Any) -> Any:
@@ -332,6 +333,24 @@ def create_app(
         """Cut a robot's link now for `seconds` (on the link's clock: simulation time in
         lock-step mode), in one or both directions; a running cut is replaced."""
         return call("link_outage", robot, outage.seconds, outage.direction, change_source(request))
+
+    @app.get("/api/strategy", response_model=StrategyView, tags=["strategy"], responses=not_found)
+    async def get_strategy() -> StrategyView:
+        """The team's strategy parameters, their version and every change so far."""
+        return StrategyView.model_validate(control("strategy_view")())
+
+    @app.put("/api/strategy", response_model=StrategyView, tags=["strategy"],
+             responses={**not_found, 422: {"description": "a value out of range, of the wrong type, or no such parameter: "
+                                                         "nothing is changed (the field and the reason are in 'detail')"}},
+             dependencies=[Depends(write_access)])
+    async def put_strategy(update: StrategyUpdate, request: Request) -> StrategyView:
+        """Change some strategy parameters while the game runs (the others stay). The change is
+        validated whole, pushed reliably to every robot (each reports the version it plays, see
+        /api/robots) and logged with its time and source."""
+        try:
+            return StrategyView.model_validate(control("set_strategy")(update.values(), change_source(request)))
+        except ValidationError as e:
+            raise HTTPException(status_code=422, detail=e.errors(include_url=False)) from None
 
     @app.get("/api/field", response_model=FieldView, tags=["static"])
     async def get_field() -> FieldView:

@@ -21,11 +21,12 @@ and "down" (coach to robot, `coach_to_robot`).
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from shared.geometry import FieldGeometry
+from shared.strategy import StrategyParameters
 from shared.impairment import ImpairmentConfig
 
 Team = Literal["blue", "yellow"]
@@ -306,4 +307,23 @@ class DashboardConfig(_Model):
         default=None,
         description="where the Viser 3D view is; a value starting with ':' is a port on the page's own host",
     )
+
+
+class StrategyChangeView(BaseModel):
+    """One change of the strategy parameters: when (coach clock, s), by whom, to which version,
+    and each changed parameter's old and new value."""
+
+    time: float
+    source: str
+    version: int
+    changes: dict[str, list[Any]]
+
+
+class StrategyView(BaseModel):
+    """The team's strategy parameters now (`shared.strategy.StrategyParameters`), their version
+    (0: the defaults, never changed) and the log of changes, oldest first."""
+
+    version: int
+    parameters: StrategyParameters
+    changes: list[StrategyChangeView]
 

@@ -76,6 +76,7 @@ class CoachClient:
         self.team: TeamStateMsg | None = None
         self.team_received: float | None = None
         self.strategy: dict[str, Any] = {}
+        self.strategy_version = 0  # of the coach's strategy parameters last received (0: the defaults)
         self.referee: list[RefereeMsg] = []
         self.texts: list[TextMsg] = []
         self.malformed = 0
@@ -111,7 +112,9 @@ class CoachClient:
             elif isinstance(msg, TeamStateMsg):
                 self.team, self.team_received = msg, self.clock()
             elif isinstance(msg, StrategyMsg):
-                self.strategy.update(msg.params)
+                if msg.version >= self.strategy_version:  # reliable and in order; a restarted coach starts again at 1
+                    self.strategy = dict(msg.params)
+                self.strategy_version = msg.version
             elif isinstance(msg, TextMsg):
                 texts.append(msg)
                 self.texts.append(msg)

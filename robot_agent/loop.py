@@ -303,6 +303,7 @@ class RobotAgent:
             stats=self.stats.message(self._link_counts()),
             line_points=pts,
             tree=self._tree_activity(),
+            strategy_version=self.coach.strategy_version,
         )
         self.coach.send_state(*fit_state(msg))
 

@@ -61,6 +61,11 @@ class TeamConfig(_Section):
     viser_port: int = Field(0, ge=0, le=65535)
     refbox: str | None = Field(None, description="HOST:PORT of the RefBox; default: the simulator's")
     behavior: str | None = Field(None, description="this team's robots play this behaviour instead of robot.behavior")
+    api_token: str | None = Field(
+        None, min_length=8, max_length=200,
+        description="bearer token for REST calls that change anything; default: $TRIBOTS_API_TOKEN_<TEAM>, "
+        "$TRIBOTS_API_TOKEN, or one generated and printed at start-up",
+    )
 
 
 class RobotConfig(_Section):

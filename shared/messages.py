@@ -332,6 +332,7 @@ class RobotStateMsg(_Strict):
     stats: LoopStatsMsg | None = None
     line_points: list[tuple[float, float]] = Field(default_factory=list, max_length=40)  # a sample, team frame
     tree: BehaviorActivityMsg | None = None  # the behaviour tree's activity (None: no tree)
+    strategy_version: int = Field(0, ge=0)  # the version of the coach's strategy parameters the robot plays
 
 
 class MateMsg(_Strict):
@@ -369,7 +370,10 @@ class RefereeMsg(_Strict):
 
 
 class StrategyMsg(_Strict):
+    """The team's strategy parameters (`shared.strategy.StrategyParameters`), whole."""
+
     params: dict[str, float | int | bool | str]
+    version: int = Field(0, ge=0)  # increases with every change the coach makes
 
 
 class TextMsg(_Strict):

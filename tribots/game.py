@@ -13,6 +13,7 @@ import argparse
 import json
 import logging
 import os
+import secrets
 import signal
 import socket
 import subprocess
@@ -57,6 +58,8 @@ def prepare(cfg: TribotsConfig, http_port: int = 8001, headless: bool = False) -
         want = http_port + i if http_port else 0
         t["http_port"] = want if want and port_free(want) else free_port()
         t["viser_port"] = free_port()
+        if not t.get("api_token") and not os.environ.get(f"TRIBOTS_API_TOKEN_{team.upper()}") and not os.environ.get("TRIBOTS_API_TOKEN"):
+            t["api_token"] = secrets.token_urlsafe(18)  # the dashboard link below carries it
     if headless:
         d["coach"]["viser"] = False
     return TribotsConfig.model_validate(d)
@@ -253,7 +256,8 @@ def run_game(cfg: TribotsConfig, a: argparse.Namespace) -> int:
             log.error("the dashboards did not come up; see the coach logs in %s", run_dir)
         for team in TEAMS:
             t = cfg.team(team)
-            print(f"  {team:6s} dashboard: http://127.0.0.1:{t.http_port}/   3D view: http://127.0.0.1:{t.viser_port}/"
+            token = t.api_token or os.environ.get(f"TRIBOTS_API_TOKEN_{team.upper()}") or os.environ.get("TRIBOTS_API_TOKEN")
+            print(f"  {team:6s} dashboard: http://127.0.0.1:{t.http_port}/#token={token}   3D view: http://127.0.0.1:{t.viser_port}/"
                   f"   API docs: http://127.0.0.1:{t.http_port}/docs", flush=True)
     rc = 0
     try:

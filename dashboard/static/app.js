@@ -22,6 +22,15 @@
 "use strict";
 
 (function () {
+  // the coach's API token for changes arrives in the link it printed (#token=...): kept for
+  // this coach's origin, then taken out of the address bar
+  (function takeToken() {
+    const m = /(?:^#|&)token=([^&]+)/.exec(window.location.hash || "");
+    if (!m || !window.localStorage) return;
+    localStorage.setItem("tribotsToken", decodeURIComponent(m[1]));
+    history.replaceState(null, "", window.location.pathname + window.location.search);
+  })();
+
   const TEAM_COLOURS = { blue: "#3d7eff", yellow: "#ffd21f" };
   const TEAM_INK = { blue: "#ffffff", yellow: "#1a1a1a" }; // text on a robot of that colour
   const BALL_COLOUR = "#ff8c00";
@@ -1048,6 +1057,55 @@
     renderTree(snapshot);
   }
 
+  // ---------------------------------------------------------------- strategy
+
+  // The strategy panel: the team's parameters from /api/strategy; a change PUTs that one
+  // parameter (the coach validates it, pushes it to the robots and logs it). window.tribots.strategy
+  // holds the last parameters and version the page saw.
+  const ST_FIELDS = ["pass_readiness", "aggressiveness", "defensive_line", "set_piece_distance", "kick_speed"];
+  const ST_UNITS = { defensive_line: " m", set_piece_distance: " m", kick_speed: " m/s" };
+  tribots.strategy = { version: null, parameters: null };
+
+  function showStrategy(view) {
+    tribots.strategy = { version: view.version, parameters: view.parameters };
+    $("st-version").textContent = "v" + view.version;
+    for (const f of ST_FIELDS) {
+      const input = $("st-" + f);
+      if (document.activeElement !== input) input.value = view.parameters[f];
+      $("st-" + f + "-out").textContent = Number(view.parameters[f]).toFixed(2).replace(/\.?0+$/, "") + (ST_UNITS[f] || "");
+    }
+    if (document.activeElement !== $("st-formation")) $("st-formation").value = view.parameters.formation;
+    const last = view.changes.length ? view.changes[view.changes.length - 1] : null;
+    $("st-status").textContent = last
+      ? "v" + last.version + " by " + last.source.split(" ")[0] + ": " + Object.entries(last.changes).map(([k, v]) => k + " " + v[0] + " \u2192 " + v[1]).join(", ")
+      : "the defaults (never changed)";
+  }
+
+  async function loadStrategy() {
+    try {
+      const r = await fetch("/api/strategy");
+      if (r.ok) showStrategy(await r.json());
+    } catch (err) { /* the coach may have no strategy (a plain dashboard source) */ }
+  }
+
+  async function changeStrategy(name, value) {
+    try {
+      showStrategy(await send("PUT", "/api/strategy", { [name]: value }));
+    } catch (err) {
+      $("st-status").textContent = String(err.message || err);
+      loadStrategy();
+    }
+  }
+
+  for (const f of ST_FIELDS) {
+    $("st-" + f).addEventListener("input", (e) => {
+      $("st-" + f + "-out").textContent = e.target.value + (ST_UNITS[f] || "");
+    });
+    $("st-" + f).addEventListener("change", (e) => changeStrategy(f, Number(e.target.value)));
+  }
+  $("st-formation").addEventListener("change", (e) => changeStrategy("formation", e.target.value));
+  setInterval(loadStrategy, 2000); // changes made elsewhere (REST, another page) show up
+
   // ---------------------------------------------------------------- go
 
   if (window.ResizeObserver) new ResizeObserver(resize).observe(canvas.parentElement);
@@ -1055,5 +1113,6 @@
   resize();
   loadConfig();
   loadField();
+  loadStrategy();
   connect();
 })();

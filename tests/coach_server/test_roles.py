@@ -2,15 +2,16 @@
 
 import pytest
 
-from coach_server.roles import FORMATIONS, ROLE_LIMITS, Candidate as C, OptimalRoleAssigner, TeamSituation as T
+from coach_server.roles import FORMATIONS, ROLE_LIMITS, Candidate as C, OptimalRoleAssigner, TeamSituation as T, formation_of
 
 FULL = [C(1, -8, 0, keeper_camera=True), C(2, 0, 0), C(3, -4, 2), C(4, -4, -2), C(5, -2, 4)]
 
 
-def test_every_formation_respects_the_role_limits():
+@pytest.mark.parametrize("style", ["balanced", "offensive", "defensive"])
+def test_every_formation_respects_the_role_limits(style):
     for situation in FORMATIONS:
         for k in range(0, 9):
-            roles = OptimalRoleAssigner.formation(situation, k)
+            roles = formation_of(situation, k, style)
             assert len(roles) == k
             if k:
                 assert roles.count("goalkeeper") == 1

@@ -50,6 +50,7 @@ class LiveTeam:
         d["coach"]["exchange_hz"] = 10.0
         self.coach = CoachServer(TribotsConfig.model_validate(d), "blue", use_sim=False, dashboard=False)
         self.size = size
+        self.robots: list[CoachClient] = []
         self.port = 0
         self._ready = threading.Event()
         self._stop = False
@@ -62,6 +63,7 @@ class LiveTeam:
             robots = [CoachClient(n, addr, self.coach.tc.key, WallClock(), seed=n) for n in range(1, self.size + 1)]
             for r in robots:
                 await r.start()
+            self.robots = robots
             server = uvicorn.Server(uvicorn.Config(create_app(self.coach, title="tribots coach (blue)"), host="127.0.0.1",
                                                    port=0, log_level="warning", lifespan="off"))
             server.install_signal_handlers = lambda: None  # type: ignore[method-assign]
@@ -83,7 +85,7 @@ class LiveTeam:
                         stats = LoopStatsMsg(cycles=int(t * 30), deadline_misses=0, compute_ms_p50=2.0, compute_ms_p99=4.0,
                                              **r.link_counts())
                         r.send_state(RobotStateMsg(number=r.number, time=t, x=-6.0 + 3 * r.number, y=0.5 * r.number, phi=0.0,
-                                                   pose_quality=0.9, stats=stats))
+                                                   pose_quality=0.9, stats=stats, strategy_version=r.strategy_version))
                 if now >= next_exchange:
                     next_exchange += 0.1
                     self.coach.exchange()

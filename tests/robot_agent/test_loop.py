@@ -147,3 +147,18 @@ def test_a_silent_coach_leaves_the_role_then_the_fallback_rule_decides(agent, mo
     from_coach(("team_state", dump(team), False))  # the coach speaks again: its role counts
     agent.cycle(frame(100))
     assert agent.context.role == "goalkeeper"
+
+
+def test_strategy_parameters_from_the_coach_reach_the_behaviour_and_their_version_goes_back(agent):
+    from shared.messages import StrategyMsg, parse
+
+    link = agent.coach.link
+    link.peers[0].addr = ("127.0.0.1", 9)
+    params = {"pass_readiness": 0.9, "aggressiveness": 0.2, "defensive_line": -4.0, "set_piece_distance": 2.5,
+              "kick_speed": 6.0, "formation": "defensive"}
+    link.inbox.append(Message(0, "strategy", dump(StrategyMsg(params=params, version=3)), True, 0.0))
+    agent.cycle(frame(1))
+    assert agent.context.strategy == params
+    key = key_bytes(agent.cfg.team("blue").key)
+    states = [parse(t, p) for d, a in agent.sent if a == ("127.0.0.1", 9) for _, _, t, p in decode(d, key).payload["l"] if t == "robot_state"]
+    assert states and states[-1].strategy_version == 3

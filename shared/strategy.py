@@ -1,0 +1,64 @@
+"""The team's strategy parameters (paper 5.2: "the coach computer might change some parameters of
+the team strategy like the readiness to play passes or the aggressiveness of the team"): one
+typed, validated model that the coach holds, the REST API changes and the robots receive.
+
+Every change is validated whole: a value out of its range, of the wrong type or a name that is
+not a parameter refuses the change (the coach's API answers 422 naming the field and why) and
+nothing of it is applied.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+FORMATIONS = ("balanced", "offensive", "defensive")
+
+
+class StrategyParameters(BaseModel):
+    """The live strategy of a team.
+
+    - `pass_readiness` 0..1: 0 never passes in open play, 1 passes whenever a team-mate is
+      better placed.
+    - `aggressiveness` 0..1: how far up the field the team presses and how far out it shoots.
+    - `defensive_line` m (team frame, own goal at x = -9): the defenders never stand farther up.
+    - `set_piece_distance` m: the distance kept from the ball at opponent set plays (the MSL
+      rules ask for at least 2 m).
+    - `kick_speed` m/s of a shot (the kicker's limit is 7).
+    - `formation`: which roles the coach fills with five robots: `balanced` (a supporter and two
+      defenders in attack, two defenders and a supporter in defence), `offensive` (two supporters
+      and one defender), `defensive` (three defenders, no supporter).
+    """
+
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+    pass_readiness: float = Field(0.5, ge=0.0, le=1.0)
+    aggressiveness: float = Field(0.8, ge=0.0, le=1.0)
+    defensive_line: float = Field(-2.0, ge=-7.0, le=5.0)
+    set_piece_distance: float = Field(2.0, ge=2.0, le=5.0)
+    kick_speed: float = Field(7.0, ge=1.0, le=7.0)
+    formation: Literal["balanced", "offensive", "defensive"] = "balanced"
+
+    def changed(self, **update: Any) -> "StrategyParameters":
+        """A new set with `update` applied; raises pydantic.ValidationError (nothing applied)."""
+        return StrategyParameters.model_validate({**self.model_dump(), **update})
+
+    def as_params(self) -> dict[str, float | str]:
+        return self.model_dump()
+
+
+class StrategyUpdate(BaseModel):
+    """A change of some strategy parameters (the others stay as they are), under the same rules."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+    pass_readiness: float | None = Field(None, ge=0.0, le=1.0)
+    aggressiveness: float | None = Field(None, ge=0.0, le=1.0)
+    defensive_line: float | None = Field(None, ge=-7.0, le=5.0)
+    set_piece_distance: float | None = Field(None, ge=2.0, le=5.0)
+    kick_speed: float | None = Field(None, ge=1.0, le=7.0)
+    formation: Literal["balanced", "offensive", "defensive"] | None = None
+
+    def values(self) -> dict[str, Any]:
+        return self.model_dump(exclude_none=True)

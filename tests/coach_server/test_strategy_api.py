@@ -1,0 +1,116 @@
+"""Strategy parameters through the coach's REST API: read, changed live, validated whole (422
+naming the field, nothing half-applied), logged, pushed reliably to every robot and again to a
+robot that reports another version; the formation changes the coach's roles."""
+
+from fastapi.testclient import TestClient
+
+from coach_server.server import CoachServer
+from dashboard.app import create_app
+from shared.config import TribotsConfig
+from shared.messages import RobotStateMsg, dump, parse
+from shared.transport import Message
+
+
+def coach(team_size=5):
+    d = TribotsConfig().model_dump()
+    d["game"]["team_size"] = team_size
+    return CoachServer(TribotsConfig.model_validate(d), "blue", use_sim=False, dashboard=False)
+
+
+def heard(c, n, x, version=0):
+    msg = RobotStateMsg(number=n, time=1.0, x=x, y=0.0, phi=0.0, pose_quality=0.9, strategy_version=version)
+    c.link.inbox.append(Message(n, "robot_state", dump(msg), False, 0.0))
+
+
+def pushed(c, n):
+    return [parse("strategy", p.payload) for p in c.link.peers[n].unacked.values() if p.type == "strategy"]
+
+
+def test_read_change_and_log():
+    c = coach()
+    api = TestClient(create_app(c))
+    got = api.get("/api/strategy").json()
+    assert got["version"] == 0 and got["parameters"]["pass_readiness"] == 0.5 and got["changes"] == []
+    r = api.put("/api/strategy", json={"pass_readiness": 0.9, "formation": "offensive"}, headers={"X-Tribots-Source": "test"})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["version"] == 1 and body["parameters"]["pass_readiness"] == 0.9 and body["parameters"]["aggressiveness"] == 0.8
+    (change,) = body["changes"]
+    assert change["source"].startswith("test") and change["changes"] == {"pass_readiness": [0.5, 0.9], "formation": ["balanced", "offensive"]}
+    assert c.summary()["strategy"]["version"] == 1
+
+
+def test_bad_values_are_refused_whole_with_the_field_and_the_reason():
+    c = coach()
+    api = TestClient(create_app(c))
+    for body, field in (({"pass_readiness": 1.5}, "pass_readiness"), ({"aggressiveness": "high"}, "aggressiveness"),
+                        ({"formation": "wedge"}, "formation"), ({"set_piece_distance": 1.0}, "set_piece_distance"),
+                        ({"readiness": 0.3}, "readiness")):
+        r = api.put("/api/strategy", json={"kick_speed": 5.0, **body})
+        assert r.status_code == 422, (body, r.text)
+        assert any(field in d["loc"] for d in r.json()["detail"]), r.json()
+    got = api.get("/api/strategy").json()
+    assert got["version"] == 0 and got["parameters"]["kick_speed"] == 7.0  # nothing of it applied
+
+
+def test_a_change_reaches_every_robot_and_again_a_robot_that_missed_it():
+    c = coach(team_size=3)
+    for n, x in ((1, -8.0), (2, 0.0), (3, -4.0)):
+        heard(c, n, x)
+    c.exchange()
+    for n in (1, 2, 3):
+        c.link.peers[n].addr = ("127.0.0.1", 9 + n)
+    c.set_strategy({"aggressiveness": 0.3}, "test")
+    for n in (1, 2, 3):
+        (msg,) = pushed(c, n)
+        assert msg.version == 1 and msg.params["aggressiveness"] == 0.3
+    # robots 1 and 2 report the new version; robot 3 restarted and plays the defaults (0)
+    for n in (1, 2, 3):
+        c.link.peers[n].unacked.clear()
+    heard(c, 1, -8.0, version=1)
+    heard(c, 2, 0.0, version=1)
+    heard(c, 3, -4.0, version=0)
+    c.clock.t0 -= 2.0  # later than the push interval
+    c.exchange()
+    assert pushed(c, 1) == [] and pushed(c, 2) == [] and [m.version for m in pushed(c, 3)] == [1]
+
+
+def test_the_formation_changes_the_roles_of_five():
+    c = coach()
+    for n, x in ((1, -8.0), (2, 0.0), (3, -4.0), (4, -3.0), (5, -2.0)):
+        heard(c, n, x)
+    c.exchange()
+    assert sorted(r.role for r in c.robots.values()).count("supporter") <= 1
+    c.set_strategy({"formation": "defensive"}, "test")
+    c.exchange()
+    roles = sorted(r.role for r in c.robots.values())
+    assert "supporter" not in roles and roles.count("goalkeeper") == 1
+    assert {"defender", "defender_left", "defender_right"} <= set(roles)
+
+
+def test_changes_need_the_teams_bearer_token_reads_do_not(monkeypatch):
+    from coach_server.server import api_token_for, bearer_check
+
+    monkeypatch.delenv("TRIBOTS_API_TOKEN", raising=False)
+    monkeypatch.delenv("TRIBOTS_API_TOKEN_BLUE", raising=False)
+    d = TribotsConfig().model_dump()
+    d["teams"]["blue"]["api_token"] = "s3cret-token"
+    c = CoachServer(TribotsConfig.model_validate(d), "blue", use_sim=False, dashboard=False)
+    assert (c.api_token, c.api_token_generated) == ("s3cret-token", False)
+    api = TestClient(create_app(c, authorize_write=bearer_check(c.api_token)))
+    assert api.get("/api/strategy").status_code == 200
+    assert api.put("/api/strategy", json={"aggressiveness": 0.1}).status_code == 401
+    assert api.put("/api/strategy", json={"aggressiveness": 0.1}, headers={"Authorization": "Bearer nope"}).status_code == 403
+    assert api.put("/api/links/1/down/impairment", json={"loss": 0.5}, headers={"Authorization": "Bearer nope"}).status_code == 403
+    assert c.strategy.version == 0  # nothing changed
+    ok = api.put("/api/strategy", json={"aggressiveness": 0.1}, headers={"Authorization": "Bearer s3cret-token"})
+    assert ok.status_code == 200 and ok.json()["version"] == 1
+    # without one in the configuration: the environment's, else a generated one
+    monkeypatch.setenv("TRIBOTS_API_TOKEN", "from-the-env")
+    assert api_token_for(TribotsConfig().team("yellow"), "yellow") == ("from-the-env", False)
+    monkeypatch.setenv("TRIBOTS_API_TOKEN_YELLOW", "yellow-only")
+    assert api_token_for(TribotsConfig().team("yellow"), "yellow") == ("yellow-only", False)
+    monkeypatch.delenv("TRIBOTS_API_TOKEN")
+    monkeypatch.delenv("TRIBOTS_API_TOKEN_YELLOW")
+    token, generated = api_token_for(TribotsConfig().team("yellow"), "yellow")
+    assert generated and len(token) >= 16
