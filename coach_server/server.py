@@ -42,6 +42,7 @@ import numpy as np
 from coach_server.link_control import LinkControl
 from coach_server.refbox_client import RefBoxClient
 from coach_server.roles import Candidate, OptimalRoleAssigner, TeamSituation
+from coach_server.filters import CoachCommands, FilterChain, SenderRate, load_filter
 from coach_server.strategy_control import StrategyControl
 from dashboard.models import (
     BallView,
@@ -219,6 +220,13 @@ class CoachServer:
         self.robots: dict[int, RobotRecord] = {n: RobotRecord(n) for n in self.numbers}
         self.link_control = LinkControl(self)
         self.strategy = StrategyControl(self)
+        plugged = []
+        for name in cfg.coach.message_filters:
+            try:
+                plugged.append(load_filter(name))
+            except Exception as e:  # a bad plug-in name: said clearly, and the coach goes on without it
+                log.error("coach.message_filters: cannot load %r (%s: %s); going on without it", name, type(e).__name__, e)
+        self.filters = FilterChain([SenderRate(), CoachCommands(), *plugged])
         self.api_token, self.api_token_generated = api_token_for(self.tc, team)
         self.roles = OptimalRoleAssigner()
         cam = (cfg.robot.components.get("camera") or {}).get("params") or {}
@@ -285,14 +293,16 @@ class CoachServer:
                 log.warning("robot %d sent a %s, which robots do not send", m.peer, m.type)
 
     def relay_text(self, msg: TextMsg) -> None:
-        """Untyped messages: to the coach, to one robot, or to all (but the sender)."""
-        self.texts.append(msg)
-        if msg.to == "coach":
-            return
-        targets = self.numbers if msg.to == "all" else [msg.to] if msg.to in self.robots else []
-        for n in targets:
-            if n != msg.sender:
-                self.link.send_reliable(n, "text", dump(msg))
+        """Untyped messages: through the filter chain (`coach_server.filters`), then to the
+        coach, to one robot, or to all (but the sender)."""
+        for m in self.filters(msg, self):
+            self.texts.append(m)
+            if m.to == "coach":
+                continue
+            targets = self.numbers if m.to == "all" else [m.to] if m.to in self.robots else []
+            for n in targets:
+                if n != m.sender:
+                    self.link.send_reliable(n, "text", dump(m))
 
     def _fuse_ball(self) -> None:
         """The team's ball: the freshest confident own observation among the active robots."""
@@ -385,6 +395,18 @@ class CoachServer:
         self._ask_for_trees()
         self.link_control.maintain()
         self.strategy.maintain()
+
+    def send_message(self, to: str | int, text: str, source: str) -> list[dict[str, Any]]:
+        """An untyped message from the REST API (sender 0, the coach), through the filters."""
+        if isinstance(to, int) and to not in self.robots:
+            raise LookupError(f"no robot {to} in team {self.team}")
+        before = len(self.texts)
+        log.info("message from %s to %s: %s", source, to, text[:120])
+        self.relay_text(TextMsg(sender=0, to=to, text=text))  # type: ignore[arg-type]
+        return [m.model_dump() for m in list(self.texts)[before:]]
+
+    def messages(self) -> list[dict[str, Any]]:
+        return [m.model_dump() for m in self.texts]
 
     def strategy_view(self) -> dict[str, Any]:
         return self.strategy.view()
@@ -774,6 +796,7 @@ class CoachServer:
             "refbox": {"connections": self.refbox.connections, "rejected": self.refbox.rejected, "worldstates_sent": self.refbox.worldstates_sent},
             "rejected": {"total": self.link.rejected.total, "by_reason": self.link.rejected.by_reason},
             "role_epochs": self.roles.epoch,
+            "messages": {"passed": self.filters.passed, "dropped": self.filters.dropped, "filter_errors": self.filters.errors},
             "strategy": self.strategy.view(),
             "strategy_pushes": self.strategy.pushes,
             "link_changes": [c.model_dump(mode="json", exclude_none=True) for c in self.link_control.changes],

@@ -39,14 +39,14 @@ import logging
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Protocol, runtime_checkable
+from typing import Annotated, Any, Literal, Protocol, runtime_checkable
 
 import fastapi_offline
 from fastapi import Depends, FastAPI, HTTPException, Query, Request, WebSocket
 from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html, get_swagger_ui_oauth2_redirect_html
 from fastapi.responses import FileResponse, HTMLResponse
 from fastapi.staticfiles import StaticFiles
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from starlette.websockets import WebSocketDisconnect
 
 from shared.geometry import FIELD, FieldGeometry
@@ -107,6 +107,15 @@ class Health(BaseModel):
 
 
 SOURCE_HEADER = "X-Tribots-Source"
+
+
+class OutgoingMessage(BaseModel):
+    """An untyped message for the team (paper 3.2): a string the strategy interprets."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    to: Literal["all", "coach"] | Annotated[int, Field(ge=1, le=15)]
+    text: str = Field(min_length=1, max_length=512)
 
 
 def change_source(request: Request) -> str:
@@ -333,6 +342,18 @@ def create_app(
         """Cut a robot's link now for `seconds` (on the link's clock: simulation time in
         lock-step mode), in one or both directions; a running cut is replaced."""
         return call("link_outage", robot, outage.seconds, outage.direction, change_source(request))
+
+    @app.get("/api/messages", tags=["messages"], responses=not_found)
+    async def get_messages() -> list[dict[str, Any]]:
+        """The latest untyped messages the coach routed (after its filters), oldest first."""
+        return control("messages")()
+
+    @app.post("/api/messages", tags=["messages"], responses=not_found, dependencies=[Depends(write_access)])
+    async def post_message(message: OutgoingMessage, request: Request) -> list[dict[str, Any]]:
+        """Send an untyped message from the coach to one robot, to all, or to the coach's own
+        filters (to "coach", e.g. "strategy aggressiveness=0.3"); returns what the filters made
+        of it."""
+        return call("send_message", message.to, message.text, change_source(request))
 
     @app.get("/api/strategy", response_model=StrategyView, tags=["strategy"], responses=not_found)
     async def get_strategy() -> StrategyView:

@@ -87,6 +87,9 @@ class RobotConfig(_Section):
 
 class CoachConfig(_Section):
     exchange_hz: float = Field(6.0, gt=0.0, le=30.0)
+    message_filters: list[str] = Field(
+        default_factory=list, description='untyped-message filters after the shipped ones, "module:attribute" (coach_server/filters.py)'
+    )
     inactive_after_s: float = Field(1.0, gt=0.0, description="a robot silent this long is inactive")
     ws_hz: float = Field(15.0, ge=1.0, le=60.0)
     viser: bool = True

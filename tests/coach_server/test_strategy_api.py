@@ -114,3 +114,55 @@ def test_changes_need_the_teams_bearer_token_reads_do_not(monkeypatch):
     monkeypatch.delenv("TRIBOTS_API_TOKEN_YELLOW")
     token, generated = api_token_for(TribotsConfig().team("yellow"), "yellow")
     assert generated and len(token) >= 16
+
+
+def test_untyped_messages_pass_the_filter_chain():
+    from shared.messages import TextMsg
+
+    c = coach(team_size=3)
+    for n, x in ((1, -8.0), (2, 0.0), (3, -4.0)):
+        heard(c, n, x)
+    c.exchange()
+    for n in (1, 2, 3):
+        c.link.peers[n].addr = ("127.0.0.1", 9 + n)
+        c.link.peers[n].unacked.clear()
+    texts = lambda n: [parse("text", p.payload).text for p in c.link.peers[n].unacked.values() if p.type == "text"]  # noqa: E731
+    # a robot asks the coach to change the strategy: interpreted, applied, recorded
+    c.relay_text(TextMsg(sender=2, to="coach", text="strategy aggressiveness=0.25 formation=offensive"))
+    assert c.strategy.params.aggressiveness == 0.25 and c.strategy.params.formation == "offensive"
+    assert c.strategy.changes[-1].source == "robot 2"
+    # a refused one is answered with the reason, nothing changes
+    c.relay_text(TextMsg(sender=3, to="coach", text="strategy aggressiveness=4"))
+    assert c.strategy.params.aggressiveness == 0.25 and any(t.startswith("refused: aggressiveness") for t in texts(3))
+    # a runaway robot is limited to 10 messages a second; the others pass
+    for i in range(25):
+        c.relay_text(TextMsg(sender=1, to="all", text=f"pass {i}"))
+    assert len(texts(2)) == 10 and c.filters.filters[0].dropped == 15
+    # from the REST API (sender 0)
+    api = TestClient(create_app(c))
+    r = api.post("/api/messages", json={"to": 3, "text": "keep away"})
+    assert r.status_code == 200 and r.json()[-1]["text"] == "keep away" and "keep away" in texts(3)
+    assert api.post("/api/messages", json={"to": 9, "text": "x"}).status_code == 404
+    assert api.post("/api/messages", json={"to": "everyone", "text": "x"}).status_code == 422
+
+
+def test_a_plugged_in_filter_can_rewrite_and_a_failing_one_is_skipped(monkeypatch):
+    import sys
+    import types
+
+    from shared.messages import TextMsg
+
+    mod = types.ModuleType("tribots_test_filters")
+    mod.shout = lambda msg, coach: msg.model_copy(update={"text": msg.text.upper()})  # type: ignore[attr-defined]
+
+    def broken(msg, coach):
+        raise RuntimeError("a plug-in's bug")
+
+    mod.broken = broken  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "tribots_test_filters", mod)
+    d = TribotsConfig().model_dump()
+    d["game"]["team_size"] = 2
+    d["coach"]["message_filters"] = ["tribots_test_filters:broken", "tribots_test_filters:shout"]
+    c = CoachServer(TribotsConfig.model_validate(d), "blue", use_sim=False, dashboard=False)
+    c.relay_text(TextMsg(sender=1, to="coach", text="hello"))
+    assert c.texts[-1].text == "HELLO" and c.filters.errors == 1
