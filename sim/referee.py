@@ -86,6 +86,9 @@ class Referee:
         # SECOND_HALF and the kick-off. The break does not count towards the game's duration.
         self.break_s = break_s
         self._break_since: float | None = None
+        # every set piece's START: how many, how many forced after max_wait with robots out of
+        # place, and whose (issue 4: every referee command leads to legal play)
+        self.legality: dict = {"set_pieces": 0, "forced_starts": 0, "offences": {"blue": 0, "yellow": 0}, "by_kind": {}, "wait_s_max": 0.0}
         self._carried = False
         self.log: list[RefCommand] = []
         self.score = {"blue": 0, "yellow": 0}
@@ -120,6 +123,18 @@ class Referee:
 
     def team_of_side(self, side: int) -> str:
         return "blue" if self.defending_side("blue") == side else "yellow"
+
+    def _count_start(self, kind: str | None, offenders: set[str], waited: float) -> None:
+        """The legality of a set piece at its START: legal, or forced after max_wait with the
+        teams still out of place."""
+        lg = self.legality
+        lg["set_pieces"] += 1
+        lg["by_kind"][kind or "?"] = lg["by_kind"].get(kind or "?", 0) + 1
+        if offenders:
+            lg["forced_starts"] += 1
+            for team in offenders:
+                lg["offences"][team] += 1
+        lg["wait_s_max"] = round(max(lg["wait_s_max"], waited), 3)
 
     def _half_time(self, acts: RefereeActions, t: float) -> RefereeActions:
         since = self._break_since if self._break_since is not None else t
@@ -162,7 +177,9 @@ class Referee:
         if self.phase == "set_piece":
             acts.freeze_ball = True
             waited = t - self.set_piece_since
-            if waited >= self.delay and (self._legal(view) or waited >= self.max_wait):
+            offenders = self._offenders(view) if waited >= self.delay else set()
+            if waited >= self.delay and (not offenders or waited >= self.max_wait):
+                self._count_start(self.set_piece, offenders, waited)
                 self.phase = "running"
                 self._still_since, self._still_pos = t, (view.ball[0], view.ball[1])
                 self._cmd(acts, t, "START")
@@ -210,17 +227,22 @@ class Referee:
             self._start_set_piece(acts, t, "GOALKICK", defender, (x, y))
 
     def _legal(self, view: RefereeView) -> bool:
+        return not self._offenders(view)
+
+    def _offenders(self, view: RefereeView) -> set[str]:
+        """The teams with a robot where the rules of the set piece do not allow it."""
         bx, by = view.ball[0], view.ball[1]
+        out: set[str] = set()
         for r in view.robots:
             if self.set_piece == "KICKOFF":
                 own_side = self.defending_side(r.team)
                 if r.x * own_side < -0.3:  # deep in the other half
-                    return False
-                if r.team != self.set_piece_team and math.hypot(r.x, r.y) < self.field.centre_circle_radius - 0.2:
-                    return False
+                    out.add(r.team)
+                elif r.team != self.set_piece_team and math.hypot(r.x, r.y) < self.field.centre_circle_radius - 0.2:
+                    out.add(r.team)
             elif self.set_piece_team is not None and r.team != self.set_piece_team:
                 if math.hypot(r.x - bx, r.y - by) < self.distance - 0.2:
-                    return False
+                    out.add(r.team)
             elif self.set_piece == "DROP_BALL" and math.hypot(r.x - bx, r.y - by) < 0.8:
-                return False
-        return True
+                out.add(r.team)
+        return out

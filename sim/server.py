@@ -393,6 +393,7 @@ class SimServer:
             "robot_commands_received": {f"{s.team}.{s.number}": s.commands_received for s in self.slots},
             "rejected": {"total": self.endpoint.rejected.total, "by_reason": self.endpoint.rejected.by_reason},
             "stats": self.stats.as_dict(),
+            "legality": self.referee.legality,
         }
 
     def request_stop(self) -> None:

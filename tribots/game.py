@@ -224,7 +224,8 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
             "coaches": per_step(coach_cpu),
         },
         "ball_path_m": sim.get("ball_path_m"),
-        "stats": sim.get("stats"),  # possession, passes, shots, set plays per team (sim/stats.py)
+        "stats": sim.get("stats"),
+        "legality": sim.get("legality"),  # set pieces started legally, or forced with robots out of place (whose)  # possession, passes, shots, set plays per team (sim/stats.py)
         "referee_commands": sim.get("referee_commands", []),
         "robots": robots,
         "links": links,

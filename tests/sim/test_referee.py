@@ -123,3 +123,15 @@ def test_log_records_every_command_with_time():
     r = running()
     assert [c.command for c in r.log] == ["FIRST_HALF", "KICKOFF", "START"]
     assert r.log[-1].time == 1.5
+
+
+def test_a_set_piece_forced_after_max_wait_is_counted_against_the_team_out_of_place():
+    r = Referee(half_length=100.0, duration=0.0, delay=1.0, max_wait=5.0)
+    r.step(view(0.0), [])  # FIRST_HALF, KICKOFF blue
+    # yellow stands inside the centre circle at its own kick-off defence: illegal
+    inside = [RobotPos("blue", -1.0, 0.0), RobotPos("yellow", 0.5, 0.0)]
+    for t in (1.5, 3.0, 4.5):
+        assert cmds(r.step(view(t, robots=inside), [])) == []
+    assert cmds(r.step(view(5.0, robots=inside), [])) == [("START", None)]
+    assert r.legality["set_pieces"] == 1 and r.legality["forced_starts"] == 1
+    assert r.legality["offences"] == {"blue": 0, "yellow": 1} and r.legality["by_kind"] == {"KICKOFF": 1}
