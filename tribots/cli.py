@@ -2,6 +2,7 @@
 
     tribots game   [--team-size N] [--seed N] [--mode realtime|lockstep] [--headless]
                    [--duration S] [--report PATH] [--config FILE] [--loss P] [--delay-ms D] ...
+                   [--refbox HOST:PORT]
     tribots tournament [--games N] [--seed S] [--strategy NAME] [--vs baseline|NAME]
                    [--duration S] [--team-size K] [--json] [--report PATH]
     tribots sim    [--config FILE] [--host H] [--port P] [--refbox-port P] [--mode ...] ...
@@ -92,6 +93,8 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     g.add_argument("--report", help="write the JSON report here")
     g.add_argument("--run-dir", help="where the processes' configuration, logs and statistics go")
     g.add_argument("--http-port", type=int, default=8001, help="blue's dashboard port (yellow: +1); 0: free ports")
+    g.add_argument("--refbox", help="HOST:PORT of an external MSL RefBox for both coaches instead of the simulator's "
+                   "referee (the game then runs in real time)")
 
     tn = sub.add_parser("tournament", help="N lock-step headless games of a strategy against the baseline, and their figures")
     _common(tn)
@@ -357,6 +360,19 @@ def _main(argv: list[str] | None = None) -> int:
         _setup_logging(a.log_level, "game")
         from tribots.game import run_game
 
+        if a.refbox:
+            d = cfg.model_dump()
+            host, _, port = a.refbox.rpartition(":")
+            if not host or not port.isdigit():
+                print(f"tribots game: --refbox wants HOST:PORT, got {a.refbox!r}", file=sys.stderr)
+                return 2
+            for t in d["teams"].values():
+                t["refbox"] = a.refbox
+            d["sim"]["auto_referee"] = False
+            if d["game"]["mode"] != "realtime":
+                print("tribots game: with an external RefBox the game runs in real time", file=sys.stderr)
+            d["game"]["mode"] = "realtime"
+            cfg = TribotsConfig.model_validate(d)
         return run_game(cfg, a)
     _die_with_parent()
     if a.cmd == "sim":

@@ -54,7 +54,8 @@ def prepare(cfg: TribotsConfig, http_port: int = 8001, headless: bool = False) -
         t = d["teams"][team]
         t["coach_host"] = "127.0.0.1"
         t["coach_port"] = free_port(socket.SOCK_DGRAM)
-        t["refbox"] = None
+        if d["sim"]["auto_referee"]:
+            t["refbox"] = None  # the simulator's referee, on its new port
         want = http_port + i if http_port else 0
         t["http_port"] = want if want and port_free(want) else free_port()
         t["viser_port"] = free_port()
