@@ -33,7 +33,7 @@ from robot_agent.behavior.skills import drive
 from robot_agent.behavior.skills.kicks import beats_keeper, opponent_keeper
 from robot_agent.behavior.skills.situation import Point, clip, wrap
 from robot_agent.behavior.strategy.ball_play import in_danger_zone
-from robot_agent.behavior.strategy.common import Play, dosed_kick, free_direction, kick_command
+from robot_agent.behavior.strategy.common import Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
 from robot_agent.behavior.strategy.situation import PlaySituation
 from robot_agent.interfaces import DriveCommand
 from shared.geometry import BALL, FIELD, ROBOT
@@ -77,6 +77,7 @@ FOLLOW_GAIN = 0.7
 SHOT_MARGIN = 0.08
 SHOT_TIME_MARGIN = -0.1
 PRESSURE_TIME_MARGIN = 0.15
+HARD_X = 0.0  # m: a ball played past an opponent short of this is played hard and far
 
 
 class ApproachMemory:
@@ -161,7 +162,8 @@ def approach_ball(s: PlaySituation, mem: ApproachMemory, tx: float, ty: float, m
     towards (tx, ty): on a curve round the ball to behind it (fast while far), then along the
     line through the ball, facing that way. `mode` "shot": a flat kick on contact when the
     heading scores (`shot_ok`); "kick": a flat kick of `kick_speed` on contact when the heading
-    is within `KICK_TOLERANCE` of the way to (tx, ty); "none": take the ball into the mouth.
+    is within `KICK_TOLERANCE` of the way to (tx, ty), dosed to stay on the field; "clear": the
+    same kick hard (`clear_kick`); "none": take the ball into the mouth.
     When it cannot get behind the ball (an obstacle there, or too long close to it) or is close
     to it far from the opponent goal, it takes the ball the way it comes if that sends it forward
     enough. Updates `mem` (called from `output`: the approach is the behaviour's state)."""
@@ -219,10 +221,10 @@ def approach_ball(s: PlaySituation, mem: ApproachMemory, tx: float, ty: float, m
                 contact = CONTACT_SPEED
                 if near:
                     kick, ks = "flat", s.team.kick_speed
-        elif mode == "kick" and kick_speed > 0.0:
+        elif mode in ("kick", "clear") and kick_speed > 0.0:
             contact = CONTACT_SPEED
             if near and abs(wrap(heading_g - b.phi)) < KICK_TOLERANCE:
-                kick, ks = "flat", dosed_kick(s, b.phi, kick_speed)
+                kick, ks = "flat", (clear_kick if mode == "clear" else dosed_kick)(s, b.phi, kick_speed)
         away = max(b.ball.vx * gx + b.ball.vy * gy, 0.0)
         limit = min(motion.max_speed, math.sqrt(contact**2 + 2.0 * TAKE_ACCEL * max(along - _MD, 0.0)) + away)
         omega_limit = 1.5 if along < _MD + 0.4 else None
@@ -328,8 +330,9 @@ class CrossFromGoalLine(_GoForBall):
 
 class KickPastOpponent(_GoForBall):
     """An opponent contests the ball and there is no clear shot: play it forward past the
-    opponents (`free_direction`), on contact. The direction is chosen as it gains control and
-    kept while it is still free."""
+    opponents (`free_direction`), on contact; short of `HARD_X` (the own half) hard and far up
+    the field instead (`clear_direction`: out, if at all, in the opponent half). The direction
+    is chosen as it gains control and kept while it is still free."""
 
     def __init__(self, memory: ApproachMemory, name: str | None = None) -> None:
         super().__init__(memory, name)
@@ -341,7 +344,13 @@ class KickPastOpponent(_GoForBall):
             _, bx, by = s.meet
             aim = s.goal_aim
             prefer = self.direction[0] if self.direction is not None else s.direction_to(bx, by)
-            s.__dict__[key] = free_direction(s, bx, by, math.atan2(aim[1] - by, aim[0] - bx), prefer)
+            out = None
+            if bx < HARD_X:  # in the own half: hard and far, out (if at all) in the opponent half
+                a = clear_direction(s, bx, by, prefer)
+                out = None if a is None else (a, -1.0)
+            if out is None:
+                out = free_direction(s, bx, by, math.atan2(aim[1] - by, aim[0] - bx), prefer)
+            s.__dict__[key] = out
         return s.__dict__[key]
 
     def wants(self, s: PlaySituation) -> bool:
@@ -366,7 +375,10 @@ class KickPastOpponent(_GoForBall):
             self.direction = free
         a, ks = self.direction if self.direction is not None else (0.0, s.params.forward_kick_speed)
         _, bx, by = s.meet
-        return approach_ball(s, self.memory, bx + 5.0 * math.cos(a), by + 5.0 * math.sin(a), "kick", min(ks, s.params.forward_kick_speed))
+        tx, ty = bx + 5.0 * math.cos(a), by + 5.0 * math.sin(a)
+        if ks < 0.0:  # a hard one (`clear_direction`)
+            return approach_ball(s, self.memory, tx, ty, "clear", s.params.clear_kick_speed)
+        return approach_ball(s, self.memory, tx, ty, "kick", min(ks, s.params.forward_kick_speed))
 
 
 class TakeBallToGoal(_GoForBall):
@@ -390,9 +402,9 @@ class ShootNow(Play):
 
 
 class ClearOnContact(_GoForBall):
-    """A defender, the team's nearest to a ball in the own danger zone: play it up the field
-    past the opponents (`free_direction`, else up the side where it is), hard, on contact. The
-    direction is chosen as it gains control."""
+    """A defender, the team's nearest to a ball in the own danger zone: play it far up the field
+    past the opponents (`clear_direction`, else `free_direction`, else up the side where it is),
+    hard, on contact. The direction is chosen as it gains control."""
 
     def __init__(self, memory: ApproachMemory, name: str | None = None) -> None:
         super().__init__(memory, name)
@@ -406,8 +418,10 @@ class ClearOnContact(_GoForBall):
     def gain_control(self, s: PlaySituation) -> None:
         super().gain_control(s)
         _, bx, by = s.meet
-        free = free_direction(s, bx, by, 0.0, s.direction_to(bx, by))
-        self.direction = free[0] if free is not None else math.atan2(math.copysign(_HW - 1.5, by if abs(by) > 0.3 else 1.0) - by, 6.0)
+        self.direction = clear_direction(s, bx, by, s.direction_to(bx, by))
+        if self.direction is None:
+            free = free_direction(s, bx, by, 0.0, s.direction_to(bx, by))
+            self.direction = free[0] if free is not None else math.atan2(math.copysign(_HW - 1.5, by if abs(by) > 0.3 else 1.0) - by, 6.0)
 
     def lose_control(self, s: PlaySituation) -> None:
         super().lose_control(s)
@@ -416,4 +430,4 @@ class ClearOnContact(_GoForBall):
     def output(self, s: PlaySituation) -> DriveCommand:
         a = self.direction if self.direction is not None else 0.0
         _, bx, by = s.meet
-        return approach_ball(s, self.memory, bx + 5.0 * math.cos(a), by + 5.0 * math.sin(a), "kick", s.params.clear_kick_speed)
+        return approach_ball(s, self.memory, bx + 5.0 * math.cos(a), by + 5.0 * math.sin(a), "clear", s.params.clear_kick_speed)

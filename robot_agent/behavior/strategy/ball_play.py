@@ -48,7 +48,7 @@ from robot_agent.behavior.skills import (
 )
 from robot_agent.behavior.skills.kicks import KickPlan, plan_pass
 from robot_agent.behavior.skills.situation import Point, wrap
-from robot_agent.behavior.strategy.common import Play, dosed_kick, free_direction, kick_command
+from robot_agent.behavior.strategy.common import Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
 from robot_agent.behavior.strategy.situation import PlaySituation
 from robot_agent.behavior.strategy.team import PASS_OFF, pass_message
 from robot_agent.interfaces import DriveCommand
@@ -87,8 +87,9 @@ def in_danger_zone(s: PlaySituation, x: float, y: float) -> bool:
 
 class ShootAtGoal(Shoot):
     """A shot at the goal's free corner (the `Shoot` skill) from within `shoot_distance` (farther
-    the more aggressive the team), scrambling closer than `scramble_distance` (an aim the keeper
-    may just reach is still taken). The plan is made once a cycle."""
+    the more aggressive the team), scrambling closer than `scramble_distance`, or pressed closer
+    than `pressed_shot_distance` (an aim the keeper may just reach is still taken: better a shot
+    than the ball lost). The plan is made once a cycle."""
 
     def __init__(self, name: str | None = None) -> None:
         super().__init__(_SHOOT, name)
@@ -101,7 +102,8 @@ class ShootAtGoal(Shoot):
         p = s.params
         reach = p.shoot_distance + (p.aggressive_shoot_distance - p.shoot_distance) * s.team.aggressiveness
         if s.ball_in_mouth and s.goal_distance <= reach:
-            a = choose_goal_aim(s, _SCRAMBLE if s.goal_distance < p.scramble_distance else self.params)
+            close = s.goal_distance < p.scramble_distance or (s.pressed and s.goal_distance < p.pressed_shot_distance)
+            a = choose_goal_aim(s, _SCRAMBLE if close else self.params)
             if a is not None:
                 plan = KickPlan("flat", s.team.kick_speed, a[0])
         self._memo = (s, plan)
@@ -232,9 +234,11 @@ class PlayPass(SequenceArbitrator[PlaySituation, DriveCommand]):
 
 class _KickWithBall(Play):
     """Turn with the ball to a direction chosen when it gains control (kept while active) and
-    kick once aimed. Subclasses give `wants(s)` and `direction(s)` -> (heading, speed) | None."""
+    kick once aimed. Subclasses give `wants(s)` and `direction(s)` -> (heading, speed) | None
+    (a negative speed: a hard clearance, `clear_kick`)."""
 
     tolerance = math.radians(10.0)
+    hard = False  # a clearance: kicked hard (`clear_kick`), not dosed to stay on the field
 
     def __init__(self, name: str | None = None) -> None:
         super().__init__(name)
@@ -267,31 +271,39 @@ class _KickWithBall(Play):
     def output(self, s: PlaySituation) -> DriveCommand:
         heading, speed = self.choice if self.choice is not None else (s.heading, s.params.forward_kick_speed)
         if abs(wrap(heading - s.heading)) < self.tolerance and abs(s.belief.omega) < 1.2:
+            if self.hard or speed < 0.0:  # a clearance (a negative speed: this one hard)
+                return kick_command(s, "flat", clear_kick(s, heading, s.params.clear_kick_speed if speed < 0.0 else speed))
             return kick_command(s, "flat", dosed_kick(s, heading, speed))
         return turn_with_ball_command(s, heading)
 
 
 class ClearBall(_KickWithBall):
-    """In the own danger zone: play the ball up the field past the opponents, hard."""
+    """In the own danger zone: play the ball far up the field past the opponents, hard, so that
+    it goes out (if at all) in the opponent half (`clear_direction`)."""
 
     tolerance = math.radians(15.0)
+    hard = True
 
     def wants(self, s: PlaySituation) -> bool:
         return in_danger_zone(s, *s.mouth)
 
     def direction(self, s: PlaySituation) -> tuple[float, float] | None:
         mx, my = s.mouth
-        free = free_direction(s, mx, my, 0.0, s.heading)
-        if free is None:  # up the field, to the side where it is
-            a = math.atan2(math.copysign(_HW - 1.5, my if abs(my) > 0.3 else 1.0) - my, 6.0)
-            return (a, s.params.clear_kick_speed)
-        return (free[0], s.params.clear_kick_speed)
+        a = clear_direction(s, mx, my, s.heading)
+        if a is None:
+            free = free_direction(s, mx, my, 0.0, s.heading)
+            if free is None:  # up the field, to the side where it is
+                a = math.atan2(math.copysign(_HW - 1.5, my if abs(my) > 0.3 else 1.0) - my, 6.0)
+            else:
+                a = free[0]
+        return (a, s.params.clear_kick_speed)
 
 
 class EscapePressure(_KickWithBall):
     """Pressed by an opponent (or held for `hold_time` with an obstacle ahead): turn with the ball
-    to a free way forward and play it there, dosed to stay on the field. Memory: since when the
-    robot holds the ball (updated in `transition`)."""
+    to a free way forward and play it there, dosed to stay on the field; in the own half hard
+    and far up the field (`clear_direction`). Memory: since when the robot holds the ball
+    (updated in `transition`)."""
 
     def __init__(self, name: str | None = None) -> None:
         super().__init__(name)
@@ -312,6 +324,10 @@ class EscapePressure(_KickWithBall):
 
     def direction(self, s: PlaySituation) -> tuple[float, float] | None:
         mx, my = s.mouth
+        if mx < 0.0:
+            a = clear_direction(s, mx, my, s.heading)
+            if a is not None:
+                return (a, -1.0)
         aim = s.goal_aim
         base = math.atan2(aim[1] - my, aim[0] - mx)
         free = free_direction(s, mx, my, base, s.heading)

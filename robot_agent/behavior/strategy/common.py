@@ -21,6 +21,8 @@ __all__ = [
     "Play",
     "Position",
     "StandStill",
+    "clear_direction",
+    "clear_kick",
     "dosed_kick",
     "free_direction",
     "kick_command",
@@ -140,6 +142,39 @@ def free_direction(s: PlaySituation, x0: float, y0: float, base: float, prefer: 
     return (best[1], best[2]) if best is not None else None
 
 
+_CLEAR_TURNS = tuple(math.radians(a) for a in range(-70, 71, 10))
+
+
+def exit_x(x0: float, y0: float, a: float) -> float:
+    """Where (in x) a ball rolling from (x0, y0) along `a` leaves the field, if it rolls on."""
+    c, sn = math.cos(a), math.sin(a)
+    t = (_HL - x0) / c if c > 1e-6 else math.inf
+    if sn > 1e-6:
+        t = min(t, (_HW - y0) / sn)
+    elif sn < -1e-6:
+        t = min(t, (-_HW - y0) / sn)
+    return x0 + c * t
+
+
+def clear_direction(s: PlaySituation, x0: float, y0: float, prefer: float, length: float = 3.0) -> float | None:
+    """A direction to clear the ball from (x0, y0) hard, far up the field: up to 70 degrees off
+    straight ahead, a clear way for `length`, and if the ball rolls out, out far in the opponent
+    half (over their goal line or a touch line near it, never in the own half); of those the one
+    that goes out farthest up the field, then the one nearest to `prefer`. None: no such way."""
+    best = None
+    for k in _CLEAR_TURNS:
+        c, sn = math.cos(k), math.sin(k)
+        ex = exit_x(x0, y0, k)
+        if ex < 2.0:
+            continue
+        if not s.clear_line((x0, y0), (x0 + c * length, y0 + sn * length)):
+            continue
+        cost = -min(ex, _HL - 2.0) + 2.0 * abs(wrap(k - prefer))
+        if best is None or cost < best[0]:
+            best = (cost, k)
+    return None if best is None else best[1]
+
+
 def dosed_kick(s: PlaySituation, heading: float, speed: float) -> float:
     """A kick speed along `heading` from the mouth at most `speed` at which the ball stops on the
     field (rolling friction); the robot's own motion, which the ball keeps, counted. Towards the
@@ -155,6 +190,18 @@ def dosed_kick(s: PlaySituation, heading: float, speed: float) -> float:
     elif sn < -1e-6:
         room = min(room, (-_HW - y0) / sn)
     v = min(speed, math.sqrt(2.0 * s.params.rolling_decel * max(room - 0.8, 0.0)))
+    return max(v - (b.vx * c + b.vy * sn), 0.3)
+
+
+def clear_kick(s: PlaySituation, heading: float, speed: float) -> float:
+    """The kick speed of a clearance along `heading`: hard (at least 4.5 m/s, so that it passes
+    the opponents), dosed only to roll out no farther than needed; the robot's motion counted."""
+    b = s.belief
+    c, sn = math.cos(heading), math.sin(heading)
+    x0, y0 = b.x + ROBOT.mouth_distance * c, b.y + ROBOT.mouth_distance * sn
+    ex = exit_x(x0, y0, heading)
+    room = math.hypot(ex - x0, (ex - x0) * math.tan(heading)) if c > 1e-6 else 0.0
+    v = min(speed, max(4.5, math.sqrt(2.0 * s.params.rolling_decel * room)))
     return max(v - (b.vx * c + b.vy * sn), 0.3)
 
 

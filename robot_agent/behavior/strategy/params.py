@@ -78,6 +78,7 @@ class StrategyParams:
     shoot_distance: float = 8.5  # m to the goal centre from where a shot is tried ...
     aggressive_shoot_distance: float = 9.5  # ... at full aggressiveness
     scramble_distance: float = 3.0  # m: this close, shoot at a free aim whatever the keeper
+    pressed_shot_distance: float = 6.5  # m: this close and pressed, too
     pressure_distance: float = 1.0  # m (plus the radius): an opponent this close presses
     dribble_to_x: float = FIELD.half_length - 3.0  # m: dribble towards this x in front of the goal
     hold_time: float = 2.5  # s with the ball and no progress: play it forward
