@@ -178,6 +178,10 @@ class RobotAgent:
         self.context = GameContext(team=team, number=number, role=default_role(number), referee=self.referee)
         self.coach_role = self.context.role  # the role the coach gave last (or the default)
         self.role_fallback_cycles = 0  # cycles played by the fallback rule while the coach was silent
+        self.role_log: list[tuple[float, str]] = []  # (game time, role) at each change of the role played
+        self._logged_role: str | None = None
+        self.referee_heard: list[tuple[int, str, float]] = []  # (index, command, game time) as each arrived
+        self._game_time = 0.0  # the simulator's time of the frame being processed (the logs' time base)
         self.stats = CycleStats(self.period)
         self.stats_path = stats_path
         self.stop_requested = False
@@ -201,6 +205,8 @@ class RobotAgent:
         refs, texts, role = self.coach.poll()
         now = self.clock()
         for r in refs:
+            if len(self.referee_heard) < 10_000:
+                self.referee_heard.append((r.index, r.command, round(self._game_time, 3)))
             self.referee.on_command(r.command, r.target, now)
             if r.command == "SECOND_HALF":
                 self.reset_pose()  # people carried the robot to its start spot
@@ -216,6 +222,9 @@ class RobotAgent:
             self.role_fallback_cycles += 1
         else:
             self.context.role = self.coach_role
+        if self.context.role != self._logged_role and len(self.role_log) < 10_000:
+            self._logged_role = self.context.role
+            self.role_log.append((round(self._game_time, 3), self.context.role))
         self.context.orders = [t.text for t in texts]
         self.context.messages = [(t.sender, t.text) for t in texts]
         self.context.strategy = self.coach.strategy
@@ -224,6 +233,7 @@ class RobotAgent:
     def cycle(self, frame: Any, late_s: float = 0.0) -> None:
         pc = time.perf_counter
         t0 = pc()
+        self._game_time = frame.time
         self._take_coach_messages()
         t1 = pc()
         data = self.drivers.read(frame)
@@ -388,6 +398,8 @@ class RobotAgent:
             "referee_received": [m.index for m in self.coach.referee],
             "referee_commands": [m.command for m in self.coach.referee],
             "role": self.context.role,
+            "role_log": self.role_log,
+            "referee_heard": self.referee_heard,
             "role_fallback_cycles": self.role_fallback_cycles,
             **self.coach.link_summary(),
             "sim_link_rejected": self.drivers.endpoint.rejected.total,

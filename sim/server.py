@@ -93,6 +93,8 @@ class SimServer:
         self.referee = Referee(half_length=half, duration=g.duration_s, delay=cfg.sim.set_piece_delay_s, break_s=cfg.sim.half_time_break_s)
         self.refbox = RefBoxServer(cfg.sim.host, cfg.sim.refbox_port)
         self.stats = GameStats([s.team for s in self.slots], in_play=not cfg.sim.auto_referee)
+        self._still_s = np.zeros(len(self.slots))  # how long each robot has stood still
+        self.stopped_robot_s = {t: 0.0 for t in TEAMS}  # robot seconds stood still (after the first) in play
         self.endpoint = SimEndpoint(self, key_bytes(cfg.sim.key))
         self.subscribers: dict[Address, float] = {}
         self.step = 0
@@ -312,6 +314,12 @@ class SimServer:
         p = self.physics
         self.stats.step(self.t, self.dt, events, (i for i in range(p.n) if p.ball_in_mouth(i)),
                         self.referee.log[n_cmds:], p.ball_vel, second_half)
+        if self.stats.in_play:  # robots standing still (a second and more) while the ball is in play
+            v = p.vel
+            still = (np.hypot(v[:, 0], v[:, 1]) < 0.03) & (np.abs(v[:, 2]) < 0.05) & p.enabled
+            self._still_s = np.where(still, self._still_s + self.dt, 0.0)
+            for i in np.nonzero(self._still_s > 1.0)[0].tolist():
+                self.stopped_robot_s[self.slots[i].team] += self.dt
         self.history.append(self._snapshot())
 
     # -- running -----------------------------------------------------------------------------------
@@ -394,6 +402,7 @@ class SimServer:
             "rejected": {"total": self.endpoint.rejected.total, "by_reason": self.endpoint.rejected.by_reason},
             "stats": self.stats.as_dict(),
             "legality": self.referee.legality,
+            "stopped_robot_s": {t: round(v, 2) for t, v in self.stopped_robot_s.items()},
         }
 
     def request_stop(self) -> None:

@@ -10,7 +10,7 @@
                    [--refbox HOST:PORT] [--no-sim] [--no-dashboard]
     tribots robot  --team blue|yellow --number K [--config FILE] [--coach HOST:PORT] [--sim HOST:PORT]
     tribots bench loop [--duration S] [--json]
-    tribots bench vision|localization|ball|stuck [--seed N] [--json] ...
+    tribots bench vision|localization|ball|stuck|robustness [--seed N] [--json] ...
     tribots calibrate [--out FILE] [--seed N] [--images N]
     tribots plot localization-error|velocity [--out PNG] [--seed N]
     tribots behaviors --tree [--replay] [--behavior NAME]   (the example tree, Figure 9/10, or
@@ -189,6 +189,7 @@ BENCHES = {
     "localization": ("bench.localization", "run_localization_bench", "self-localization accuracy, speed and relocalization"),
     "ball": ("bench.ball", "run_ball_bench", "ball velocity after kicks, 3D ball with and without monocular observations"),
     "stuck": ("bench.stuck", "run_stuck_bench", "stuck detection on scripted pushes"),
+    "robustness": ("bench.robustness", "run_robustness_bench", "one team's play over broken links: loss x delay sweep, an outage"),
 }
 PLOTS = {
     "localization-error": ("bench.plot_localization", "plot_localization_error"),

@@ -226,7 +226,8 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
         },
         "ball_path_m": sim.get("ball_path_m"),
         "stats": sim.get("stats"),
-        "legality": sim.get("legality"),  # set pieces started legally, or forced with robots out of place (whose)  # possession, passes, shots, set plays per team (sim/stats.py)
+        "legality": sim.get("legality"),
+        "stopped_robot_s": sim.get("stopped_robot_s"),  # per team: robot seconds standing still (beyond a second) in play  # set pieces started legally, or forced with robots out of place (whose)  # possession, passes, shots, set plays per team (sim/stats.py)
         "referee_commands": sim.get("referee_commands", []),
         "robots": robots,
         "links": links,
