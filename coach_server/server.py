@@ -220,6 +220,7 @@ class CoachServer:
         self.robots: dict[int, RobotRecord] = {n: RobotRecord(n) for n in self.numbers}
         self.link_control = LinkControl(self)
         self.strategy = StrategyControl(self)
+        self.referee_by_hand_log: list[dict[str, Any]] = []
         plugged = []
         for name in cfg.coach.message_filters:
             try:
@@ -407,6 +408,14 @@ class CoachServer:
 
     def messages(self) -> list[dict[str, Any]]:
         return [m.model_dump() for m in self.texts]
+
+    def referee_by_hand(self, command: str, target: str, robot_id: int | None, source: str) -> dict[str, Any]:
+        """A referee command given by a person through the API or the dashboard (a training
+        game with real robots, or an override): to this team's robots, as the RefBox's are."""
+        log.info("referee by hand from %s: %s (%s)", source, command, target)
+        self.referee_by_hand_log.append({"time": round(self.clock(), 3), "source": source, "command": command, "target": target})
+        self.on_referee(command, target, robot_id)
+        return self.referee_log[-1].model_dump()
 
     def strategy_view(self) -> dict[str, Any]:
         return self.strategy.view()
@@ -797,6 +806,7 @@ class CoachServer:
             "rejected": {"total": self.link.rejected.total, "by_reason": self.link.rejected.by_reason},
             "role_epochs": self.roles.epoch,
             "messages": {"passed": self.filters.passed, "dropped": self.filters.dropped, "filter_errors": self.filters.errors},
+            "referee_by_hand": self.referee_by_hand_log,
             "strategy": self.strategy.view(),
             "strategy_pushes": self.strategy.pushes,
             "link_changes": [c.model_dump(mode="json", exclude_none=True) for c in self.link_control.changes],

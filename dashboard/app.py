@@ -109,6 +109,21 @@ class Health(BaseModel):
 SOURCE_HEADER = "X-Tribots-Source"
 
 
+REFEREE_BY_HAND = ("START", "STOP", "KICKOFF", "FREEKICK", "GOALKICK", "THROWIN", "CORNER", "PENALTY", "DROP_BALL", "PARK",
+                   "FIRST_HALF", "HALF_TIME", "SECOND_HALF", "END_GAME", "GOAL")
+
+
+class RefereeCommand(BaseModel):
+    """A referee command given by hand: one of the MSL RefBox's, for this team ("own"), the other
+    ("opponent") or both."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    command: Literal[REFEREE_BY_HAND]  # type: ignore[valid-type]
+    target: Literal["own", "opponent", "both"] = "both"
+    robot_id: Annotated[int, Field(ge=1, le=15)] | None = None
+
+
 class OutgoingMessage(BaseModel):
     """An untyped message for the team (paper 3.2): a string the strategy interprets."""
 
@@ -342,6 +357,12 @@ def create_app(
         """Cut a robot's link now for `seconds` (on the link's clock: simulation time in
         lock-step mode), in one or both directions; a running cut is replaced."""
         return call("link_outage", robot, outage.seconds, outage.direction, change_source(request))
+
+    @app.post("/api/referee", tags=["referee"], responses=not_found, dependencies=[Depends(write_access)])
+    async def post_referee(cmd: RefereeCommand, request: Request) -> dict[str, Any]:
+        """Act as the referee by hand: the command goes reliably to every robot of this team, as a
+        RefBox's would (set pieces for "own", "opponent" or "both"; START and STOP for both)."""
+        return call("referee_by_hand", cmd.command, cmd.target, cmd.robot_id, change_source(request))
 
     @app.get("/api/messages", tags=["messages"], responses=not_found)
     async def get_messages() -> list[dict[str, Any]]:

@@ -1106,6 +1106,26 @@
   $("st-formation").addEventListener("change", (e) => changeStrategy("formation", e.target.value));
   setInterval(loadStrategy, 2000); // changes made elsewhere (REST, another page) show up
 
+  // ---------------------------------------------------------------- referee by hand
+
+  // start, stop and any set piece, POSTed to /api/referee: the coach sends them to its robots as
+  // a RefBox's commands (for a game of real robots, or to step in)
+  async function giveReferee(command, target) {
+    try {
+      const got = await send("POST", "/api/referee", { command, target });
+      $("rf-status").textContent = "sent " + got.command + " (" + got.target + ")";
+    } catch (err) {
+      $("rf-status").textContent = String(err.message || err);
+    }
+  }
+  for (const b of document.querySelectorAll("#referee-by-hand button[data-ref]")) {
+    b.addEventListener("click", () => giveReferee(b.dataset.ref, "both"));
+  }
+  $("rf-give").addEventListener("click", () => {
+    const piece = $("rf-piece").value;
+    giveReferee(piece, piece === "DROP_BALL" || piece === "PARK" ? "both" : $("rf-target").value);
+  });
+
   // ---------------------------------------------------------------- go
 
   if (window.ResizeObserver) new ResizeObserver(resize).observe(canvas.parentElement);

@@ -166,3 +166,22 @@ def test_a_plugged_in_filter_can_rewrite_and_a_failing_one_is_skipped(monkeypatc
     c = CoachServer(TribotsConfig.model_validate(d), "blue", use_sim=False, dashboard=False)
     c.relay_text(TextMsg(sender=1, to="coach", text="hello"))
     assert c.texts[-1].text == "HELLO" and c.filters.errors == 1
+
+
+def test_the_dashboard_can_act_as_the_referee_by_hand():
+    c = coach(team_size=2)
+    for n, x in ((1, -8.0), (2, 0.0)):
+        heard(c, n, x)
+    c.exchange()
+    for n in (1, 2):
+        c.link.peers[n].addr = ("127.0.0.1", 9 + n)
+        c.link.peers[n].unacked.clear()
+    api = TestClient(create_app(c))
+    r = api.post("/api/referee", json={"command": "CORNER", "target": "own"}, headers={"X-Tribots-Source": "referee"})
+    assert r.status_code == 200 and r.json()["command"] == "CORNER" and r.json()["target"] == "own"
+    assert api.post("/api/referee", json={"command": "START"}).status_code == 200
+    for n in (1, 2):
+        got = [parse("referee", p.payload) for p in c.link.peers[n].unacked.values() if p.type == "referee"]
+        assert [(m.command, m.target) for m in got] == [("CORNER", "own"), ("START", "both")]
+    assert c.phase == "running" and [e["command"] for e in c.summary()["referee_by_hand"]] == ["CORNER", "START"]
+    assert api.post("/api/referee", json={"command": "DANCE"}).status_code == 422

@@ -66,3 +66,33 @@ def test_strategy_panel_live() -> None:
         browser.close()
         playwright.stop()
         team.stop()
+
+
+def test_referee_by_hand_from_the_page() -> None:
+    helpers = _module("test_browser")
+    if not helpers.CHROMIUM.exists():
+        pytest.skip(f"needs Debian's chromium at {helpers.CHROMIUM}")
+    sync_api = pytest.importorskip("playwright.sync_api")
+    team = _module("test_links_panel").LiveTeam().start()
+    playwright = sync_api.sync_playwright().start()
+    browser = playwright.chromium.launch(executable_path=str(helpers.CHROMIUM), args=helpers.CHROMIUM_ARGS)
+    try:
+        pg = browser.new_context(viewport={"width": 1500, "height": 1100}).new_page()
+        pg.goto(team.url)
+        pg.wait_for_function("window.tribots && window.tribots.frames >= 1", timeout=15_000)
+        pg.select_option("#rf-piece", "CORNER")
+        pg.select_option("#rf-target", "opponent")
+        pg.click("#rf-give")
+        pg.wait_for_function("document.querySelector('#rf-status').textContent.startsWith('sent CORNER')", timeout=10_000)
+        pg.click("#referee-by-hand button[data-ref=START]")
+        pg.wait_for_function("document.querySelector('#rf-status').textContent.startsWith('sent START')", timeout=10_000)
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and not all([m.command for m in r.referee][-2:] == ["CORNER", "START"] for r in team.robots):
+            time.sleep(0.1)
+        for r in team.robots:  # every robot got both, the corner for the other team
+            assert [(m.command, m.target) for m in r.referee][-2:] == [("CORNER", "opponent"), ("START", "both")]
+        assert [e["command"] for e in team.coach.referee_by_hand_log] == ["CORNER", "START"]
+    finally:
+        browser.close()
+        playwright.stop()
+        team.stop()
