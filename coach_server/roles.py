@@ -129,7 +129,7 @@ class OptimalRoleAssigner:
         self,
         attack_x: float = 1.0,
         defend_x: float = -1.0,
-        keep_bonus: float = 1.0,
+        keep_bonus: float = 2.5,
         keeper_keep_bonus: float = 4.0,
         keeper_camera_bonus: float = 3.0,
         stuck_penalty: float = 6.0,
