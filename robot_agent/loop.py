@@ -220,6 +220,8 @@ class RobotAgent:
             mates = [(m.number, m.role) for m in team.mates] if team is not None else []
             self.context.role = fallback_role(self.number, self.coach_role, mates)
             self.role_fallback_cycles += 1
+            if self.referee.time_in_phase(now) > self.cfg.robot.assume_start_s:
+                self.referee.assume_start(now)  # a set piece's START that cannot arrive
         else:
             self.context.role = self.coach_role
         if self.context.role != self._logged_role and len(self.role_log) < 10_000:
@@ -401,6 +403,7 @@ class RobotAgent:
             "role_log": self.role_log,
             "referee_heard": self.referee_heard,
             "role_fallback_cycles": self.role_fallback_cycles,
+            "assumed_starts": self.referee.assumed_starts,
             **self.coach.link_summary(),
             "sim_link_rejected": self.drivers.endpoint.rejected.total,
         }

@@ -76,6 +76,7 @@ class RefereeState:
         self._last_ball: tuple[float, float] | None = None
         self._start_time: float | None = None
         self._moved = 0
+        self.assumed_starts = 0  # STARTs assumed because the coach was silent (see assume_start)
         self.goals_own = 0
         self.goals_opponent = 0
         self.half = 0  # 0 before the game, 1, 2 (3, 4: overtime)
@@ -169,6 +170,17 @@ class RefereeState:
             elif self._phase == "stopped":
                 self._enter("running", time)
         self.log.append((time, cmd, target, self._phase))
+
+    def assume_start(self, time: float) -> bool:
+        """The robot cannot hear the coach and has waited long for the START of a set piece (the
+        referee gives it within seconds): play on as if it came (paper 5.2: robots go on
+        playing when communication breaks down). True if it changed the phase."""
+        if self._phase != "pre_set_piece":
+            return False
+        log.warning("no START heard for the %s after %.1f s with the coach silent: playing on", self._set_piece, time - self.phase_since)
+        self.on_command("START", "both", time)
+        self.assumed_starts += 1
+        return True
 
     def update(self, time: float, ball: Any) -> None:
         """Once a cycle with the believed ball (`BallBelief`, team frame; or None)."""

@@ -80,6 +80,9 @@ class RobotConfig(_Section):
     role_fallback_s: float = Field(
         3.0, gt=0.0, description="after the coach is silent this long, robots play roles by the rule they all compute alike"
     )
+    assume_start_s: float = Field(
+        6.0, gt=0.0, description="with the coach silent, a set piece waited on this long is taken as started (its START is lost)"
+    )
     components: dict[str, dict[str, Any]] = Field(
         default_factory=dict, description='keyword arguments per component kind, e.g. {"camera": {"params": {...}}}'
     )

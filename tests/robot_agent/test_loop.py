@@ -162,3 +162,23 @@ def test_strategy_parameters_from_the_coach_reach_the_behaviour_and_their_versio
     key = key_bytes(agent.cfg.team("blue").key)
     states = [parse(t, p) for d, a in agent.sent if a == ("127.0.0.1", 9) for _, _, t, p in decode(d, key).payload["l"] if t == "robot_state"]
     assert states and states[-1].strategy_version == 3
+
+
+def test_with_the_coach_silent_a_set_piece_without_start_is_played_on(agent, monkeypatch):
+    import shared.clock
+
+    now = [shared.clock.time.monotonic()]
+    monkeypatch.setattr(shared.clock.time, "monotonic", lambda: now[0])
+    link = agent.coach.link
+    link.inbox.append(Message(0, "referee", dump(RefereeMsg(index=0, command="THROWIN", target="own")), True, 0.0))
+    link.peers[0].last_heard = agent.clock()
+    agent.cycle(frame(1))
+    assert agent.referee.phase == "pre_set_piece"
+    for k in range(2, 150):  # five seconds: the START may still come
+        now[0] += 1 / 30
+        agent.cycle(frame(k))
+    assert agent.referee.phase == "pre_set_piece"
+    for k in range(150, 200):  # past assume_start_s (6 s) with the coach silent: play on
+        now[0] += 1 / 30
+        agent.cycle(frame(k))
+    assert agent.referee.phase in ("set_piece", "running") and agent.summary()["assumed_starts"] == 1

@@ -148,3 +148,11 @@ def test_unknown_commands_are_ignored_and_bad_targets_refused():
         r.on_command("FREEKICK", "blue", 2.0)
     r.on_command("freekick", "own", 3.0)  # RefBox commands are upper case; accept either
     assert r.phase == "pre_set_piece" and r.set_piece == "freekick"
+
+
+def test_a_start_that_cannot_arrive_is_assumed_only_while_waiting_for_one():
+    r = RefereeState()
+    assert not r.assume_start(1.0)  # stopped: a STOP may last; nothing is assumed
+    r.on_command("CORNER", "own", 2.0)
+    assert r.assume_start(9.0) and r.phase == "set_piece" and r.own_set_piece and r.assumed_starts == 1
+    assert not r.assume_start(10.0)
