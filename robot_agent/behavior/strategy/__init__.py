@@ -69,6 +69,7 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |-- Captain (highest priority first, when ball in the mouth)
      |   |   |-- ClearBall
      |   |   |-- ShootNow
+     |   |   |-- DribbleOnFreeWay
      |   |   |-- ShootAtGoal
      |   |   |-- PlayPass (sequence)
      |   |   |   |-- AnnouncePass
@@ -85,6 +86,7 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |   |-- GoForBall (highest priority first)
      |   |   |   |-- ShootOnContact
      |   |   |   |-- CrossFromGoalLine
+     |   |   |   |-- LayOffToScorer
      |   |   |   |-- KickPastOpponent
      |   |   |   `-- TakeBallToGoal
      |   |   `-- SpreadOut
@@ -93,11 +95,12 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |   |-- PlayBallFirst (highest priority first, when first at the ball)
      |   |   |   |-- ShootOnContact
      |   |   |   |-- CrossFromGoalLine
+     |   |   |   |-- LayOffToScorer
      |   |   |   |-- KickPastOpponent
      |   |   |   `-- TakeBallToGoal
      |   |   |-- PressBall
-     |   |   |-- OfferForPass
      |   |   |-- WaitForRebound
+     |   |   |-- OfferForPass
      |   |   |-- Support
      |   |   `-- SpreadOut
      |   `-- Defender (highest priority first, when role defender, defender_left or defender_right)
@@ -106,6 +109,7 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |       |-- PlayBallFirst (highest priority first, when first at the ball)
      |       |   |-- ShootOnContact
      |       |   |-- CrossFromGoalLine
+     |       |   |-- LayOffToScorer
      |       |   |-- KickPastOpponent
      |       |   `-- TakeBallToGoal
      |       |-- MarkOpponent

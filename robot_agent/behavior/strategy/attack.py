@@ -15,12 +15,15 @@ ShootOnContact         ball known, within shot reach of the goal, a clear    bal
                                                                              or committed to it
 CrossFromGoalLine      the ball wide by the opponent goal line (the goal     the same
                        seen under a narrow angle)
-KickPastOpponent       an opponent at the ball, no clear shot, a free way    the same
-                       forward
+LayOffToScorer         near the opponent goal without a clear line to the    the same, to the
+                       aim, a team-mate near the goal that the ball reaches  mate chosen
+                       on a clear line and that has a clear shot
+KickPastOpponent       an opponent at the ball, the way to the goal blocked, the same
+                       a free way forward
 TakeBallToGoal         ball known, not in the mouth                          the same
 =====================  ====================================================  ===================
 
-The four share one `ApproachMemory`: close to the ball and on the line through it, the robot
+The five share one `ApproachMemory`: close to the ball and on the line through it, the robot
 keeps the way it takes the ball in (``commit_distance``): then only the option that chose that
 way is applicable, so that the decision does not flip between two ways in the last metre.
 """
@@ -43,6 +46,7 @@ __all__ = [
     "ClearOnContact",
     "CrossFromGoalLine",
     "KickPastOpponent",
+    "LayOffToScorer",
     "ShootNow",
     "ShootOnContact",
     "TakeBallToGoal",
@@ -77,7 +81,7 @@ FOLLOW_GAIN = 0.7
 SHOT_MARGIN = 0.08
 SHOT_TIME_MARGIN = -0.1
 PRESSURE_TIME_MARGIN = 0.15
-HARD_X = 0.0  # m: a ball played past an opponent short of this is played hard and far
+HARD_X = -3.0  # m: a ball played past an opponent short of this (deep in the own half) is played hard and far
 
 
 class ApproachMemory:
@@ -328,10 +332,84 @@ class CrossFromGoalLine(_GoForBall):
         return approach_ball(s, self.memory, cx, cy, "kick", ks)
 
 
+PASS_ZONE = 8.0  # m from the opponent goal: a ball without a shot is laid off to a mate with one ...
+SCORER_ZONE = 5.5  # m: ... standing this close to the goal ...
+LAY_OFF_ARRIVE = 1.2  # m/s ... arriving this fast
+
+
+def scorer_for_lay_off(s: PlaySituation, x0: float, y0: float) -> tuple[int, Point] | None:
+    """A field-playing team-mate near the opponent goal (within `SCORER_ZONE`), not far behind
+    the ball at (x0, y0), 1.5 m .. `pass_max_distance` from it on a clear line, with a clear shot
+    past the keeper at a side of the goal; of those the one nearest to the goal. As
+    `SimplePlay._pass_target`."""
+    keeper = opponent_keeper(s)
+    best = None
+    for m in s.field_mates:
+        if m.age > 1.0:
+            continue
+        d = math.hypot(m.x - x0, m.y - y0)
+        gd = math.hypot(_HL - m.x, m.y)
+        if d < 1.5 or d > s.params.pass_max_distance or m.x < x0 - 1.0 or gd > SCORER_ZONE:
+            continue
+        if best is not None and gd >= best[0]:
+            continue
+        if not s.clear_line((x0, y0), (m.x, m.y), end_margin=0.6):
+            continue
+        if any(s.clear_line((m.x, m.y), (_HL, ay), skip=keeper) for ay in (0.55, -0.55)):
+            best = (gd, m.number, (m.x, m.y))
+    return None if best is None else (best[1], best[2])
+
+
+class LayOffToScorer(_GoForBall):
+    """Near the opponent goal without a clear line to the goal aim: lay the ball off, on
+    contact, to a team-mate near the goal who has a clear shot (`scorer_for_lay_off`), dosed
+    to arrive at `LAY_OFF_ARRIVE` (it plays the rolling ball first, as `PlayBallFirst`). The
+    team-mate is chosen as it gains control and kept while the lay-off is still on."""
+
+    def __init__(self, memory: ApproachMemory, name: str | None = None) -> None:
+        super().__init__(memory, name)
+        self.scorer: int | None = None
+
+    def _target(self, s: PlaySituation) -> tuple[int, Point] | None:
+        key = "_lay_off"
+        if key not in s.__dict__:
+            out = None
+            _, bx, by = s.meet
+            if math.hypot(_HL - bx, by) < PASS_ZONE and not s.clear_line((bx, by), s.goal_aim, skip=opponent_keeper(s)):
+                out = scorer_for_lay_off(s, bx, by)
+            s.__dict__[key] = out
+        return s.__dict__[key]
+
+    def wants(self, s: PlaySituation) -> bool:
+        return self._target(s) is not None
+
+    def gain_control(self, s: PlaySituation) -> None:
+        super().gain_control(s)
+        t = self._target(s)
+        self.scorer = None if t is None else t[0]
+
+    def lose_control(self, s: PlaySituation) -> None:
+        super().lose_control(s)
+        self.scorer = None
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        t = self._target(s)
+        mate = s.teammate(self.scorer) if self.scorer is not None else None
+        if mate is not None and (t is None or self.memory.committed(s)):
+            point = (mate.x, mate.y)
+        else:
+            point = t[1] if t is not None else s.goal_aim
+            self.scorer = t[0] if t is not None else self.scorer
+        _, bx, by = s.meet
+        d = math.hypot(point[0] - bx, point[1] - by)
+        ks = math.sqrt(LAY_OFF_ARRIVE**2 + 2.0 * s.params.rolling_decel * d)
+        return approach_ball(s, self.memory, point[0], point[1], "kick", ks)
+
+
 class KickPastOpponent(_GoForBall):
-    """An opponent contests the ball and there is no clear shot: play it forward past the
-    opponents (`free_direction`), on contact; short of `HARD_X` (the own half) hard and far up
-    the field instead (`clear_direction`: out, if at all, in the opponent half). The direction
+    """An opponent contests the ball and blocks the way from the ball to the goal: play it
+    forward past the opponents (`free_direction`), on contact; short of `HARD_X` (deep in the
+    own half) hard and far up the field instead (`clear_direction`: out, if at all, in the opponent half). The direction
     is chosen as it gains control and kept while it is still free."""
 
     def __init__(self, memory: ApproachMemory, name: str | None = None) -> None:
@@ -357,8 +435,8 @@ class KickPastOpponent(_GoForBall):
         if not s.opponent_at_ball:
             return False
         _, bx, by = s.meet
-        if s.clear_line((bx, by), s.goal_aim, skip=opponent_keeper(s)) and math.hypot(_HL - bx, by) < shot_reach(s):
-            return False
+        if s.clear_line((bx, by), s.goal_aim, skip=opponent_keeper(s)):
+            return False  # the way to the goal is open: take the ball along it (as the simple play)
         return self._free(s) is not None
 
     def gain_control(self, s: PlaySituation) -> None:

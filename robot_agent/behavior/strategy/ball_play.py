@@ -9,6 +9,8 @@ behaviour                   invocation                                        co
 ==========================  ================================================  ======================
 ClearBall                   ball in the mouth in the own danger zone, a       ball in the mouth
                             free way forward
+DribbleOnFreeWay            ball in the mouth, nobody presses it nor stands   the same, with a
+                            in the way ahead (the dribble point not reached)  shorter way ahead
 ShootAtGoal                 ball in the mouth, within reach of the goal, an   the same
                             aim that beats the keeper on a clear line
 PlayPass (sequence)         AnnouncePass can be invoked                       eq. (11)
@@ -56,6 +58,7 @@ from shared.geometry import FIELD, ROBOT
 
 __all__ = [
     "ClearBall",
+    "DribbleOnFreeWay",
     "DribbleTowardsGoal",
     "EscapePressure",
     "GetBall",
@@ -362,6 +365,41 @@ class DribbleTowardsGoal(Dribble):
 
     def __init__(self, name: str | None = None) -> None:
         super().__init__(dribble_point, name=name)
+
+
+FREE_AHEAD = 1.5  # m: no opponent this far ahead (and none pressing): the way is free ...
+FREE_AHEAD_KEEP = 1.0  # m: ... and stays free while none is this close ahead
+
+
+def way_free(s: PlaySituation, reach: float) -> bool:
+    """Nobody presses the captain (`pressed`) and no opponent stands within `reach` in the lane
+    of its way to the dribble point (team-mates step out of the way)."""
+    if s.pressed:
+        return False
+    b = s.belief
+    px, py = dribble_point(s)
+    a = math.atan2(py - b.y, px - b.x)
+    c, sn = math.cos(a), math.sin(a)
+    for ox, oy, r in s.opponents:
+        fx, fy = c * (ox - b.x) + sn * (oy - b.y), -sn * (ox - b.x) + c * (oy - b.y)
+        if 0.0 < fx < reach + r + ROBOT.radius and abs(fy) < r + ROBOT.radius + 0.15:
+            return False
+    return True
+
+
+class DribbleOnFreeWay(Dribble):
+    """Nobody blocks the captain: dribble on towards a place in front of the goal to shoot
+    from (`dribble_point`), rather than pass or shoot from far (as the simple play does: a shot
+    on the way, `ShootNow`, interrupts it as soon as the heading scores)."""
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(dribble_point, name=name)
+
+    def invocation(self, s: PlaySituation) -> bool:  # type: ignore[override]
+        return super().invocation(s) and way_free(s, FREE_AHEAD)
+
+    def commitment(self, s: PlaySituation) -> bool:  # type: ignore[override]
+        return super().commitment(s) and way_free(s, FREE_AHEAD_KEEP)
 
 
 class TurnToGoalWithBall(TurnWithBall):

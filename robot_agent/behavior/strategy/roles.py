@@ -19,12 +19,14 @@ from robot_agent.behavior.strategy.attack import (
     ClearOnContact,
     CrossFromGoalLine,
     KickPastOpponent,
+    LayOffToScorer,
     ShootNow,
     ShootOnContact,
     TakeBallToGoal,
 )
 from robot_agent.behavior.strategy.ball_play import (
     ClearBall,
+    DribbleOnFreeWay,
     DribbleTowardsGoal,
     EscapePressure,
     GetBall,
@@ -130,6 +132,7 @@ def make_captain() -> Play:
     return Guarded(lambda s: s.role != "goalkeeper" and s.ball_in_mouth, [
         ClearBall("ClearBall"),
         ShootNow("ShootNow"),
+        DribbleOnFreeWay("DribbleOnFreeWay"),
         ShootAtGoal("ShootAtGoal"),
         PlayPass("PlayPass"),
         EscapePressure("EscapePressure"),
@@ -230,6 +233,7 @@ def make_go_for_ball(name: str, guard, when: str) -> Play:
     return Guarded(guard, [
         ShootOnContact(memory, "ShootOnContact"),
         CrossFromGoalLine(memory, "CrossFromGoalLine"),
+        LayOffToScorer(memory, "LayOffToScorer"),
         KickPastOpponent(memory, "KickPastOpponent"),
         TakeBallToGoal(memory, "TakeBallToGoal"),
     ], name, when=when)
@@ -268,8 +272,9 @@ class PressBall(GetBall):
 
 
 class WaitForRebound(Position):
-    """With the ball in the opponent half: wait in front of the goal on the far side for
-    rebounds and passes, off the line of a shot (`support_place`)."""
+    """With the ball in the opponent half (whoever has it; a team-mate dribbling there shoots
+    or lays the ball off to it): push up and wait in front of the goal on the far side for
+    rebounds and lay-offs, off the line of a shot (`support_place`)."""
 
     def applies(self, s: PlaySituation) -> bool:
         return s.ball_known and s.ball[0] > 0.0
@@ -303,8 +308,8 @@ def make_supporter(p: StrategyParams) -> Play:
         KeepOffPassLine("KeepOffPassLine"),
         make_go_for_ball("PlayBallFirst", _first_at_ball, "first at the ball"),
         PressBall(approach, "PressBall"),
-        OfferForPass("OfferForPass"),
         WaitForRebound("WaitForRebound"),
+        OfferForPass("OfferForPass"),
         Support("Support"),
         SpreadOut("SpreadOut"),
     ], "Supporter", when="role supporter")

@@ -99,8 +99,15 @@ def test_captain_shoots_when_the_heading_scores():
     assert cmd.kick == "flat" and cmd.kick_speed == pytest.approx(7.0)
 
 
+def test_captain_dribbles_on_while_the_way_is_free():
+    bel = holding(-4.0, 1.0, 0.0, mates=[mate(3, 1.0, 2.5, "supporter")])
+    cmd, path, _ = decide(bel, context("attacker", strategy={"pass_readiness": 1.0}))
+    assert path[-2:] == ["Captain", "DribbleOnFreeWay"] and cmd.dribbler and cmd.vx >= 0.0 and cmd.kick == "none"
+
+
 def test_captain_dribbles_towards_the_goal_from_far():
-    bel = holding(-4.0, 1.0, 0.0)
+    # an opponent 2 m ahead (not pressing): the way is not free, but there is nothing better
+    bel = holding(-4.0, 1.0, 0.0, obstacles=[(-2.6, 1.0)])
     cmd, path, _ = decide(bel, context("attacker", strategy={"pass_readiness": 0.0}))
     assert path[-1] == "DribbleTowardsGoal" and cmd.dribbler and cmd.vx >= 0.0
 
@@ -177,3 +184,55 @@ def test_aggressiveness_makes_the_supporter_press():
     _, calm, _ = decide(bel, context("supporter", number=4, strategy={"aggressiveness": 0.2}))
     _, eager, _ = decide(bel, context("supporter", number=4, strategy={"aggressiveness": 1.0}))
     assert calm[-1] != "PressBall" and eager[-1] == "PressBall"
+
+
+def _lay_off_situation(robot=(4.3, 2.0), phi=0.0, t=10.0):
+    """The ball at (5, 2), two opponents wall off the goal from it; the supporter stands free
+    at (7, -1) with a clear shot."""
+    return belief(robot[0], robot[1], phi, b=ball(5.0, 2.0), obstacles=[(6.5, 1.5), (6.5, 1.0)],
+                  mates=[mate(3, 7.0, -1.0, "supporter")], t=t)
+
+
+def test_attacker_without_a_shot_lays_the_ball_off_to_a_mate_with_one():
+    bel = _lay_off_situation()
+    _, path, _ = decide(bel, context("attacker"))
+    assert path[-3:] == ["Attacker", "GoForBall", "LayOffToScorer"]
+
+
+def test_lay_off_is_kicked_on_contact_dosed_to_the_mate():
+    from shared.geometry import ROBOT
+
+    a = math.atan2(-1.0 - 2.0, 7.0 - 5.0)
+    d = ROBOT.mouth_distance + 0.12  # just short of the mouth
+    bel = _lay_off_situation(robot=(5.0 - d * math.cos(a), 2.0 - d * math.sin(a)), phi=a)
+    cmd, path, _ = decide(bel, context("attacker"))
+    assert path[-1] == "LayOffToScorer"
+    assert cmd.kick == "flat"
+    assert 1.5 < cmd.kick_speed < 3.0  # arrives slowly, 3.6 m away
+
+
+def test_no_lay_off_without_a_mate_near_the_goal():
+    bel = belief(4.3, 2.0, 0.0, b=ball(5.0, 2.0), obstacles=[(6.5, 1.5), (6.5, 1.0)],
+                 mates=[mate(3, 1.0, -1.0, "supporter")])
+    _, path, _ = decide(bel, context("attacker"))
+    assert path[-1] != "LayOffToScorer"
+
+
+def test_supporter_pushes_up_for_rebounds_while_a_mate_dribbles_in_the_opponent_half():
+    bel = belief(0.0, -2.0, b=ball(3.0, 1.0), mates=[mate(3, 2.7, 1.0, "attacker", possession=True)])
+    cmd, path, _ = decide(bel, context("supporter", number=4))
+    assert path[-1] == "WaitForRebound"
+    assert towards(bel, cmd, FIELD.half_length - 2.8, -1.8)  # up the field, the far side
+
+
+def test_supporter_offers_for_a_pass_while_a_mate_has_the_ball_in_the_own_half():
+    bel = belief(-3.0, -2.0, b=ball(-2.0, 1.0), mates=[mate(3, -2.3, 1.0, "attacker", possession=True)])
+    _, path, _ = decide(bel, context("supporter", number=4))
+    assert path[-1] == "OfferForPass"
+
+
+def test_attacker_keeps_a_contested_ball_when_the_way_to_the_goal_is_open():
+    # the opponent at the ball stands beside it, not in the way to the goal: take the ball
+    bel = belief(-3.0, 0.0, 0.0, b=ball(-2.5, 0.0), obstacles=[(-2.5, 0.8)])
+    _, path, _ = decide(bel, context("attacker"))
+    assert path[-1] == "TakeBallToGoal"
