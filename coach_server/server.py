@@ -146,6 +146,9 @@ class TreeAssembler:
         return len(parts), next(iter(parts.values())).parts
 
 
+REFEREE_RTO_S = 0.03  # referee commands are retransmitted sooner than other reliable messages
+
+
 def api_token_for(tc: Any, team: str) -> tuple[str, bool]:
     """The bearer token that REST changes need: the configuration's, else the environment's
     (TRIBOTS_API_TOKEN_BLUE / _YELLOW, then TRIBOTS_API_TOKEN), else a new random one (True: it
@@ -443,7 +446,7 @@ class CoachServer:
             self.phase = "set_piece"
         data = dump(msg)
         for n in self.numbers:
-            self.link.send_reliable(n, "referee", data)
+            self.link.send_reliable(n, "referee", data, rto=REFEREE_RTO_S)
         log.info("referee: %s (%s)", command, target)
 
     def worldstate(self) -> dict[str, Any]:

@@ -223,6 +223,7 @@ class _Pending:
     payload: Any
     last_sent: float = float("-inf")
     tries: int = 0
+    rto: float | None = None  # first retransmission timeout of this message (None: the link's RTO)
 
 
 class PeerLink:
@@ -358,11 +359,14 @@ class LinkEndpoint(SecureEndpoint):
         link.counters.peer_restarts += 1
 
     # -- sending ---------------------------------------------------------------------------------
-    def send_reliable(self, peer: int, typ: str, payload: Any, flush: bool = True) -> None:
+    def send_reliable(self, peer: int, typ: str, payload: Any, flush: bool = True, rto: float | None = None) -> None:
+        """Reliable delivery; `rto`: a shorter first retransmission timeout for a message that
+        must arrive soon (a referee command: at 30 % loss it then reaches a robot within a few
+        tenths of a second nearly always)."""
         link = self.peers.get(peer) or self.add_peer(peer)
         if payload_size([0, typ, payload]) > MAX_PAYLOAD - 64:
             raise ValueError(f"reliable message {typ} too large for one datagram")
-        link.unacked[link.next_rid] = _Pending(link.next_rid, typ, payload)
+        link.unacked[link.next_rid] = _Pending(link.next_rid, typ, payload, rto=rto)
         link.next_rid += 1
         if flush:
             self._flush_link(link)
@@ -384,7 +388,7 @@ class LinkEndpoint(SecureEndpoint):
         now = self.clock()
         rel: list[list[Any]] = []
         for p in link.unacked.values():
-            rto = min(self.RTO * (1.5 ** max(0, p.tries - 1)), self.RTO_MAX)
+            rto = min((p.rto or self.RTO) * (1.5 ** max(0, p.tries - 1)), self.RTO_MAX)
             if p.tries == 0 or now - p.last_sent >= rto:
                 if p.tries > 0:
                     link.counters.retransmitted += 1

@@ -184,3 +184,30 @@ async def test_a_restarted_robot_gets_the_coachs_reliable_messages_again():
     finally:
         for t in ts:
             t.close()
+
+
+async def test_urgent_reliable_messages_arrive_soon_under_loss():
+    """A message sent with a short first timeout (the coach's referee commands) reaches the
+    robot within a few tenths of a second at 30 % loss in both directions (seeded)."""
+    lossy = ImpairmentConfig(loss=0.3)
+    clock, coach, robot, ts, _ = await pair(lossy, lossy)
+    try:
+        robot.send_latest(0, "state", "robot_state", {})
+        await run_for(clock, [coach, robot], 0.3)
+        while not coach.peers[3].addr:  # the coach has heard the robot (its first state may be lost)
+            robot.send_latest(0, "state", "robot_state", {})
+            await run_for(clock, [coach, robot], 0.1)
+        delays = []
+        for i in range(40):
+            before = len(robot.inbox)
+            sent = clock.t
+            coach.send_reliable(3, "referee", {"i": i}, rto=0.03)
+            while len(robot.inbox) == before and clock.t - sent < 3.0:
+                await run_for(clock, [coach, robot], 0.01)
+            delays.append(clock.t - sent)
+            await run_for(clock, [coach, robot], 0.2)
+        delays.sort()
+        assert delays[int(0.95 * len(delays))] < 0.3, delays
+    finally:
+        for t in ts:
+            t.close()
