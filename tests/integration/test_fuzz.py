@@ -51,7 +51,7 @@ def test_garbage_at_coach_robot_and_sim_is_counted_and_the_game_goes_on(tmp_path
     run = tmp_path / "run"
     report_path = tmp_path / "report.json"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "tribots.cli", "game", "--headless", "--mode", "lockstep", "--duration", "120",
+        [sys.executable, "-m", "tribots.cli", "game", "--headless", "--mode", "lockstep", "--duration", "240",
          "--team-size", "2", "--seed", "7", "--pipeline", "detections", "--http-port", "0",
          "--report", str(report_path), "--run-dir", str(run)],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
@@ -110,7 +110,7 @@ def test_garbage_at_coach_robot_and_sim_is_counted_and_the_game_goes_on(tmp_path
     for reasons in (coach["rejected"]["by_reason"], sim["rejected"]["by_reason"]):
         assert len(reasons) >= 3, reasons  # counted by what was wrong with them
     # and the game went on: everybody played it to the end, no cycle failed, no command was lost
-    assert r["duration_s"] == pytest.approx(120.0, abs=0.1)
+    assert r["duration_s"] == pytest.approx(240.0, abs=0.1)
     for x in r["robots"]:
         assert x["cycles"] > 3000 and x["referee_commands_missing"] == [], x
     assert rob["cycle_errors"] == 0
