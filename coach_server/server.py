@@ -29,7 +29,6 @@ import json
 import logging
 import hmac
 import math
-import os
 import secrets
 import time
 from collections import deque
@@ -62,7 +61,7 @@ from dashboard.models import (
     TruthView,
 )
 from shared.clock import make_clock
-from shared.config import TribotsConfig
+from shared.config import TribotsConfig, configured_api_token
 from shared.process import on_stop_signal
 from shared.geometry import team_sign, to_team_frame
 from shared.impairment import ImpairmentConfig
@@ -153,10 +152,8 @@ def api_token_for(tc: Any, team: str) -> tuple[str, bool]:
     """The bearer token that REST changes need: the configuration's, else the environment's
     (TRIBOTS_API_TOKEN_BLUE / _YELLOW, then TRIBOTS_API_TOKEN), else a new random one (True: it
     was generated and must be told to the user)."""
-    for token in (tc.api_token, os.environ.get(f"TRIBOTS_API_TOKEN_{team.upper()}"), os.environ.get("TRIBOTS_API_TOKEN")):
-        if token:
-            return token, False
-    return secrets.token_urlsafe(18), True
+    token = configured_api_token(tc.api_token, team)
+    return (token, False) if token else (secrets.token_urlsafe(18), True)
 
 
 def bearer_check(token: str) -> Callable[[Any], None]:

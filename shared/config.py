@@ -9,6 +9,8 @@ needs, so the same file can be copied to a robot on another machine.
 
 from __future__ import annotations
 
+import os
+
 import tomllib
 from pathlib import Path
 from typing import Any, Literal
@@ -128,6 +130,12 @@ class TribotsConfig(_Section):
 
     def link_impairment(self, team: str, number: int, direction: Literal["up", "down"]) -> ImpairmentConfig:
         return self.impairment_links.get(f"{team}.{number}.{direction}", self.impairment)
+
+
+def configured_api_token(token: str | None, team: str) -> str | None:
+    """A team's API token as configured: `teams.<team>.api_token`, else $TRIBOTS_API_TOKEN_<TEAM>,
+    else $TRIBOTS_API_TOKEN; None if none is (the coach then makes one)."""
+    return token or os.environ.get(f"TRIBOTS_API_TOKEN_{team.upper()}") or os.environ.get("TRIBOTS_API_TOKEN") or None
 
 
 def load(path: str | Path | None) -> TribotsConfig:

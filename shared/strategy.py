@@ -9,9 +9,9 @@ nothing of it is applied.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal, Optional
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, create_model
 
 FORMATIONS = ("balanced", "offensive", "defensive")
 
@@ -48,17 +48,26 @@ class StrategyParameters(BaseModel):
         return self.model_dump()
 
 
-class StrategyUpdate(BaseModel):
-    """A change of some strategy parameters (the others stay as they are), under the same rules."""
-
+class _Update(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
 
-    pass_readiness: float | None = Field(None, ge=0.0, le=1.0)
-    aggressiveness: float | None = Field(None, ge=0.0, le=1.0)
-    defensive_line: float | None = Field(None, ge=-7.0, le=5.0)
-    set_piece_distance: float | None = Field(None, ge=2.0, le=5.0)
-    kick_speed: float | None = Field(None, ge=1.0, le=7.0)
-    formation: Literal["balanced", "offensive", "defensive"] | None = None
-
     def values(self) -> dict[str, Any]:
+        """The parameters this change names."""
         return self.model_dump(exclude_none=True)
+
+
+def _optional(name: str) -> tuple[Any, Any]:
+    """A parameter of StrategyParameters as an optional field under the same constraints."""
+    f = StrategyParameters.model_fields[name]
+    kind = Annotated[f.annotation, *f.metadata] if f.metadata else f.annotation
+    return (Optional[kind], None)  # noqa: UP007 - None stays outside the constraints
+
+
+# A change of some strategy parameters (the others stay as they are), under the same rules: each
+# field is StrategyParameters' own, with None for "not changed".
+StrategyUpdate = create_model(
+    "StrategyUpdate",
+    __base__=_Update,
+    __doc__="A change of some strategy parameters (the others stay as they are), under the same rules.",
+    **{name: _optional(name) for name in StrategyParameters.model_fields},
+)

@@ -21,9 +21,10 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
-from shared.config import TribotsConfig, dump_toml
+from shared.config import TribotsConfig, configured_api_token, dump_toml
 from shared.geometry import TEAMS
 
 log = logging.getLogger("tribots.game")
@@ -59,7 +60,7 @@ def prepare(cfg: TribotsConfig, http_port: int = 8001, headless: bool = False) -
         want = http_port + i if http_port else 0
         t["http_port"] = want if want and port_free(want) else free_port()
         t["viser_port"] = free_port()
-        if not t.get("api_token") and not os.environ.get(f"TRIBOTS_API_TOKEN_{team.upper()}") and not os.environ.get("TRIBOTS_API_TOKEN"):
+        if configured_api_token(t.get("api_token"), team) is None:
             t["api_token"] = secrets.token_urlsafe(18)  # the dashboard link below carries it
     if headless:
         d["coach"]["viser"] = False
@@ -118,6 +119,25 @@ class Game:
 
     def failed(self) -> list[str]:
         return [n for n, p in self.procs if p.poll() not in (None, 0, -signal.SIGTERM)]
+
+    def play_out(self, sim: subprocess.Popen, stopped: Callable[[], bool]) -> str | None:
+        """Wait until the simulator ends the game (or `stopped()` turns true, or another process
+        fails), then stop the simulator and everyone else; returns what went wrong, if anything."""
+        error = None
+        try:
+            while not stopped() and sim.poll() is None:
+                bad = [n for n in self.failed() if n != "sim"]
+                if bad:
+                    error = f"{', '.join(bad)} exited with an error; see {self.run_dir}"
+                    break
+                time.sleep(0.2)
+            if sim.poll() is not None and sim.returncode not in (0, -signal.SIGTERM):
+                error = f"the simulator failed (exit {sim.returncode}); see {self.run_dir / 'sim.log'}"
+            self.stop(["sim"])
+            self.stop()
+        finally:
+            self.stop(grace=2.0)
+        return error
 
 
 def wait_listening(ports: list[int], procs: list[subprocess.Popen], timeout: float = 60.0) -> bool:
@@ -259,30 +279,18 @@ def run_game(cfg: TribotsConfig, a: argparse.Namespace) -> int:
             log.error("the dashboards did not come up; see the coach logs in %s", run_dir)
         for team in TEAMS:
             t = cfg.team(team)
-            token = t.api_token or os.environ.get(f"TRIBOTS_API_TOKEN_{team.upper()}") or os.environ.get("TRIBOTS_API_TOKEN")
+            token = configured_api_token(t.api_token, team)
             print(f"  {team:6s} dashboard: http://127.0.0.1:{t.http_port}/#token={token}   3D view: http://127.0.0.1:{t.viser_port}/"
                   f"   API docs: http://127.0.0.1:{t.http_port}/docs", flush=True)
-    rc = 0
     try:
-        while not interrupted:
-            if sim.poll() is not None:
-                break
-            bad = [n for n in game.failed() if n != "sim"]
-            if bad:
-                log.error("%s exited with an error; see %s", ", ".join(bad), run_dir)
-                rc = 1
-                break
-            time.sleep(0.2)
-        if sim.poll() is not None and sim.returncode not in (0, -signal.SIGTERM):
-            log.error("the simulator failed (exit %s); see %s", sim.returncode, run_dir / "sim.log")
-            rc = 1
-        # the simulator has ended the game (or we were interrupted): stop it, then everyone else
-        game.stop(["sim"])
-        game.stop()
+        error = game.play_out(sim, lambda: interrupted)
     finally:
-        game.stop(grace=2.0)
         for s, h in old.items():
             signal.signal(s, h)
+    rc = 0
+    if error:
+        log.error("%s", error)
+        rc = 1
     report = build_report(cfg, run_dir)
     if a.report:
         Path(a.report).write_text(json.dumps(report, indent=1))

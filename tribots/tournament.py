@@ -79,21 +79,7 @@ def play(cfg: TribotsConfig, run_dir: Path, stopped: Any) -> tuple[dict[str, Any
     `stopped()` is polled: when it turns true the game is stopped early."""
     run_dir.mkdir(parents=True, exist_ok=True)
     game = Game(cfg, run_dir, headless=True)
-    error = None
-    try:
-        sim = game.start()
-        while not stopped() and sim.poll() is None:
-            bad = [n for n in game.failed() if n != "sim"]
-            if bad:
-                error = f"{', '.join(bad)} exited with an error; see {run_dir}"
-                break
-            time.sleep(0.2)
-        if sim.poll() is not None and sim.returncode != 0:
-            error = f"the simulator failed (exit {sim.returncode}); see {run_dir / 'sim.log'}"
-        game.stop(["sim"])
-        game.stop()
-    finally:
-        game.stop(grace=2.0)
+    error = game.play_out(game.start(), stopped)
     return build_report(cfg, run_dir), error
 
 

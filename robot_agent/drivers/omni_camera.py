@@ -225,7 +225,6 @@ class OmniCamera:
         cv2.fillPoly(self._strut_mask, self._struts, 1, cv2.LINE_8, 4)
         self._strut_mask = self._strut_mask.astype(bool)
         self._pix_cache: dict = {}
-        self._pix_seen: dict = {}  # the pixel sets asked for lately (a set asked for again is kept)
         self._pix_all: dict | None = None
         self._label = np.zeros((HEIGHT, WIDTH), np.uint8)  # object labels of a sparse render
         self._label_scene: _Scene | None = None
@@ -556,35 +555,32 @@ class OmniCamera:
         out["strut"] = self._strut_mask.ravel()
         return out
 
+    def _tables(self) -> dict:
+        """The whole-image tables of per-pixel constants, built on first use."""
+        if self._pix_all is None:
+            self._pix_all = self._pixel_tables()
+        return self._pix_all
+
     def _pixels(self, flat: np.ndarray) -> dict:
-        """Per-pixel constants of a set of pixels, gathered from whole-image tables (built on
-        first use). A set asked for twice (the same array: a vision's scan lines) is kept; the
-        ball's windows of each frame pass through without pushing it out."""
+        """Per-pixel constants of a set of pixels, gathered from the whole-image tables. The last
+        few sets are kept (a vision asks for the same scan lines every frame; the ball's windows
+        go through `_pixels_rect`)."""
         key = (id(flat), flat.ctypes.data, flat.size)
         got = self._pix_cache.get(key)
         if got is not None and got["flat"] is flat:
             return got
-        if self._pix_all is None:
-            self._pix_all = self._pixel_tables()
-        got = {k: a.take(flat) for k, a in self._pix_all.items()}
+        got = {k: a.take(flat) for k, a in self._tables().items()}
         got["flat"] = flat
         got["noise"] = {}
-        seen = self._pix_seen
-        if seen.get(key) is flat:
-            if len(self._pix_cache) >= 4:
-                self._pix_cache.pop(next(iter(self._pix_cache)))
-            self._pix_cache[key] = got
-        seen[key] = flat
-        if len(seen) > 8:
-            seen.pop(next(iter(seen)))
+        if len(self._pix_cache) >= 4:
+            self._pix_cache.pop(next(iter(self._pix_cache)))
+        self._pix_cache[key] = got
         return got
 
     def _pixels_rect(self, flat: np.ndarray, v0: int, v1: int, u0: int, u1: int) -> dict:
         """`_pixels` of the rectangle rows v0..v1-1, columns u0..u1-1 (whose flat indices are
         `flat`), by slicing the whole-image tables instead of gathering."""
-        if self._pix_all is None:
-            self._pix_all = self._pixel_tables()
-        got = {k: a.reshape(HEIGHT, WIDTH)[v0:v1, u0:u1].ravel() for k, a in self._pix_all.items()}
+        got = {k: a.reshape(HEIGHT, WIDTH)[v0:v1, u0:u1].ravel() for k, a in self._tables().items()}
         got["flat"] = flat
         got["noise"] = {}
         return got

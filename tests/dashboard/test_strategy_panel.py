@@ -24,7 +24,9 @@ def _module(name: str) -> Any:
     return module
 
 
-def test_strategy_panel_live() -> None:
+@pytest.fixture
+def live():
+    """A live team (test_links_panel's) and a Chromium page: (team, page)."""
     helpers = _module("test_browser")
     if not helpers.CHROMIUM.exists():
         pytest.skip(f"needs Debian's chromium at {helpers.CHROMIUM}")
@@ -33,66 +35,58 @@ def test_strategy_panel_live() -> None:
     playwright = sync_api.sync_playwright().start()
     browser = playwright.chromium.launch(executable_path=str(helpers.CHROMIUM), args=helpers.CHROMIUM_ARGS)
     try:
-        pg = browser.new_context(viewport={"width": 1500, "height": 1100}).new_page()
-        errors: list[str] = []
-        pg.on("pageerror", lambda exc: errors.append(str(exc)))
-        pg.goto(team.url)
-        pg.wait_for_function("window.tribots && window.tribots.strategy.version === 0", timeout=15_000)
-        slider = pg.locator("#st-pass_readiness")
-        assert float(slider.input_value()) == 0.5
-        box = slider.bounding_box()
-        assert box is not None
-        slider.click(position={"x": box["width"] * 0.9, "y": box["height"] / 2})
-        want = float(slider.input_value())
-        assert want > 0.8
-        pg.wait_for_function("window.tribots.strategy.version === 1", timeout=10_000)
-        pg.select_option("#st-formation", "defensive")
-        pg.wait_for_function("window.tribots.strategy.version === 2", timeout=10_000)
-        assert "formation balanced" in pg.locator("#st-status").inner_text()
-        view = team.coach.strategy.view()
-        assert view["parameters"]["pass_readiness"] == pytest.approx(want) and view["parameters"]["formation"] == "defensive"
-        assert [c["source"].split()[0] for c in view["changes"]] == ["dashboard", "dashboard"]
-        deadline = time.monotonic() + 10
-        while time.monotonic() < deadline and not all(r.strategy_version == 2 for r in team.robots):
-            time.sleep(0.1)
-        assert [r.strategy["pass_readiness"] for r in team.robots] == [pytest.approx(want)] * 3
-        assert all(r.strategy_version == 2 for r in team.robots)
-        # an out-of-range value from elsewhere is refused whole, and the page says why
-        r = httpx.put(team.url + "api/strategy", json={"aggressiveness": 3.0, "kick_speed": 5.0})
-        assert r.status_code == 422 and team.coach.strategy.version == 2
-        pg.screenshot(path="/tmp/me/strategy.png", full_page=True)
-        assert errors == []
+        yield team, browser.new_context(viewport={"width": 1500, "height": 1100}).new_page()
     finally:
         browser.close()
         playwright.stop()
         team.stop()
 
 
-def test_referee_by_hand_from_the_page() -> None:
-    helpers = _module("test_browser")
-    if not helpers.CHROMIUM.exists():
-        pytest.skip(f"needs Debian's chromium at {helpers.CHROMIUM}")
-    sync_api = pytest.importorskip("playwright.sync_api")
-    team = _module("test_links_panel").LiveTeam().start()
-    playwright = sync_api.sync_playwright().start()
-    browser = playwright.chromium.launch(executable_path=str(helpers.CHROMIUM), args=helpers.CHROMIUM_ARGS)
-    try:
-        pg = browser.new_context(viewport={"width": 1500, "height": 1100}).new_page()
-        pg.goto(team.url)
-        pg.wait_for_function("window.tribots && window.tribots.frames >= 1", timeout=15_000)
-        pg.select_option("#rf-piece", "CORNER")
-        pg.select_option("#rf-target", "opponent")
-        pg.click("#rf-give")
-        pg.wait_for_function("document.querySelector('#rf-status').textContent.startsWith('sent CORNER')", timeout=10_000)
-        pg.click("#referee-by-hand button[data-ref=START]")
-        pg.wait_for_function("document.querySelector('#rf-status').textContent.startsWith('sent START')", timeout=10_000)
-        deadline = time.monotonic() + 10
-        while time.monotonic() < deadline and not all([m.command for m in r.referee][-2:] == ["CORNER", "START"] for r in team.robots):
-            time.sleep(0.1)
-        for r in team.robots:  # every robot got both, the corner for the other team
-            assert [(m.command, m.target) for m in r.referee][-2:] == [("CORNER", "opponent"), ("START", "both")]
-        assert [e["command"] for e in team.coach.referee_by_hand_log] == ["CORNER", "START"]
-    finally:
-        browser.close()
-        playwright.stop()
-        team.stop()
+def test_strategy_panel_live(live) -> None:
+    team, pg = live
+    errors: list[str] = []
+    pg.on("pageerror", lambda exc: errors.append(str(exc)))
+    pg.goto(team.url)
+    pg.wait_for_function("window.tribots && window.tribots.strategy.version === 0", timeout=15_000)
+    slider = pg.locator("#st-pass_readiness")
+    assert float(slider.input_value()) == 0.5
+    box = slider.bounding_box()
+    assert box is not None
+    slider.click(position={"x": box["width"] * 0.9, "y": box["height"] / 2})
+    want = float(slider.input_value())
+    assert want > 0.8
+    pg.wait_for_function("window.tribots.strategy.version === 1", timeout=10_000)
+    pg.select_option("#st-formation", "defensive")
+    pg.wait_for_function("window.tribots.strategy.version === 2", timeout=10_000)
+    assert "formation balanced" in pg.locator("#st-status").inner_text()
+    view = team.coach.strategy.view()
+    assert view["parameters"]["pass_readiness"] == pytest.approx(want) and view["parameters"]["formation"] == "defensive"
+    assert [c["source"].split()[0] for c in view["changes"]] == ["dashboard", "dashboard"]
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and not all(r.strategy_version == 2 for r in team.robots):
+        time.sleep(0.1)
+    assert [r.strategy["pass_readiness"] for r in team.robots] == [pytest.approx(want)] * 3
+    assert all(r.strategy_version == 2 for r in team.robots)
+    # an out-of-range value from elsewhere is refused whole, and the page says why
+    r = httpx.put(team.url + "api/strategy", json={"aggressiveness": 3.0, "kick_speed": 5.0})
+    assert r.status_code == 422 and team.coach.strategy.version == 2
+    pg.screenshot(path="/tmp/me/strategy.png", full_page=True)
+    assert errors == []
+
+
+def test_referee_by_hand_from_the_page(live) -> None:
+    team, pg = live
+    pg.goto(team.url)
+    pg.wait_for_function("window.tribots && window.tribots.frames >= 1", timeout=15_000)
+    pg.select_option("#rf-piece", "CORNER")
+    pg.select_option("#rf-target", "opponent")
+    pg.click("#rf-give")
+    pg.wait_for_function("document.querySelector('#rf-status').textContent.startsWith('sent CORNER')", timeout=10_000)
+    pg.click("#referee-by-hand button[data-ref=START]")
+    pg.wait_for_function("document.querySelector('#rf-status').textContent.startsWith('sent START')", timeout=10_000)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and not all([m.command for m in r.referee][-2:] == ["CORNER", "START"] for r in team.robots):
+        time.sleep(0.1)
+    for r in team.robots:  # every robot got both, the corner for the other team
+        assert [(m.command, m.target) for m in r.referee][-2:] == [("CORNER", "opponent"), ("START", "both")]
+    assert [e["command"] for e in team.coach.referee_by_hand_log] == ["CORNER", "START"]
