@@ -41,6 +41,7 @@ class RobotPos:
     team: str
     x: float
     y: float
+    number: int = 0
 
 
 @dataclass
@@ -88,7 +89,10 @@ class Referee:
         self._break_since: float | None = None
         # every set piece's START: how many, how many forced after max_wait with robots out of
         # place, and whose (issue 4: every referee command leads to legal play)
-        self.legality: dict = {"set_pieces": 0, "forced_starts": 0, "offences": {"blue": 0, "yellow": 0}, "by_kind": {}, "wait_s_max": 0.0}
+        # and, for each forced start, when, which set piece and the robots out of place (`forced`)
+        self.legality: dict = {
+            "set_pieces": 0, "forced_starts": 0, "offences": {"blue": 0, "yellow": 0}, "by_kind": {}, "wait_s_max": 0.0, "forced": [],
+        }
         self._carried = False
         self.log: list[RefCommand] = []
         self.score = {"blue": 0, "yellow": 0}
@@ -124,7 +128,7 @@ class Referee:
     def team_of_side(self, side: int) -> str:
         return "blue" if self.defending_side("blue") == side else "yellow"
 
-    def _count_start(self, kind: str | None, offenders: set[str], waited: float) -> None:
+    def _count_start(self, view: RefereeView, kind: str | None, offenders: set[str], waited: float) -> None:
         """The legality of a set piece at its START: legal, or forced after max_wait with the
         teams still out of place."""
         lg = self.legality
@@ -134,6 +138,11 @@ class Referee:
             lg["forced_starts"] += 1
             for team in offenders:
                 lg["offences"][team] += 1
+            robots = [
+                {"team": r.team, "number": r.number, "x": round(r.x, 2), "y": round(r.y, 2)}
+                for r in view.robots if self._robot_offends(r, view.ball[0], view.ball[1])
+            ]
+            lg["forced"].append({"t": round(view.time, 2), "kind": kind, "team": self.set_piece_team, "ball": [round(view.ball[0], 2), round(view.ball[1], 2)], "robots": robots})
         lg["wait_s_max"] = round(max(lg["wait_s_max"], waited), 3)
 
     def _half_time(self, acts: RefereeActions, t: float) -> RefereeActions:
@@ -179,7 +188,7 @@ class Referee:
             waited = t - self.set_piece_since
             offenders = self._offenders(view) if waited >= self.delay else set()
             if waited >= self.delay and (not offenders or waited >= self.max_wait):
-                self._count_start(self.set_piece, offenders, waited)
+                self._count_start(view, self.set_piece, offenders, waited)
                 self.phase = "running"
                 self._still_since, self._still_pos = t, (view.ball[0], view.ball[1])
                 self._cmd(acts, t, "START")
@@ -232,17 +241,15 @@ class Referee:
     def _offenders(self, view: RefereeView) -> set[str]:
         """The teams with a robot where the rules of the set piece do not allow it."""
         bx, by = view.ball[0], view.ball[1]
-        out: set[str] = set()
-        for r in view.robots:
-            if self.set_piece == "KICKOFF":
-                own_side = self.defending_side(r.team)
-                if r.x * own_side < -0.3:  # deep in the other half
-                    out.add(r.team)
-                elif r.team != self.set_piece_team and math.hypot(r.x, r.y) < self.field.centre_circle_radius - 0.2:
-                    out.add(r.team)
-            elif self.set_piece_team is not None and r.team != self.set_piece_team:
-                if math.hypot(r.x - bx, r.y - by) < self.distance - 0.2:
-                    out.add(r.team)
-            elif self.set_piece == "DROP_BALL" and math.hypot(r.x - bx, r.y - by) < 0.8:
-                out.add(r.team)
-        return out
+        return {r.team for r in view.robots if self._robot_offends(r, bx, by)}
+
+    def _robot_offends(self, r: RobotPos, bx: float, by: float) -> bool:
+        """Whether robot `r` stands where the rules of the current set piece do not allow it."""
+        if self.set_piece == "KICKOFF":
+            own_side = self.defending_side(r.team)
+            if r.x * own_side < -0.3:  # deep in the other half
+                return True
+            return r.team != self.set_piece_team and math.hypot(r.x, r.y) < self.field.centre_circle_radius - 0.2
+        if self.set_piece_team is not None and r.team != self.set_piece_team:
+            return math.hypot(r.x - bx, r.y - by) < self.distance - 0.2
+        return self.set_piece == "DROP_BALL" and math.hypot(r.x - bx, r.y - by) < 0.8

@@ -198,7 +198,7 @@ class SimServer:
             time=self.t,
             ball=(float(p.ball_pos[0]), float(p.ball_pos[1]), float(p.ball_pos[2])),
             ball_speed=float(np.hypot(p.ball_vel[0], p.ball_vel[1])),
-            robots=[RobotPos(s.team, float(p.pose[s.index, 0]), float(p.pose[s.index, 1])) for s in self.slots],
+            robots=[RobotPos(s.team, float(p.pose[s.index, 0]), float(p.pose[s.index, 1]), s.number) for s in self.slots],
             last_touch_team=None if lt is None else self.slots[lt].team,
         )
 

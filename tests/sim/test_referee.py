@@ -129,9 +129,13 @@ def test_a_set_piece_forced_after_max_wait_is_counted_against_the_team_out_of_pl
     r = Referee(half_length=100.0, duration=0.0, delay=1.0, max_wait=5.0)
     r.step(view(0.0), [])  # FIRST_HALF, KICKOFF blue
     # yellow stands inside the centre circle at its own kick-off defence: illegal
-    inside = [RobotPos("blue", -1.0, 0.0), RobotPos("yellow", 0.5, 0.0)]
+    inside = [RobotPos("blue", -1.0, 0.0, 2), RobotPos("yellow", 0.5, 0.0, 3)]
     for t in (1.5, 3.0, 4.5):
         assert cmds(r.step(view(t, robots=inside), [])) == []
     assert cmds(r.step(view(5.0, robots=inside), [])) == [("START", None)]
     assert r.legality["set_pieces"] == 1 and r.legality["forced_starts"] == 1
     assert r.legality["offences"] == {"blue": 0, "yellow": 1} and r.legality["by_kind"] == {"KICKOFF": 1}
+    # the forced start names the set piece and the robot out of place, not the one in place
+    assert r.legality["forced"] == [
+        {"t": 5.0, "kind": "KICKOFF", "team": "blue", "ball": [0.0, 0.0], "robots": [{"team": "yellow", "number": 3, "x": 0.5, "y": 0.0}]}
+    ]
