@@ -17,7 +17,10 @@ Per scenario (`scenarios`, means over `--games` games seeded S, S + 1, ...):
   standing) while the ball was in play (the simulator's truth);
 - `start_latency_s_p50/p99`: from each referee START to the moment the last blue robot had it
   (robots log when each referee command arrived); `start_missing`: STARTs some robot never got;
-- `role_changes_per_min`: changes of the role blue robots played, per minute of game.
+- `role_changes_per_min`: changes of the role blue robots played, per minute of game;
+- `dropouts_per_min`: times the coach took a blue robot for gone (silent beyond its quiet limit,
+  `shared.link_quality`), per minute: on a lossy link mostly runs of lost states, each of which
+  reshuffles the team's roles twice.
 
 Goals (issue 5): at 30 % loss and 300 ms the goal difference within 1 goal of the perfect
 network's; during the outage no robot stops and no two robots keep the goalkeeper role; START
@@ -131,6 +134,7 @@ def measure(report: dict[str, Any], run_dir: Path, duration: float) -> dict[str,
         "start_latency_s": latencies,
         "start_missing": missing,
         "role_changes_per_min": round(changes / max(duration / 60.0, 1e-9), 2),
+        "dropouts_per_min": round(sum(r.get("coach_dropouts") or 0 for r in report["robots"] if r["team"] == TEAM) / max(duration / 60.0, 1e-9), 2),
         "score": score,
     }
 
@@ -164,6 +168,7 @@ def run_robustness_bench(a: argparse.Namespace) -> dict[str, Any]:
             "start_latency_s_p99": round(float(np.percentile(lat, 99)), 3) if lat else None,
             "start_missing": sum(gm["start_missing"] for gm in games),
             "role_changes_per_min": mean("role_changes_per_min"),
+            "dropouts_per_min": mean("dropouts_per_min"),
             "scores": [gm["score"] for gm in games],
         })
     perfect = next(s for s in out if s["loss"] == 0 and s["delay_ms"] == 0 and s["outage_s"] == 0)

@@ -65,6 +65,7 @@ from shared.config import TribotsConfig, configured_api_token
 from shared.process import on_stop_signal
 from shared.geometry import team_sign, to_team_frame
 from shared.impairment import ImpairmentConfig
+from shared.link_quality import quiet_limit_s, state_rate_hz
 from shared.strategy import StrategyParameters
 from shared.messages import (
     BallMsg,
@@ -72,6 +73,7 @@ from shared.messages import (
     BehaviorStructure,
     BehaviorTreeMsg,
     BehaviorTreeRequestMsg,
+    LinkQualityMsg,
     MateMsg,
     RefereeMsg,
     RobotStateMsg,
@@ -188,6 +190,14 @@ class RobotRecord:
     tree_missing_since: float | None = None  # coach clock since the running version is missing
     tree_asked: float = -math.inf  # coach clock of the last request for the structure
     tree_requests: int = 0
+    # the uplink as the coach measures it (shared.link_quality): loss, and the silence after
+    # which the robot counts as gone; what was last told to the robot, and when
+    up_loss: float | None = None
+    quiet_limit_s: float | None = None
+    quality_told: tuple[float, float] | None = None
+    quality_told_at: float = -math.inf
+    was_active: bool = False
+    dropouts: int = 0  # times the coach took the robot for gone (it was active at the exchange before)
 
     @property
     def tree_activity(self) -> BehaviorActivityMsg | None:
@@ -259,8 +269,33 @@ class CoachServer:
 
     # -- robots ------------------------------------------------------------------------------------
     def active(self, n: int) -> bool:
+        """Heard from within the robot's quiet limit: `coach.inactive_after_s`, longer on a lossy
+        uplink (`_measure_links`)."""
         r = self.robots.get(n)
-        return r is not None and r.heard is not None and self.clock() - r.heard <= self.cfg.coach.inactive_after_s
+        if r is None or r.heard is None:
+            return False
+        limit = r.quiet_limit_s if r.quiet_limit_s is not None else self.cfg.coach.inactive_after_s
+        return self.clock() - r.heard <= limit
+
+    def _measure_links(self) -> None:
+        """Each robot's uplink loss (gaps in its datagram numbers) and latency spread make its
+        quiet limit; the robot is told them (latest-value, when they change or every 2 s), so that
+        it sends its state more often on a lossy link (`shared.link_quality`)."""
+        now = self.clock()
+        base = self.cfg.coach.inactive_after_s
+        for n in self.numbers:
+            rec, link = self.robots[n], self.link.peers[n]
+            loss = link.rx_loss()
+            p50, p99 = link.latency.ms(0.50), link.latency.ms(0.99)
+            jitter = (p99 - p50) / 1000.0 if p50 is not None and p99 is not None else 0.0
+            hz = state_rate_hz(self.cfg.robot.exchange_hz, loss, base)
+            rec.up_loss = loss
+            rec.quiet_limit_s = quiet_limit_s(base, loss, hz, jitter, max(base, self.cfg.coach.inactive_after_max_s))
+            told = (round(loss or 0.0, 2), round(20.0 * rec.quiet_limit_s) / 20.0)
+            if link.addr is not None and (told != rec.quality_told or now - rec.quality_told_at >= 2.0):
+                rec.quality_told, rec.quality_told_at = told, now
+                msg = LinkQualityMsg(up_loss=told[0], inactive_after_s=base, quiet_limit_s=told[1])
+                self.link.send_latest(n, "quality", "link_quality", dump(msg), flush=False)
 
     def _take_messages(self) -> None:
         inbox = self.link.inbox
@@ -342,8 +377,13 @@ class CoachServer:
     def _assign_roles(self) -> None:
         active = []
         for n in self.numbers:
-            s = self.robots[n].state
-            if s is not None and self.active(n):
+            rec = self.robots[n]
+            s, now_active = rec.state, self.active(n)
+            if rec.was_active and not now_active:
+                rec.dropouts += 1
+                log.info("robot %d taken for gone: silent for %.2f s", n, self.clock() - (rec.heard or 0.0))
+            rec.was_active = now_active
+            if s is not None and now_active:
                 active.append(Candidate(n, s.x, s.y, stuck=s.stuck, lost=s.lost, keeper_camera=n in self.keeper_cameras))
         team = TeamSituation((self.ball.x, self.ball.y) if self.ball else None, possession=self.captain is not None)
         before = self.roles.epoch
@@ -389,6 +429,7 @@ class CoachServer:
     def exchange(self) -> None:
         """One exchange of the coach: 5-7 times a second."""
         self._take_messages()
+        self._measure_links()
         self._fuse_ball()
         self._choose_captain()
         self._assign_roles()
@@ -667,7 +708,10 @@ class CoachServer:
                 return dict(impairment=view.impairment, impairment_version=view.version, impairment_applied=view.applied,
                             outage_remaining_s=view.outage_remaining_s)
 
+            loss = link.rx_loss()
             out.append(LinkStats(**common, direction="robot_to_coach", sent=st.up_sent if st else 0, delivered=c.delivered,
+                                 loss_measured=round(loss, 3) if loss is not None else None,
+                                 quiet_limit_s=round(rec.quiet_limit_s, 3) if rec.quiet_limit_s is not None else None,
                                  dropped_by_impairment=st.up_dropped if st else 0, rejected=rejected_up,
                                  retransmitted=st.up_retransmitted if st else 0, rate_limited=st.up_rate_limited if st else 0,
                                  latency_ms_p50=link.latency.ms(0.50, whole_run), latency_ms_p99=link.latency.ms(0.99, whole_run),
@@ -796,6 +840,7 @@ class CoachServer:
                 "ball_error_m_mean": round(float(be.mean()), 4) if be.size else None,
                 "ball_error_m_p95": round(float(np.percentile(be, 95)), 4) if be.size else None,
                 "role": r.role,
+                "dropouts": r.dropouts,
                 "up": stats[(n, DIRECTION_NAMES["up"])].model_dump(mode="json"),
                 "down": stats[(n, DIRECTION_NAMES["down"])].model_dump(mode="json"),
             }

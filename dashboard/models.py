@@ -187,6 +187,12 @@ class LinkStats(_Model):
     state_age_s: float | None = Field(
         default=None, description="age of the newest state the coach has of this robot, s (None: never heard)"
     )
+    loss_measured: float | None = Field(
+        default=None, description="robot_to_coach: share of the robot's recent datagrams that did not arrive (gaps in their numbers)"
+    )
+    quiet_limit_s: float | None = Field(
+        default=None, description="robot_to_coach: silence after which the coach takes the robot for gone (longer on a lossy link)"
+    )
     impairment: ImpairmentConfig | None = Field(default=None, description="the impairment of this direction")
     impairment_version: int = Field(default=0, description="changes made to it since the start (0: as configured)")
     impairment_applied: bool = Field(

@@ -26,9 +26,11 @@ from typing import Any, Callable
 from robot_agent.behavior.framework.introspection import CycleRecord, TreeStructure
 from robot_agent.interfaces import TeamInfo, TeammateInfo
 from shared.impairment import ImpairmentConfig
+from shared.link_quality import state_rate_hz
 from shared.messages import (
     KIND_DESCRIPTIONS,
     LinkImpairmentMsg,
+    LinkQualityMsg,
     MAX_CHANGES,
     MAX_PATH,
     STAGE_INTERRUPTIBLE,
@@ -83,6 +85,7 @@ class CoachClient:
         self.tree_requested = False  # the coach asked for the behaviour tree's structure
         self.tree_parts_sent = 0
         self.impairment_version = 0  # of the coach's LinkImpairmentMsg applied (0: the configuration)
+        self.quality: LinkQualityMsg | None = None  # the coach's measure of this robot's uplink
         self._transport = None
 
     async def start(self) -> None:
@@ -123,9 +126,17 @@ class CoachClient:
                 self.tree_requested = True
             elif isinstance(msg, LinkImpairmentMsg):
                 self.apply_impairment(msg)
+            elif isinstance(msg, LinkQualityMsg):
+                self.quality = msg
             else:
                 log.warning("robot %d: unexpected %s from the coach", self.number, m.type)
         return refs, texts, new_role
+
+    def state_hz(self, base_hz: float) -> float:
+        """How often to send the state: `base_hz`, more often on an uplink the coach finds lossy,
+        so that a run of lost states does not look like a drop-out (`shared.link_quality`)."""
+        q = self.quality
+        return base_hz if q is None else state_rate_hz(base_hz, q.up_loss, q.inactive_after_s)
 
     def apply_impairment(self, msg: LinkImpairmentMsg) -> None:
         """The coach's impairment of this robot's link to it (what the robot sends)."""

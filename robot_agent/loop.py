@@ -259,7 +259,8 @@ class RobotAgent:
         self.tree_reporter.observe()  # the behaviour tree's gains and losses of this cycle
         self.last_command, self.last_belief = cmd, belief
         now = self.clock()
-        if now - self.last_state_sent >= 1.0 / self.cfg.robot.exchange_hz - 1e-6:  # (five 1/30 s cycles make 1/6 s)
+        # (five 1/30 s cycles make 1/6 s; on a lossy uplink more often, see CoachClient.state_hz)
+        if now - self.last_state_sent >= 1.0 / self.coach.state_hz(self.cfg.robot.exchange_hz) - 1e-6:
             self.last_state_sent = now
             # the coach gets the picture of now, not the one predicted for the decision
             self._send_state(data.time, self.world_model.belief(data.time))

@@ -96,6 +96,9 @@ class CoachConfig(_Section):
         default_factory=list, description='untyped-message filters after the shipped ones, "module:attribute" (coach_server/filters.py)'
     )
     inactive_after_s: float = Field(1.0, gt=0.0, description="a robot silent this long is inactive")
+    inactive_after_max_s: float = Field(
+        3.0, gt=0.0, description="on a lossy link the coach waits longer before it takes a robot for gone, up to this (shared/link_quality.py)"
+    )
     ws_hz: float = Field(15.0, ge=1.0, le=60.0)
     viser: bool = True
 

@@ -396,6 +396,16 @@ class LinkImpairmentMsg(_Strict):
     cut_s: float = Field(0.0, ge=0.0, le=3600.0)
 
 
+class LinkQualityMsg(_Strict):
+    """What the coach measures of a robot's uplink, told to the robot (`shared.link_quality`):
+    the share of its datagrams lost, the silence after which the coach would take it for gone
+    on a perfect link, and the silence it waits for now on this link."""
+
+    up_loss: float = Field(ge=0.0, le=1.0)
+    inactive_after_s: float = Field(gt=0.0, le=60.0)
+    quiet_limit_s: float = Field(gt=0.0, le=60.0)
+
+
 MESSAGE_TYPES: dict[str, type[BaseModel]] = {
     "robot_state": RobotStateMsg,
     "team_state": TeamStateMsg,
@@ -406,6 +416,7 @@ MESSAGE_TYPES: dict[str, type[BaseModel]] = {
     "behavior_tree": BehaviorTreeMsg,
     "behavior_tree_request": BehaviorTreeRequestMsg,
     "link_impairment": LinkImpairmentMsg,
+    "link_quality": LinkQualityMsg,
 }
 
 

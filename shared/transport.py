@@ -246,6 +246,22 @@ class PeerLink:
         self.ack_due = False
         self.last_heard: float | None = None  # clock time of the last accepted datagram
         self.latency = LatencyRecord()
+        self.rx_seqs: deque[int] = deque(maxlen=self.LOSS_WINDOW)  # wire sequence numbers of the newest accepted datagrams
+
+    LOSS_WINDOW = 128
+
+    def rx_loss(self, min_span: int = 24) -> float | None:
+        """The share of the peer's datagrams that did not arrive, over its newest sequence numbers
+        (the peer numbers every datagram it sends us, +1 each; duplicates are refused before this
+        and reordering does not change the count). None until `min_span` numbers were spanned.
+        Meaningful for a peer whose every datagram comes to us (a robot, seen by its coach)."""
+        seqs = self.rx_seqs
+        if len(seqs) < 2:
+            return None
+        span = max(seqs) - min(seqs) + 1
+        if span < min_span:
+            return None
+        return max(0.0, 1.0 - len(seqs) / span)
 
 
 class LinkEndpoint(SecureEndpoint):
@@ -315,6 +331,8 @@ class LinkEndpoint(SecureEndpoint):
             if link.rx_boot is not None:
                 self._renumber(link)  # and what we still owe it is numbered afresh for it
             link.rx_boot, link.rx_next, link.rx_buffer, link.rx_latest = dg.boot, 0, {}, {}
+            link.rx_seqs.clear()
+        link.rx_seqs.append(dg.seq)
         # acknowledgements of what we sent
         ack, ab = env.get("ack"), env.get("ab")
         if isinstance(ack, int) and ab == self.boot:

@@ -195,6 +195,7 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
                 "referee_commands_missing": sorted(set(range(n_cmds)) - set(received)),
                 "frames_skipped": r.get("frames_skipped"),
                 "role": c.get("role") or r.get("role"),
+                "coach_dropouts": c.get("dropouts"),  # times the coach took it for gone
             })
             up, down = c.get("up", {}), c.get("down", {})
             ru, rd = r.get("link_up", {}), r.get("link_down", {})

@@ -592,6 +592,9 @@
     setCell(c[9], lat(l.latency_ms_p50) + " / " + lat(l.latency_ms_p99), "");
     const age = l.state_age_s;
     setCell(c[10], up ? (age === null || age === undefined ? "\u2013" : fmtAge(age)) : "", up && age > STALE_AGE_S ? "bad" : "");
+    // the coach's measure of the uplink: lost datagrams (gaps in their numbers) and how long it
+    // waits before it takes the robot for gone (longer on a lossy link)
+    c[10].title = up && l.quiet_limit_s ? "taken for gone after " + l.quiet_limit_s.toFixed(2) + " s of silence; measured uplink loss " + pct(l.loss_measured) : "";
     let text = describeImpairment(l.impairment);
     let cls = "left impairment";
     if (l.outage_remaining_s > 0) {

@@ -1,6 +1,8 @@
 """The coach's hub logic, driven through its link's inbox: roles, captaincy, the team's ball,
 relay of untyped messages, referee forwarding, and bad messages counted."""
 
+import pytest
+
 from shared.config import TribotsConfig
 from shared.messages import BallMsg, RobotStateMsg, TextMsg, dump
 from shared.transport import Message
@@ -142,3 +144,38 @@ def test_pose_error_interpolates_the_truth_between_frames():
     c._measure(rec, RobotStateMsg(number=1, time=1.0 + 1 / 30, x=0.1, y=0.0, phi=0.0, pose_quality=0.9,
                                   ball=BallMsg(x=0.1, y=0.0, confidence=1.0, age=0.0), ball_seen=True))
     assert rec.pose_errors[-1] < 1e-6 and rec.ball_errors[-1] < 1e-6
+
+
+def test_a_robot_on_a_lossy_uplink_is_given_longer_before_it_counts_as_gone():
+    from shared.messages import LinkQualityMsg
+
+    c = coach()
+    for n, x in ((1, -8.0), (2, 0.0), (3, -4.0)):
+        feed(c, n, "robot_state", state(n, x, 0.0))
+        c.link.peers[n].addr = ("127.0.0.1", 40000 + n)
+    # of every ten of robot 1's datagram numbers three arrive: 70 % loss
+    link = c.link.peers[1]
+    link.rx_seqs.extend(s for s in range(100) if s % 10 in (0, 4, 7))
+    sent = []
+    send_latest = c.link.send_latest
+    c.link.send_latest = lambda peer, ch, typ, payload, flush=True: (sent.append((peer, ch, typ, payload)), send_latest(peer, ch, typ, payload, flush))
+    c.exchange()
+    assert c.robots[1].role == "goalkeeper"
+    rec = c.robots[1]
+    assert rec.up_loss == pytest.approx(0.7, abs=0.02)
+    assert rec.quiet_limit_s == pytest.approx(19 / 15.0, abs=0.07)  # 19-20 losses in a row at the 15 Hz the robot will report at
+    # the robot is told, so that it reports more often
+    quality = [(peer, LinkQualityMsg.model_validate(p)) for peer, ch, typ, p in sent if ch == "quality" and typ == "link_quality"]
+    told = dict(quality)[1]
+    assert told.up_loss == 0.69 and told.inactive_after_s == 1.0 and told.quiet_limit_s == 1.25
+    assert c.robots[2].quiet_limit_s == 1.0 and c.robots[2].up_loss is None  # nothing measured on the others
+    c.clock.t0 -= 1.2  # 1.2 s of silence from everybody but robots 2 and 3
+    for n, x in ((2, 0.0), (3, -4.0)):
+        feed(c, n, "robot_state", state(n, x, 0.0))
+    c.exchange()
+    assert c.active(1) and c.robots[1].role == "goalkeeper"  # a run of losses, not a drop-out
+    c.clock.t0 -= 0.5  # 1.7 s: gone after all
+    for n, x in ((2, 0.0), (3, -4.0)):
+        feed(c, n, "robot_state", state(n, x, 0.0))
+    c.exchange()
+    assert not c.active(1) and c.roles.roles == {2: "attacker", 3: "goalkeeper"}

@@ -28,11 +28,14 @@ def test_bench_robustness_quick():
     sc = r["scenarios"]
     assert [(s["loss"], s["delay_ms"], s["outage_s"]) for s in sc] == [(0.0, 0.0, 0.0), (0.3, 0.0, 0.0), (0.3, 300.0, 0.0), (0.0, 0.0, 10.0)]
     for s in sc:
-        for k in ("goal_difference", "two_goalkeeper_s", "stopped_robot_s", "start_latency_s_p50", "start_latency_s_p99", "role_changes_per_min"):
+        for k in ("goal_difference", "two_goalkeeper_s", "stopped_robot_s", "start_latency_s_p50", "start_latency_s_p99", "role_changes_per_min",
+                  "dropouts_per_min"):
             assert s[k] is not None, (k, s)
     perfect, delayed = sc[0], sc[2]
     # (how soon a START arrives also depends on how busy the machine is: only bounds that load
     # cannot break are checked)
     assert perfect["start_missing"] == 0 and perfect["start_latency_s_p50"] >= 0.0
     assert delayed["start_latency_s_p50"] >= 0.25  # the 300 ms delay shows
+    # the outage cuts every robot off for 10 s: the coach takes each for gone; on a perfect link never
+    assert sc[3]["dropouts_per_min"] > 0 and perfect["dropouts_per_min"] == 0
     assert set(r["goals"]) >= {"goal_difference_at_30pct_300ms_within_1_of_perfect", "outage_no_two_goalkeepers"}

@@ -211,3 +211,38 @@ async def test_urgent_reliable_messages_arrive_soon_under_loss():
     finally:
         for t in ts:
             t.close()
+
+
+async def test_the_receiver_measures_the_senders_loss_from_gaps_in_its_numbers():
+    # 40 % loss and 30 % duplicates on the way up: the coach's estimate of the robot's loss
+    # follows what the impairment dropped, and duplicates (refused by the replay window) do not
+    # count as arrivals
+    clock, coach, robot, ts, _ = await pair(ImpairmentConfig(loss=0.4, duplicate=0.3), None)
+    try:
+        for i in range(200):
+            robot.send_latest(0, "state", "robot_state", {"i": i})
+            await run_for(clock, [coach, robot], 0.01, dt=0.01)
+        await run_for(clock, [coach, robot], 0.1)
+        c = robot.peers[0].counters
+        truth = c.dropped_by_impairment / c.sent
+        loss = coach.peers[3].rx_loss()
+        assert loss is not None and abs(loss - truth) < 0.12 and 0.25 < loss < 0.55, (loss, truth)
+    finally:
+        for t in ts:
+            t.close()
+
+
+async def test_no_loss_measured_on_a_perfect_link_or_before_enough_datagrams():
+    clock, coach, robot, ts, _ = await pair()
+    try:
+        robot.send_latest(0, "state", "robot_state", {"i": 0})
+        await run_for(clock, [coach, robot], 0.05)
+        assert coach.peers[3].rx_loss() is None  # too few numbers to say
+        for i in range(60):
+            robot.send_latest(0, "state", "robot_state", {"i": i})
+            await run_for(clock, [coach, robot], 0.01, dt=0.01)
+        await run_for(clock, [coach, robot], 0.1)
+        assert coach.peers[3].rx_loss() == 0.0
+    finally:
+        for t in ts:
+            t.close()
