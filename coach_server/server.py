@@ -197,6 +197,9 @@ class RobotRecord:
     quality_told: tuple[float, float] | None = None
     quality_told_at: float = -math.inf
     was_active: bool = False
+    role_msg: Any = None  # the reliable record of the last role sent (shared.transport: .acked)
+    role_was: str = ""  # the role before that one
+    keeper_waiting: bool = False  # assigned the goal, waiting for the old goalkeeper to leave it
     dropouts: int = 0  # times the coach took the robot for gone (it was active at the exchange before)
 
     @property
@@ -242,6 +245,8 @@ class CoachServer:
         self.roles = OptimalRoleAssigner()
         cam = (cfg.robot.components.get("camera") or {}).get("params") or {}
         # robots that carry the goalkeeper's stereo pair (the omni camera's stereo_numbers)
+        self.keeper_handovers_waited = 0
+        self._first_heard: float | None = None  # coach clock of the first robot state
         self.keeper_cameras = frozenset(cam.get("stereo_numbers", (1,))) if cfg.robot.camera == "omni" else frozenset()
         self.captain: int | None = None
         self.referee_log: list[RefereeMsg] = []
@@ -375,6 +380,18 @@ class CoachServer:
         self.captain = min(claims, key=key).number
 
     def _assign_roles(self) -> None:
+        """Roles for the robots heard from. At start-up the robots play the roles they compute
+        themselves from their numbers (`robot_agent.role_fallback`); the coach takes over once it
+        has heard every robot, or `coach.assign_grace_s` after the first, so that a robot whose
+        first state is late (a slow link) is not left out of the first assignment, playing its
+        own role beside the one the coach gave another."""
+        heard = [self.robots[n].heard for n in self.numbers if self.robots[n].heard is not None]
+        if not heard:
+            return
+        if self._first_heard is None:
+            self._first_heard = min(heard)
+        if len(heard) < len(self.numbers) and self.clock() - self._first_heard < self.cfg.coach.assign_grace_s and self.roles.epoch == 0:
+            return
         active = []
         for n in self.numbers:
             rec = self.robots[n]
@@ -386,13 +403,34 @@ class CoachServer:
             if s is not None and now_active:
                 active.append(Candidate(n, s.x, s.y, stuck=s.stuck, lost=s.lost, keeper_camera=n in self.keeper_cameras))
         team = TeamSituation((self.ball.x, self.ball.y) if self.ball else None, possession=self.captain is not None)
-        before = self.roles.epoch
         roles = self.roles.assign(active, team)
-        if self.roles.epoch != before:
-            for n, role in roles.items():
-                if self.robots[n].role != role:
-                    self.robots[n].role = role
-                    self.link.send_reliable(n, "role", dump(RoleMsg(role=role, epoch=self.roles.epoch)))
+        self._send_roles(roles)
+
+    def _send_roles(self, roles: dict[int, str]) -> None:
+        """Tell each robot whose role changed its new one (reliable). The goal is handed over:
+        the new goalkeeper is told only once the goalkeeper it replaces has acknowledged its new
+        role (or is gone), so that two robots are never both goalkeeper longer than a robot takes
+        to read its inbox; on a slow link the goal stays empty for that round trip instead
+        (`keeper_handovers_waited` counts the handovers that had to wait an exchange or more)."""
+        keeper_leaving = any(
+            self.active(m) and (rec.role == "goalkeeper" or (rec.role_msg is not None and rec.role_was == "goalkeeper" and not rec.role_msg.acked))
+            for m, rec in self.robots.items()
+            if roles.get(m) != "goalkeeper"
+        )
+        for n, role in roles.items():
+            rec = self.robots[n]
+            if role != "goalkeeper":
+                rec.keeper_waiting = False
+            if rec.role == role:
+                continue
+            if role == "goalkeeper" and keeper_leaving:
+                if not rec.keeper_waiting:
+                    rec.keeper_waiting = True
+                    self.keeper_handovers_waited += 1
+                continue
+            rec.keeper_waiting = False
+            rec.role_was, rec.role = rec.role, role
+            rec.role_msg = self.link.send_reliable(n, "role", dump(RoleMsg(role=role, epoch=self.roles.epoch)))
 
     def _send_team_state(self) -> None:
         now = self.clock()
@@ -850,6 +888,7 @@ class CoachServer:
             "refbox": {"connections": self.refbox.connections, "rejected": self.refbox.rejected, "worldstates_sent": self.refbox.worldstates_sent},
             "rejected": {"total": self.link.rejected.total, "by_reason": self.link.rejected.by_reason},
             "role_epochs": self.roles.epoch,
+            "keeper_handovers_waited": self.keeper_handovers_waited,
             "messages": {"passed": self.filters.passed, "dropped": self.filters.dropped, "filter_errors": self.filters.errors},
             "referee_by_hand": self.referee_by_hand_log,
             "strategy": self.strategy.view(),

@@ -96,6 +96,9 @@ class CoachConfig(_Section):
         default_factory=list, description='untyped-message filters after the shipped ones, "module:attribute" (coach_server/filters.py)'
     )
     inactive_after_s: float = Field(1.0, gt=0.0, description="a robot silent this long is inactive")
+    assign_grace_s: float = Field(
+        2.0, ge=0.0, description="at start-up the coach assigns roles once it has heard every robot, or this long after the first"
+    )
     inactive_after_max_s: float = Field(
         3.0, gt=0.0, description="on a lossy link the coach waits longer before it takes a robot for gone, up to this (shared/link_quality.py)"
     )

@@ -224,6 +224,7 @@ class _Pending:
     last_sent: float = float("-inf")
     tries: int = 0
     rto: float | None = None  # first retransmission timeout of this message (None: the link's RTO)
+    acked: bool = False  # the peer acknowledged it (it is in the peer's inbox)
 
 
 class PeerLink:
@@ -337,7 +338,7 @@ class LinkEndpoint(SecureEndpoint):
         ack, ab = env.get("ack"), env.get("ab")
         if isinstance(ack, int) and ab == self.boot:
             for rid in [r for r in link.unacked if r <= ack]:
-                del link.unacked[rid]
+                link.unacked.pop(rid).acked = True
         # reliable messages: in order, once. Ids numbered for an earlier run of this process
         # ("ab" names another boot of ours) are not ours to order: answer, so that the peer
         # learns our boot and numbers them afresh
@@ -377,17 +378,19 @@ class LinkEndpoint(SecureEndpoint):
         link.counters.peer_restarts += 1
 
     # -- sending ---------------------------------------------------------------------------------
-    def send_reliable(self, peer: int, typ: str, payload: Any, flush: bool = True, rto: float | None = None) -> None:
+    def send_reliable(self, peer: int, typ: str, payload: Any, flush: bool = True, rto: float | None = None) -> _Pending:
         """Reliable delivery; `rto`: a shorter first retransmission timeout for a message that
         must arrive soon (a referee command: at 30 % loss it then reaches a robot within a few
-        tenths of a second nearly always)."""
+        tenths of a second nearly always). Returns the message's record: its `acked` turns True
+        when the peer has acknowledged it."""
         link = self.peers.get(peer) or self.add_peer(peer)
         if payload_size([0, typ, payload]) > MAX_PAYLOAD - 64:
             raise ValueError(f"reliable message {typ} too large for one datagram")
-        link.unacked[link.next_rid] = _Pending(link.next_rid, typ, payload, rto=rto)
+        pending = link.unacked[link.next_rid] = _Pending(link.next_rid, typ, payload, rto=rto)
         link.next_rid += 1
         if flush:
             self._flush_link(link)
+        return pending
 
     def send_latest(self, peer: int, channel: str, typ: str, payload: Any, flush: bool = True) -> None:
         link = self.peers.get(peer) or self.add_peer(peer)

@@ -179,3 +179,53 @@ def test_a_robot_on_a_lossy_uplink_is_given_longer_before_it_counts_as_gone():
         feed(c, n, "robot_state", state(n, x, 0.0))
     c.exchange()
     assert not c.active(1) and c.roles.roles == {2: "attacker", 3: "goalkeeper"}
+
+
+def test_the_goal_is_handed_over_only_once_the_old_goalkeeper_has_its_new_role():
+    c = coach()
+    for n, x in ((1, -8.0), (2, 0.0), (3, -4.0)):
+        feed(c, n, "robot_state", state(n, x, 0.0))
+    c.exchange()
+    assert c.robots[1].role == "goalkeeper"
+    for m in c.link.peers[1].unacked.values():
+        m.acked = True  # robot 1 has its first role
+    c.link.peers[1].unacked.clear()
+    # the goalkeeper went far up the field; robot 3 stands in the goal now
+    for n, x in ((1, 5.0), (2, 0.0), (3, -8.5)):
+        feed(c, n, "robot_state", state(n, x, 0.0))
+    c.exchange()
+    assert c.roles.roles[3] == "goalkeeper" and c.robots[1].role != "goalkeeper"
+    assert pending(c, 1, "role")[-1]["role"] == c.robots[1].role  # robot 1 is told to leave the goal
+    assert "goalkeeper" not in [p["role"] for p in pending(c, 3, "role")] and c.robots[3].keeper_waiting  # robot 3 waits
+    for n, x in ((1, 5.0), (2, 0.0), (3, -8.5)):
+        feed(c, n, "robot_state", state(n, x, 0.0))
+    c.exchange()
+    assert c.robots[3].role != "goalkeeper"  # still not acknowledged: still waiting
+    for m in c.link.peers[1].unacked.values():
+        m.acked = True  # robot 1 acknowledges its new role
+    c.link.peers[1].unacked.clear()
+    for n, x in ((1, 5.0), (2, 0.0), (3, -8.5)):
+        feed(c, n, "robot_state", state(n, x, 0.0))
+    c.exchange()
+    assert c.robots[3].role == "goalkeeper" and pending(c, 3, "role")[-1]["role"] == "goalkeeper"
+    assert c.keeper_handovers_waited == 1 and not c.robots[3].keeper_waiting
+
+
+def test_at_start_up_roles_wait_for_every_robot_or_the_grace_time():
+    c = coach()
+    feed(c, 2, "robot_state", state(2, 0.0, 0.0))  # robots 1 and 3 are late (a slow link)
+    c.exchange()
+    assert c.roles.roles == {} and all(r.role == "" for r in c.robots.values())  # they play their own roles meanwhile
+    c.clock.t0 -= 1.0
+    for n, x in ((1, -8.0), (2, 0.0), (3, -4.0)):
+        feed(c, n, "robot_state", state(n, x, 0.0))
+    c.exchange()  # all heard: the coach takes over
+    assert c.roles.roles == {1: "goalkeeper", 2: "attacker", 3: "defender"}
+    # alone and after the grace time, a robot is assigned without the others
+    d = coach()
+    feed(d, 2, "robot_state", state(2, 0.0, 0.0))
+    d.exchange()
+    d.clock.t0 -= 2.1
+    feed(d, 2, "robot_state", state(2, 0.0, 0.0))
+    d.exchange()
+    assert set(d.roles.roles) == {2}

@@ -43,12 +43,14 @@ async def test_reliable_exactly_once_in_order_under_loss_duplication_reordering(
     try:
         robot.send_latest(0, "state", "robot_state", {"hello": 1})  # the coach learns the address
         await run_for(clock, [coach, robot], 0.3)
+        handles = []
         for i in range(60):
-            coach.send_reliable(3, "referee", {"i": i})
+            handles.append(coach.send_reliable(3, "referee", {"i": i}))
             await run_for(clock, [coach, robot], 0.02)
         await run_for(clock, [coach, robot], 3.0)
         got = [m.payload["i"] for m in robot.inbox if m.type == "referee"]
         assert got == list(range(60))
+        assert all(h.acked for h in handles)  # each message's record says it arrived
         c = coach.peers[3].counters
         assert c.retransmitted > 0 and c.dropped_by_impairment > 0
         assert not coach.peers[3].unacked
