@@ -271,6 +271,7 @@ class CoachServer:
         self.texts: deque[TextMsg] = deque(maxlen=100)
         self.ball: BallMsg | None = None
         self._stop_event = asyncio.Event()
+        self._truth_arrived = asyncio.Event()  # a new truth frame (lock-step: the loop wakes on it)
 
     # -- robots ------------------------------------------------------------------------------------
     def active(self, n: int) -> bool:
@@ -567,6 +568,7 @@ class CoachServer:
         self.truth.append(f)
         self.truth_times.append(f.time)
         self.clock.update(f.time)
+        self._truth_arrived.set()
 
     def truth_at(self, t: float) -> MonitorFrame | None:
         if not self.truth:
@@ -822,6 +824,10 @@ class CoachServer:
         last_exchange = -math.inf
         last_sub = -math.inf
         last_viser = 0.0
+        # lock-step with a simulator: the loop wakes on each truth frame and then tells the sim
+        # which frame it has handled (the sim keeps within `sim.lockstep_coach_slack_s` of it)
+        in_step = self.monitor is not None and self.mode == "lockstep"
+        handled = -math.inf
         try:
             while not self.stop_requested:
                 now = self.clock()
@@ -841,7 +847,18 @@ class CoachServer:
                         self.viser.update(self.snapshot())
                     except Exception:
                         log.exception("Viser update failed")
-                await asyncio.sleep(0.01)
+                if in_step:
+                    if self.truth and self.truth[-1].time > handled:
+                        handled = self.truth[-1].time
+                        self.monitor.send_to(self.monitor.pack(Kind.MONITOR_SUBSCRIBE, {"team": self.team, "t": handled}),
+                                             (self.cfg.sim.host, self.cfg.sim.port))
+                    try:
+                        await asyncio.wait_for(self._truth_arrived.wait(), 0.01)
+                    except asyncio.TimeoutError:
+                        pass
+                    self._truth_arrived.clear()
+                else:
+                    await asyncio.sleep(0.01)
         finally:
             summary = self.summary()
             if self.stats_path:

@@ -45,6 +45,10 @@ class SimConfig(_Section):
     lockstep_lookahead: int = Field(
         3, ge=0, le=8, description="lock-step: steps the sim may run ahead of the robots' answers (capped by the actuator latency)"
     )
+    lockstep_coach_slack_s: float = Field(
+        0.1, ge=0.0, le=5.0,
+        description="lock-step: the sim runs at most this far (simulated s) ahead of the newest truth frame each coach has handled",
+    )
     start_timeout_s: float = Field(90.0, gt=0.0, description="wait this long (wall) for every robot and coach")
     monitor_hz: float = Field(15.0, gt=0.0, description="truth stream rate, in simulated time")
     set_piece_delay_s: float = Field(2.0, ge=0.0, description="referee: from a set-piece command to START")

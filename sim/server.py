@@ -97,6 +97,11 @@ class SimServer:
         self.stopped_robot_s = {t: 0.0 for t in TEAMS}  # robot seconds stood still (after the first) in play
         self.endpoint = SimEndpoint(self, key_bytes(cfg.sim.key))
         self.subscribers: dict[Address, float] = {}
+        # lock-step: per coach (its monitor address), the newest truth frame it has handled and
+        # when (wall) it said so; the sim does not run more than `lockstep_coach_slack_s` ahead
+        self.coach_handled: dict[Address, tuple[float, float]] = {}
+        self.coach_waits = 0  # steps on which the sim waited for a coach
+        self.monitor_sent_t = -math.inf  # time of the newest truth frame sent
         self.step = 0
         self.t = 0.0
         self.result_path = result_path
@@ -158,10 +163,37 @@ class SimServer:
         return self.step - self.lookahead
 
     def _all_answered(self, step: int) -> bool:
-        return all(s.answered_step >= step for s in self.slots if s.addr is not None)
+        return all(s.answered_step >= step for s in self.slots if s.addr is not None) and self._coaches_in_step()
+
+    def _coaches_in_step(self) -> bool:
+        """Lock-step: every coach that reports the truth frames it handled (and did so within the
+        last wall second: a coach that stopped does not hold the game up) is at most
+        `lockstep_coach_slack_s` behind. Without this a coach that the operating system runs
+        late falls behind in simulated time, and what it relays (referee commands, roles, the
+        team's ball) arrives later the busier the machine is."""
+        if not self.coach_handled:
+            return True
+        # (never more than the newest frame sent: a coach cannot have handled what it never got)
+        behind = min(self.t - self.cfg.sim.lockstep_coach_slack_s, self.monitor_sent_t)
+        wall = time.monotonic()
+        return all(t >= behind or wall - at > 1.0 for t, at in self.coach_handled.values())
 
     def on_subscribe(self, payload: object, addr: Address) -> None:
-        self.subscribers[addr] = time.monotonic()
+        """A coach's subscription to the truth stream, sent once a second; in lock-step also
+        after each truth frame it handled, with that frame's time `t`."""
+        now = time.monotonic()
+        self.subscribers[addr] = now
+        if self.mode != "lockstep":
+            return
+        t = payload.get("t") if isinstance(payload, dict) else None
+        if type(t) not in (int, float) or not math.isfinite(t):
+            # a new subscriber has handled no frame yet (one that never reports is waited for
+            # a wall second, then no longer)
+            self.coach_handled.setdefault(addr, (-math.inf, now))
+            return
+        self.coach_handled[addr] = (float(t), now)
+        if self._waiting is not None and not self._waiting.done() and self._all_answered(self._needed_step()):
+            self._waiting.set_result(None)
 
     # -- the step ----------------------------------------------------------------------------------
     def _apply_commands(self) -> None:
@@ -297,6 +329,7 @@ class SimServer:
             return
         for addr in list(self.subscribers):
             self.endpoint.send_to(data, addr)
+        self.monitor_sent_t = self.t
 
     def advance(self) -> None:
         """One step of the whole simulation (also used directly by tests and benchmarks)."""
@@ -360,6 +393,8 @@ class SimServer:
                     break
                 if self.mode == "lockstep":
                     if not self._all_answered(self._needed_step()):
+                        if not self._coaches_in_step():
+                            self.coach_waits += 1
                         self._waiting = asyncio.get_running_loop().create_future()
                         done, _ = await asyncio.wait((self._waiting,), timeout=self.cfg.sim.step_timeout_s)
                         if not done:
@@ -395,6 +430,7 @@ class SimServer:
             "seed": self.cfg.game.seed,
             "steps": self.step,
             "step_timeouts": self.timeouts,
+            "coach_waits": self.coach_waits,
             "referee_commands": [c.as_dict() for c in self.referee.log],
             "ball_path_m": round(self.ball_path, 3),
             "robot_path_m": {f"{s.team}.{s.number}": round(float(self.robot_path[s.index]), 3) for s in self.slots},

@@ -180,3 +180,61 @@ def test_monitor_wire_form_is_the_frame_rounded():
     back = MonitorFrame.from_dict(wire)
     assert back.ball[0] == pytest.approx(server.physics.ball_pos[0], abs=1e-4)
     assert [(r.team, r.number) for r in back.robots] == [("blue", 1), ("yellow", 1)]
+
+
+class LaggingCoach(SecureEndpoint):
+    """Subscribes to the truth stream and reports each frame handled `delay` wall seconds after
+    it arrived (a coach the operating system runs late); records how far ahead of its newest
+    report each frame is."""
+
+    def __init__(self, key, sim_addr, delay):
+        super().__init__(key, 40, lambda: 0.0, accepted_senders=range(0, 1))
+        self.sim_addr, self.delay = sim_addr, delay
+        self.reported, self.ahead = None, []
+
+    def subscribe(self, t=None):
+        payload = {"team": "blue"} if t is None else {"team": "blue", "t": t}
+        if t is not None:
+            self.reported = t
+        self.send_to(self.pack(Kind.MONITOR_SUBSCRIBE, payload), self.sim_addr)
+
+    def on_datagram(self, dg, addr):
+        from shared.simlink import MonitorFrame
+
+        t = MonitorFrame.from_dict(dg.payload).time
+        if self.reported is not None:
+            self.ahead.append(t - self.reported)
+        asyncio.get_running_loop().call_later(self.delay, self.subscribe, t)
+
+
+async def test_lockstep_keeps_within_the_slack_of_a_late_coach():
+    cfg = config(duration=3.0)
+    d = cfg.model_dump()
+    d["sim"]["lockstep_coach_slack_s"] = 0.1
+    cfg = TribotsConfig.model_validate(d)
+    server = SimServer(cfg)
+    task = asyncio.create_task(server.run())
+    for _ in range(200):
+        if server.endpoint.transport is not None:
+            break
+        await asyncio.sleep(0.01)
+    sim_addr = server.endpoint.transport.get_extra_info("sockname")[:2]
+    key = key_bytes(cfg.sim.key)
+    coach = LaggingCoach(key, sim_addr, delay=0.05)  # 50 ms (wall) late with every report
+    ctr, _ = await open_endpoint(coach, "127.0.0.1", 0)
+    coach.subscribe()
+    fakes = [FakeDrivers(t, 1, key, sim_addr, 0.0) for t in ("blue", "yellow")]
+    transports = [ctr]
+    for f in fakes:
+        tr, _ = await open_endpoint(f, "127.0.0.1", 0)
+        transports.append(tr)
+        f.answer(-1)
+    result = await asyncio.wait_for(task, 60)
+    for tr in transports:
+        tr.close()
+    assert result["steps"] >= int(3.0 / cfg.sim.step_s) and result["coach_waits"] > 0
+    # the sim waited for the coach: no frame ran more than the slack (and the step it checks
+    # before) ahead of what the coach had reported handled; free, at the speed of the fake
+    # drivers, it would have run seconds ahead
+    assert result["step_timeouts"] == 0
+    assert coach.ahead and max(coach.ahead) <= 0.1 + cfg.sim.step_s + 1e-6, max(coach.ahead)
