@@ -15,6 +15,9 @@ Per scenario (`scenarios`, means over `--games` games seeded S, S + 1, ...):
   each robot's log of the roles it played, on simulation time);
 - `stopped_robot_s`: robot seconds blue robots stood still (beyond their first second of
   standing) while the ball was in play (the simulator's truth);
+- `window_stopped_robot_s` and `window_longest_stop_s`: the same within the outage's window
+  (from 30 % of the game, 10 s; in every scenario, so that the outage compares with the perfect
+  network over the same stretch of play), and the longest any one blue robot stood still in it;
 - `start_latency_s_p50/p99`: from each referee START to the moment the last blue robot had it
   (robots log when each referee command arrived); `start_missing`: STARTs some robot never got;
 - `role_changes_per_min`: changes of the role blue robots played, per minute of game;
@@ -43,6 +46,7 @@ from shared.config import TribotsConfig, load
 from shared.impairment import ImpairmentConfig
 
 TEAM = "blue"  # the team whose network is broken
+OUTAGE_AT, OUTAGE_S = 0.3, 10.0  # the outage: from this share of the game, this long
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -62,7 +66,7 @@ def scenarios(quick: bool) -> list[dict[str, float]]:
     goal = {"loss": 0.3, "delay_ms": 300.0}
     out = [{"loss": 0.0, "delay_ms": 0.0}, {"loss": 0.3, "delay_ms": 0.0}, goal] if quick else sweep + [goal]
     return [{**s, "jitter_ms": s["delay_ms"] / 4.0, "outage_s": 0.0} for s in out] + [
-        {"loss": 0.0, "delay_ms": 0.0, "jitter_ms": 0.0, "outage_s": 10.0}]
+        {"loss": 0.0, "delay_ms": 0.0, "jitter_ms": 0.0, "outage_s": OUTAGE_S}]
 
 
 def game_config(base: TribotsConfig, a: argparse.Namespace, sc: dict[str, float], seed: int) -> TribotsConfig:
@@ -78,7 +82,7 @@ def game_config(base: TribotsConfig, a: argparse.Namespace, sc: dict[str, float]
             t["behavior"] = None
     imp = ImpairmentConfig(loss=sc["loss"], delay_ms=sc["delay_ms"], jitter_ms=sc["jitter_ms"])
     if sc["outage_s"] > 0:
-        imp = ImpairmentConfig(outage_start_s=round(0.3 * a.duration, 3), outage_s=sc["outage_s"])
+        imp = ImpairmentConfig(outage_start_s=round(OUTAGE_AT * a.duration, 3), outage_s=sc["outage_s"])
     links = {}
     for n in range(1, a.team_size + 1):
         for direction in ("up", "down"):
@@ -111,6 +115,21 @@ def two_goalkeepers_s(role_logs: list[list[tuple[float, str]]], end: float) -> f
     return total
 
 
+def window_stops(stops: dict[str, list[list[float]]], team: str, t0: float, t1: float) -> tuple[float, float]:
+    """Robot seconds the team's robots stood still within [t0, t1], and the longest stand-still
+    of one robot in it (from the simulator's per-robot intervals)."""
+    total, longest = 0.0, 0.0
+    for key, intervals in stops.items():
+        if not key.startswith(team + "."):
+            continue
+        for a, b in intervals:
+            overlap = min(b, t1) - max(a, t0)
+            if overlap > 0:
+                total += overlap
+                longest = max(longest, overlap)
+    return round(total, 3), round(longest, 3)
+
+
 def measure(report: dict[str, Any], run_dir: Path, duration: float) -> dict[str, Any]:
     robots = []
     for n in range(1, report["team_size"] + 1):
@@ -131,6 +150,8 @@ def measure(report: dict[str, Any], run_dir: Path, duration: float) -> dict[str,
         "goal_difference": score[TEAM] - score["yellow" if TEAM == "blue" else "blue"],
         "two_goalkeeper_s": round(two_goalkeepers_s(logs, report.get("duration_s") or duration), 3),
         "stopped_robot_s": (report.get("stopped_robot_s") or {}).get(TEAM),
+        **dict(zip(("window_stopped_robot_s", "window_longest_stop_s"),
+                   window_stops(report.get("robot_stops") or {}, TEAM, OUTAGE_AT * duration, OUTAGE_AT * duration + OUTAGE_S))),
         "start_latency_s": latencies,
         "start_missing": missing,
         "role_changes_per_min": round(changes / max(duration / 60.0, 1e-9), 2),
@@ -164,6 +185,8 @@ def run_robustness_bench(a: argparse.Namespace) -> dict[str, Any]:
             "goal_difference": mean("goal_difference"),
             "two_goalkeeper_s": mean("two_goalkeeper_s"),
             "stopped_robot_s": mean("stopped_robot_s"),
+            "window_stopped_robot_s": mean("window_stopped_robot_s"),
+            "window_longest_stop_s": max(gm["window_longest_stop_s"] for gm in games) if games else None,
             "start_latency_s_p50": round(float(np.percentile(lat, 50)), 3) if lat else None,
             "start_latency_s_p99": round(float(np.percentile(lat, 99)), 3) if lat else None,
             "start_missing": sum(gm["start_missing"] for gm in games),
@@ -185,6 +208,10 @@ def run_robustness_bench(a: argparse.Namespace) -> dict[str, Any]:
             "goal_difference_at_30pct_300ms_within_1_of_perfect": abs(goal["goal_difference"] - perfect["goal_difference"]) <= 1,
             "outage_no_two_goalkeepers": outage["two_goalkeeper_s"] <= 0.5,
             "outage_no_more_stopped_than_perfect": outage["stopped_robot_s"] <= perfect["stopped_robot_s"] + 1.0,
+            # within the outage itself: no more standing than on the perfect network over the same
+            # stretch of the game (a second per robot of slack), and no robot stood still throughout
+            "outage_window_no_more_stopped_than_perfect": outage["window_stopped_robot_s"] <= perfect["window_stopped_robot_s"] + a.team_size,
+            "outage_no_robot_stood_throughout": outage["window_longest_stop_s"] < OUTAGE_S - 1.0,
             "start_p99_at_30pct_loss_no_delay_s": max((s["start_latency_s_p99"] for s in at30), default=None),
         },
         "run_dir": str(root),

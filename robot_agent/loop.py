@@ -46,6 +46,8 @@ from shared.wire import MAX_PAYLOAD, payload_size
 
 log = logging.getLogger(__name__)
 
+ASSUME_ON_BALL_SILENCE_S = 1.0  # s of coach silence after which a ball in play stands for a lost START
+
 COMPONENTS = ("drivers", "vision", "world_model", "behavior", "communication")
 # the state message's JSON must leave room in a datagram for the link's envelope around it
 STATE_PAYLOAD_BUDGET = MAX_PAYLOAD - 110
@@ -215,15 +217,20 @@ class RobotAgent:
             self.coach_role = role.role
         heard = self.coach.link.peers[0].last_heard
         team = self.coach.team
-        if heard is not None and now - heard > self.cfg.robot.role_fallback_s:
+        silent = now - heard if heard is not None else 0.0
+        if silent > self.cfg.robot.role_fallback_s:
             # the coach has been silent for long: the rule every robot computes alike (5.2)
             mates = [(m.number, m.role) for m in team.mates] if team is not None else []
             self.context.role = fallback_role(self.number, self.coach_role, mates)
             self.role_fallback_cycles += 1
-            if self.referee.time_in_phase(now) > self.cfg.robot.assume_start_s:
-                self.referee.assume_start(now)  # a set piece's START that cannot arrive
         else:
             self.context.role = self.coach_role
+        # a set piece's START that cannot arrive: waited long with the coach silent, or the ball
+        # (held still until START) is in play already and the coach has been quiet for a while
+        if (silent > self.cfg.robot.role_fallback_s and self.referee.time_in_phase(now) > self.cfg.robot.assume_start_s) or (
+            silent > ASSUME_ON_BALL_SILENCE_S and self.referee.ball_moved_before_start
+        ):
+            self.referee.assume_start(now)
         if self.context.role != self._logged_role and len(self.role_log) < 10_000:
             self._logged_role = self.context.role
             self.role_log.append((round(self._game_time, 3), self.context.role))

@@ -67,6 +67,7 @@ class RefereeState:
         self.set_piece_time = set_piece_time  # s, MSL: a set piece must be taken within 7 s
         self.ball_moved = ball_moved  # m the ball must move for the set piece to be over
         self.moved_confirmations = moved_confirmations  # successive updates that must agree
+        self.pre_start_confirmations = 5  # before any START: sightings of a moved ball (a sixth of a second)
         self._phase = "stopped"
         self._set_piece: str | None = None
         self._own = False
@@ -76,6 +77,10 @@ class RefereeState:
         self._last_ball: tuple[float, float] | None = None
         self._start_time: float | None = None
         self._moved = 0
+        # before START: where the (held) ball settled, and successive sightings away from there
+        self._pre_ball: tuple[float, float] | None = None
+        self._pre_moved = 0
+        self.settle_s = 1.0  # s after a set-piece command until the placed ball is taken as settled
         self.assumed_starts = 0  # STARTs assumed because the coach was silent (see assume_start)
         self.goals_own = 0
         self.goals_opponent = 0
@@ -155,6 +160,7 @@ class RefereeState:
             self._own = target == "own" and cmd != "DROP_BALL"
             self._ball_at = None
             self._start_time = None
+            self._pre_ball, self._pre_moved = None, 0
             self._enter("pre_set_piece", time)
         elif cmd == "START" and not ended:
             if self._phase == "pre_set_piece":
@@ -182,11 +188,26 @@ class RefereeState:
         self.assumed_starts += 1
         return True
 
+    @property
+    def ball_moved_before_start(self) -> bool:
+        """Before the START of a set piece, the ball (which the referee holds still until then)
+        moved `ball_moved` from where it had settled, in `pre_start_confirmations` successive
+        sightings: the START was given and the set piece taken, and this robot did not hear it
+        (`assume_start` then, if the coach is silent)."""
+        return self._phase == "pre_set_piece" and self._pre_moved >= self.pre_start_confirmations
+
     def update(self, time: float, ball: Any) -> None:
         """Once a cycle with the believed ball (`BallBelief`, team frame; or None)."""
         known = ball is not None and getattr(ball, "source", "none") != "none"
         if known:
             self._last_ball = (ball.x, ball.y)
+        if self._phase == "pre_set_piece" and known and time - self.phase_since >= self.settle_s:
+            if self._pre_ball is None:
+                self._pre_ball = (ball.x, ball.y)  # placed, and the belief has followed it
+            elif math.hypot(ball.x - self._pre_ball[0], ball.y - self._pre_ball[1]) >= self.ball_moved:
+                self._pre_moved += 1
+            else:
+                self._pre_moved = 0
         if self._phase != "set_piece":
             return
         if self._ball_at is None and known:

@@ -95,6 +95,9 @@ class SimServer:
         self.stats = GameStats([s.team for s in self.slots], in_play=not cfg.sim.auto_referee)
         self._still_s = np.zeros(len(self.slots))  # how long each robot has stood still
         self.stopped_robot_s = {t: 0.0 for t in TEAMS}  # robot seconds stood still (after the first) in play
+        # the same per robot as intervals [from, to] of simulated time, for figures over a window
+        self.stops: dict[str, list[list[float]]] = {f"{sl.team}.{sl.number}": [] for sl in self.slots}
+        self._stop_open = [False] * len(self.slots)
         self.endpoint = SimEndpoint(self, key_bytes(cfg.sim.key))
         self.subscribers: dict[Address, float] = {}
         # lock-step: per coach (its monitor address), the newest truth frame it has handled and
@@ -351,8 +354,18 @@ class SimServer:
             v = p.vel
             still = (np.hypot(v[:, 0], v[:, 1]) < 0.03) & (np.abs(v[:, 2]) < 0.05) & p.enabled
             self._still_s = np.where(still, self._still_s + self.dt, 0.0)
-            for i in np.nonzero(self._still_s > 1.0)[0].tolist():
-                self.stopped_robot_s[self.slots[i].team] += self.dt
+            counted = set(np.nonzero(self._still_s > 1.0)[0].tolist())
+            for i in counted:
+                slot = self.slots[i]
+                self.stopped_robot_s[slot.team] += self.dt
+                iv = self.stops[f"{slot.team}.{slot.number}"]
+                if self._stop_open[i]:
+                    iv[-1][1] = round(self.t, 3)
+                elif len(iv) < 5000:
+                    iv.append([round(self.t - self.dt, 3), round(self.t, 3)])
+            self._stop_open = [i in counted for i in range(len(self.slots))]
+        else:
+            self._stop_open = [False] * len(self.slots)
         self.history.append(self._snapshot())
 
     # -- running -----------------------------------------------------------------------------------
@@ -439,6 +452,7 @@ class SimServer:
             "stats": self.stats.as_dict(),
             "legality": self.referee.legality,
             "stopped_robot_s": {t: round(v, 2) for t, v in self.stopped_robot_s.items()},
+            "robot_stops": self.stops,
         }
 
     def request_stop(self) -> None:

@@ -246,9 +246,10 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
             "coaches": per_step(coach_cpu),
         },
         "ball_path_m": sim.get("ball_path_m"),
-        "stats": sim.get("stats"),
-        "legality": sim.get("legality"),
-        "stopped_robot_s": sim.get("stopped_robot_s"),  # per team: robot seconds standing still (beyond a second) in play  # set pieces started legally, or forced with robots out of place (whose)  # possession, passes, shots, set plays per team (sim/stats.py)
+        "stats": sim.get("stats"),  # possession, passes, shots, set plays per team (sim/stats.py)
+        "legality": sim.get("legality"),  # set pieces started legally, or forced with robots out of place (whose)
+        "stopped_robot_s": sim.get("stopped_robot_s"),  # per team: robot seconds standing still (beyond a second) in play
+        "robot_stops": sim.get("robot_stops"),  # the same per robot, as intervals [from, to] of simulated time
         "referee_commands": sim.get("referee_commands", []),
         "robots": robots,
         "links": links,

@@ -156,3 +156,31 @@ def test_a_start_that_cannot_arrive_is_assumed_only_while_waiting_for_one():
     r.on_command("CORNER", "own", 2.0)
     assert r.assume_start(9.0) and r.phase == "set_piece" and r.own_set_piece and r.assumed_starts == 1
     assert not r.assume_start(10.0)
+
+
+def test_a_ball_that_moved_before_any_start_was_heard_means_the_set_piece_was_taken():
+    r = RefereeState()
+    r.on_command("THROWIN", "opponent", 0.0)
+    # the ball is still being placed (the belief follows it): not yet taken as settled
+    r.update(0.2, Ball(3.0, 5.0))
+    r.update(0.5, Ball(4.0, 5.7))
+    assert not r.ball_moved_before_start
+    for t in (1.0, 1.5, 2.0, 3.0):  # held still where it was placed
+        r.update(t, Ball(4.0, 5.75))
+    assert not r.ball_moved_before_start
+    r.update(3.1, Ball(4.6, 5.0))  # a sighting away: could be noise
+    r.update(3.13, Ball(4.7, 4.9))
+    r.update(3.17, Ball(4.0, 5.75))  # back where it was: it was noise
+    for i in range(4):
+        r.update(3.2 + 0.03 * i, Ball(4.6 + 0.1 * i, 5.0))
+    assert not r.ball_moved_before_start  # four sightings in a row are not yet enough
+    r.update(3.35, NO_BALL)  # unseen breaks nothing, proves nothing
+    r.update(3.4, Ball(5.1, 4.6))
+    assert r.ball_moved_before_start
+    assert r.assume_start(3.4) and r.phase == "set_piece"
+    assert not r.ball_moved_before_start  # only while waiting for a START
+    # a new set piece starts afresh
+    r.on_command("STOP", "both", 4.0)
+    r.on_command("CORNER", "own", 4.0)
+    r.update(5.5, Ball(8.7, 5.7))
+    assert not r.ball_moved_before_start

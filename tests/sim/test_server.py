@@ -238,3 +238,18 @@ async def test_lockstep_keeps_within_the_slack_of_a_late_coach():
     # drivers, it would have run seconds ahead
     assert result["step_timeouts"] == 0
     assert coach.ahead and max(coach.ahead) <= 0.1 + cfg.sim.step_s + 1e-6, max(coach.ahead)
+
+
+def test_robots_standing_in_play_are_logged_as_intervals_that_add_up_to_the_stopped_time():
+    server = SimServer(config(duration=0.0))
+    server.stats.in_play = True  # the ball in play; nobody drives
+    for _ in range(60):  # two seconds
+        server.advance()
+    server.stats.in_play = False  # the ball goes out: the stand-still ends here
+    server.advance()
+    stops = server.result()["robot_stops"]
+    assert set(stops) == {"blue.1", "yellow.1"}
+    for team in ("blue", "yellow"):
+        (a, b), = stops[f"{team}.1"]
+        assert a == pytest.approx(1.0 + server.dt, abs=server.dt + 1e-6) and b == pytest.approx(2.0, abs=1e-6)
+        assert b - a == pytest.approx(server.stopped_robot_s[team], abs=1e-6)
