@@ -29,6 +29,7 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |-- GameOver (highest priority first, when the game ended)
      |   `-- StandStillAfterGame
      |-- OwnSetPlay (highest priority first, when an own set play)
+     |   |-- LostAtOwnKickoff
      |   |-- OwnPenalty (highest priority first, when the own penalty is taken by this robot)
      |   |   `-- PenaltyKick (finish plan)
      |   |       |-- ShootLeftCorner
@@ -47,12 +48,15 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |       |-- PenaltyPosition
      |       `-- SupportSetPlay
      |-- OpponentSetPlay (highest priority first, when an opponent set play)
+     |   |-- LeaveKeepOff
+     |   |-- LostAtOpponentKickoff
      |   |-- KeeperAtOpponentSetPlay (highest priority first, when role goalkeeper)
      |   |   `-- KeepGoalAtOpponentSetPlay
      |   |-- WatchSetPlay
      |   |-- KickoffDefence
      |   `-- KeepDistance
      |-- DropBall (highest priority first, when a drop ball is prepared)
+     |   |-- LeaveDropBall
      |   |-- KeeperAtDropBall (highest priority first, when role goalkeeper)
      |   |   `-- KeepGoalAtDropBall
      |   |-- DropBallContest
@@ -69,6 +73,7 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |-- Captain (highest priority first, when ball in the mouth)
      |   |   |-- ClearBall
      |   |   |-- ShootNow
+     |   |   |-- ShootAtOpenCorner
      |   |   |-- DribbleOnFreeWay
      |   |   |-- ShootAtGoal
      |   |   |-- PlayPass (sequence)
@@ -106,6 +111,12 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   `-- Defender (highest priority first, when role defender, defender_left or defender_right)
      |       |-- KeepOffPassLine
      |       |-- ClearDanger
+     |       |-- Tackle (highest priority first, when an opponent has the ball in the own half, this defender goal side of it)
+     |       |   |-- ShootOnContact
+     |       |   |-- CrossFromGoalLine
+     |       |   |-- LayOffToScorer
+     |       |   |-- KickPastOpponent
+     |       |   `-- TakeBallToGoal
      |       |-- PlayBallFirst (highest priority first, when first at the ball)
      |       |   |-- ShootOnContact
      |       |   |-- CrossFromGoalLine
@@ -116,6 +127,7 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |       |-- BlockShotLine
      |       `-- SpreadOut
      `-- HoldPosition
+    [*] intention  [+] gained control  [-] lost control  uninvolved
 
 Priorities in words: the referee first (stopped, ended, own set play, opponent set play, drop
 ball), then normal play; in normal play the goalkeeper, then whoever has the ball (the captain),

@@ -9,6 +9,8 @@ behaviour                   invocation                                        co
 ==========================  ================================================  ======================
 ClearBall                   ball in the mouth in the own danger zone, a       ball in the mouth
                             free way forward
+ShootAtOpenCorner           ball in the mouth, within shot reach, an aim the  the same
+                            keeper cannot reach in time on a clear line
 DribbleOnFreeWay            ball in the mouth, nobody presses it nor stands   the same, with a
                             in the way ahead (the dribble point not reached)  shorter way ahead
 ShootAtGoal                 ball in the mouth, within reach of the goal, an   the same
@@ -67,6 +69,7 @@ __all__ = [
     "PassPlan",
     "PlayPass",
     "ShootAtGoal",
+    "ShootAtOpenCorner",
     "TurnToGoalWithBall",
     "choose_receiver",
     "in_danger_zone",
@@ -101,27 +104,81 @@ class ShootAtGoal(Shoot):
     def plan(self, s: PlaySituation) -> KickPlan | None:  # type: ignore[override]
         if self._memo[0] is s:
             return self._memo[1]
-        plan = None
-        p = s.params
-        reach = p.shoot_distance + (p.aggressive_shoot_distance - p.shoot_distance) * s.team.aggressiveness
-        if s.ball_in_mouth and s.goal_distance <= reach:
-            close = s.goal_distance < p.scramble_distance or (s.pressed and s.goal_distance < p.pressed_shot_distance)
-            a = choose_goal_aim(s, _SCRAMBLE if close else self.params)
-            if a is not None:
-                plan = KickPlan("flat", s.team.kick_speed, a[0])
+        a = self._aim(s) if s.ball_in_mouth and s.goal_distance <= self._reach(s) else None
+        plan = KickPlan("flat", s.team.kick_speed, a[0]) if a is not None else None
         self._memo = (s, plan)
         return plan
+
+    @staticmethod
+    def _reach(s: PlaySituation) -> float:
+        """How far from the goal the team shoots: farther the more aggressive it is."""
+        p = s.params
+        return p.shoot_distance + (p.aggressive_shoot_distance - p.shoot_distance) * s.team.aggressiveness
+
+    def _aim(self, s: PlaySituation) -> tuple | None:
+        """The aim of the shot (`choose_goal_aim`), with the ball in the mouth within reach."""
+        p = s.params
+        close = s.goal_distance < p.scramble_distance or (s.pressed and s.goal_distance < p.pressed_shot_distance)
+        return choose_goal_aim(s, _SCRAMBLE if close else self.params)
 
     def output(self, s: PlaySituation) -> DriveCommand:
         cmd = super().output(s)
         return kick_command(s, cmd.kick, cmd.kick_speed) if cmd.kick != "none" else cmd
 
 
+_OPEN_CORNER = ShootParams(max_distance=10.0, min_margin=0.05)
+
+
+class ShootAtOpenCorner(ShootAtGoal):
+    """A free corner of the goal from farther out: an aim the keeper cannot reach in time
+    (`beats_keeper` by `_OPEN_CORNER.min_margin`) on a clear line, within the team's shot reach:
+    turn with the ball and shoot at once rather than dribble on (the simple play shoots as soon
+    as it can; every metre dribbled lets the defenders close the corner)."""
+
+    def _aim(self, s: PlaySituation) -> tuple | None:
+        return choose_goal_aim(s, _OPEN_CORNER) if s.mouth[0] < _HL - 0.5 else None
+
+
+OPPONENT_SPEED = 2.0  # m/s an opponent makes on average going for a passed ball ...
+OPPONENT_REACTION = 0.4  # s ... after this long (seeing the kick)
+MARKED = 1.2  # m (plus the radius): an opponent this close to a team-mate marks it
+
+
+def pass_interceptable(s: PlaySituation, start: Point, end: Point) -> bool:
+    """Whether an opponent can get into the way of a pass from `start` to `end` (a flat kick
+    dosed to arrive at ~1.2 m/s, slowing by rolling friction) before the ball passes: for each
+    opponent beside the way, the ball's time to the nearest point of the way against the
+    opponent's (`OPPONENT_REACTION`, then `OPPONENT_SPEED`, reaching with its body). Only a
+    clear line is too little: most passes were lost to opponents that stepped into them."""
+    x0, y0 = start
+    dx, dy = end[0] - x0, end[1] - y0
+    ln = math.hypot(dx, dy)
+    if ln < 1e-6:
+        return False
+    ux, uy = dx / ln, dy / ln
+    decel = s.params.rolling_decel
+    v0 = math.sqrt(1.2**2 + 2.0 * decel * ln)
+    reach = ROBOT.radius + 0.11
+    for ox, oy, r in s.opponents:
+        along = (ox - x0) * ux + (oy - y0) * uy
+        if along <= 0.0:
+            continue
+        along = min(along, ln)
+        side = math.hypot(x0 + ux * along - ox, y0 + uy * along - oy)
+        disc = v0 * v0 - 2.0 * decel * along
+        t_ball = (v0 - math.sqrt(max(disc, 0.0))) / decel
+        t_opp = OPPONENT_REACTION + max(side - reach, 0.0) / OPPONENT_SPEED
+        if t_opp < t_ball:
+            return True
+    return False
+
+
 def choose_receiver(s: PlaySituation) -> tuple[int, Point] | None:
     """The team-mate to pass to, once a cycle (cached in the situation): a field player
-    `pass_min_distance`..`pass_max_distance` away on a clear line, free of opponents, and
-    closer to the opponent goal than the captain by `pass_gain` (more the less ready the team is
-    to pass: none at readiness 0); of those the one nearest to the goal."""
+    `pass_min_distance`..`pass_max_distance` away on a clear line, unmarked (no opponent within
+    `MARKED`) and out of the opponents' reach on the way (`pass_interceptable`), and closer to
+    the opponent goal than the captain by `pass_gain` (more the less ready the team is to pass:
+    none at readiness 0); of those the one nearest to the goal."""
     memo = s.__dict__.get("_receiver", False)
     if memo is not False:
         return memo
@@ -140,9 +197,9 @@ def choose_receiver(s: PlaySituation) -> tuple[int, Point] | None:
             theirs = math.hypot(_HL - m.x, m.y)
             if theirs > mine - gain:
                 continue
-            if any((ox - m.x) ** 2 + (oy - m.y) ** 2 < (0.9 + r) ** 2 for ox, oy, r in s.opponents):
+            if any((ox - m.x) ** 2 + (oy - m.y) ** 2 < (MARKED + r) ** 2 for ox, oy, r in s.opponents):
                 continue  # marked
-            if not s.clear_line(start, (m.x, m.y), end_margin=0.6):
+            if not s.clear_line(start, (m.x, m.y), end_margin=0.6) or pass_interceptable(s, start, (m.x, m.y)):
                 continue
             if best is None or theirs < best[0]:
                 best = (theirs, m.number, (m.x, m.y))

@@ -28,6 +28,7 @@ __all__ = [
     "kick_command",
     "keep_outside",
     "legal_target",
+    "set_play_target",
 ]
 
 _HL, _HW = FIELD.half_length, FIELD.half_width
@@ -109,6 +110,41 @@ def keep_outside(x: float, y: float, circle: tuple[float, float, float] | None) 
         if FIELD.in_field(nx, ny, 0.2):
             return (nx, ny)
     return (cx + r * math.cos(a0), cy + r * math.sin(a0))
+
+
+def _set_play_legal(s: PlaySituation, x: float, y: float, keep: tuple[float, float, float]) -> bool:
+    """(x, y) keeps the set play's distance (out of the circle), is in front of the own goal
+    line, and at a kick-off in the own half with a margin (the referee's 0.3 m less 0.4)."""
+    cx, cy, r = keep
+    if (x - cx) ** 2 + (y - cy) ** 2 < (r - 1e-3) ** 2:
+        return False
+    if x < -_HL + 0.2:
+        return False
+    return not (s.set_piece == "kickoff" and x > -0.1)
+
+
+def set_play_target(s: PlaySituation, x: float, y: float, keep: tuple[float, float, float], keeper: bool = False) -> Point:
+    """Where a robot stands at a set play it must keep the distance at: (x, y) moved out of
+    the keep-off circle `keep` (`keep_outside`) and made legal (`legal_target`). Making it legal
+    can move it back into the circle (a drop ball in front of the own goal area: the place
+    behind the ball lies in the goal area, which a field player leaves towards the ball), so if
+    it is not outside then, the nearest legal point on a slightly larger circle is taken, going
+    round from the wanted direction. The referee forces a START after 10 s with the offender
+    counted (issue 4): a robot must never want a place where the rules forbid it."""
+    tx, ty = legal_target(s, *keep_outside(x, y, keep), keeper)
+    if _set_play_legal(s, tx, ty, keep):
+        return (tx, ty)
+    cx, cy, r = keep
+    r += 0.1
+    dx, dy = x - cx, y - cy
+    base = math.atan2(dy, dx) if dx * dx + dy * dy > 1e-6 else math.atan2(-cy, -cx if s.set_piece == "kickoff" else -_HL - cx)
+    step = math.radians(15.0)
+    for k in range(1, 25):
+        a = base + step * (k // 2) * (1 if k % 2 else -1)
+        px, py = legal_target(s, cx + r * math.cos(a), cy + r * math.sin(a), keeper)
+        if FIELD.in_field(px, py, 0.2) and _set_play_legal(s, px, py, keep):
+            return (px, py)
+    return (tx, ty)
 
 
 _FREE_TURNS = tuple(math.radians(a) for a in (0.0, 25.0, -25.0, 50.0, -50.0, 75.0, -75.0))
@@ -240,7 +276,7 @@ class Position(Play):
         x, y, h = self.place(s)
         keep = s.keep_off
         if keep is not None and not (s.own_set_piece and s.taker):
-            x, y = keep_outside(x, y, keep)
+            x, y = set_play_target(s, x, y, keep, self.keeper)
             extra: tuple[tuple[float, float, float], ...] = ((keep[0], keep[1], max(keep[2] - ROBOT.radius - 0.25, 0.1)),)
         else:
             extra = ()

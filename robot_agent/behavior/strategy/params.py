@@ -109,6 +109,8 @@ class StrategyParams:
     cover_y: float = 1.6
     clear_depth: float = FIELD.penalty_area_depth + 1.8  # m from the own goal line
     clear_half_width: float = FIELD.penalty_area_width / 2.0 + 1.2
+    tackle_x: float = 0.0  # m: a defender attacks an opponent's ball up to this x ...
+    tackle_distance: float = 3.0  # m ... this close to it, from the goal side (`roles.TackleCondition`)
     press_threshold: float = 0.55  # aggressiveness from which the supporter presses
     # goalkeeper (paper 5.3)
     keeper_radius: float = 0.6  # m arc in front of the goal centre
@@ -118,7 +120,11 @@ class StrategyParams:
     keeper_scan_period: float = 4.0  # s
     keeper_clear_distance: float = 1.3
     # set plays
-    distance_margin: float = 0.4  # m added to every keep-off radius
+    # m added to the keep-off radius of an opponent set play (the referee counts a robot closer
+    # than the distance less 0.2 m): room for a crowd on the circle, localisation errors and
+    # robots that push each other
+    distance_margin: float = 0.6
+    dropball_margin: float = 0.4  # m added to the drop ball distance
     dropball_distance: float = 1.0  # m (the simulator's referee wants 0.8)
     penalty_distance: float = 3.0
     taker_distance: float = 0.5  # m behind the ball before a set piece

@@ -34,6 +34,7 @@ from robot_agent.behavior.strategy.ball_play import (
     KickBallForward,
     PlayPass,
     ShootAtGoal,
+    ShootAtOpenCorner,
     TurnToGoalWithBall,
 )
 from robot_agent.behavior.strategy.common import Guarded, Play, Position, keep_outside
@@ -132,6 +133,7 @@ def make_captain() -> Play:
     return Guarded(lambda s: s.role != "goalkeeper" and s.ball_in_mouth, [
         ClearBall("ClearBall"),
         ShootNow("ShootNow"),
+        ShootAtOpenCorner("ShootAtOpenCorner"),
         DribbleOnFreeWay("DribbleOnFreeWay"),
         ShootAtGoal("ShootAtGoal"),
         PlayPass("PlayPass"),
@@ -379,11 +381,47 @@ class MarkOpponent(Position):
         return (x, y, s.face(bx, by))
 
 
+class TackleCondition:
+    """When a defender goes for a ball an opponent has in the own half (``Tackle``): the
+    opponent dribbles towards the own goal with the attacker chasing it from behind, and a
+    defender that only blocks the line lets it come up to shooting range (the simple play shoots
+    whatever from 4.5 m). The team's defender nearest to the ball attacks it, up to `tackle_x`,
+    if it is on the goal side of the ball (it meets the ball head-on: going for the ball facing
+    the opponent goal, it is already behind it) and within `tackle_distance`; with hysteresis
+    (1 m farther while it held less than `KEEP` s ago)."""
+
+    KEEP = 0.5  # s
+
+    def __init__(self) -> None:
+        self.last: float | None = None
+
+    def __call__(self, s: PlaySituation) -> bool:
+        active = self.last is not None and 0.0 <= s.time - self.last < self.KEEP
+        ok = self._holds(s, s.params.tackle_distance + (1.0 if active else 0.0))
+        if ok:
+            self.last = s.time
+        return ok
+
+    @staticmethod
+    def _holds(s: PlaySituation, reach: float) -> bool:
+        if s.role not in DEFENDER_ROLES or not s.pose_known or not s.ball_known or s.mate_with_ball is not None:
+            return False
+        bx, by = s.ball
+        if bx > s.params.tackle_x or s.ball_distance > reach or not s.opponent_at_ball:
+            return False
+        gx, gy = -_HL, 0.0
+        if math.hypot(s.belief.x - gx, s.belief.y - gy) + 0.2 > math.hypot(bx - gx, by - gy):
+            return False  # not on the goal side of the ball
+        mine = s.ball_distance
+        return all(m.role not in DEFENDER_ROLES or math.hypot(m.x - bx, m.y - by) >= mine for m in s.field_mates)
+
+
 def make_defender(p: StrategyParams) -> Play:
     memory = ApproachMemory()
     return Guarded(lambda s: s.role in DEFENDER_ROLES, [
         KeepOffPassLine("KeepOffPassLine"),
         ClearOnContact(memory, "ClearDanger"),
+        make_go_for_ball("Tackle", TackleCondition(), "an opponent has the ball in the own half, this defender goal side of it"),
         make_go_for_ball("PlayBallFirst", _first_at_ball, "first at the ball"),
         MarkOpponent("MarkOpponent"),
         BlockShotLine("BlockShotLine"),

@@ -16,7 +16,11 @@ Opponent set plays: everyone keeps the distance the rules ask (`PlaySituation.ke
 a margin, 3 m at a penalty, out of the centre circle and in the own half at a kick-off)
 (``KeepDistance``, ``KickoffDefence``), the goalkeeper keeps the goal (on the line at a penalty),
 and the watcher (5.3, `perception.WatchSetPlay`) sees the ball and tells the team when the set
-play has been taken.
+play has been taken. A robot deep inside the circle gets out first, straight away from the ball,
+trying the ways out further round when robots block it (``LeaveKeepOff``; with the pose lost,
+away from the ball it sees, and at a kick-off into the own half, ``LostAtKickoff``); every place is made
+legal with a margin beyond the rules' distance (`common.set_play_target`): the referee forces a
+START after 10 s and counts the offender.
 
 Drop ball: both teams keep 1 m (the simulator's referee wants 0.8 m) until START; then the game
 simply runs (``DropBallContest`` for the team's nearest, ``DropBallPosition`` for the others).
@@ -133,7 +137,10 @@ class SetPieceMemory:
 
 
 class PrepareSetPiece(Position):
-    """The taker before START: behind the ball, `taker_distance` from it, facing the target."""
+    """The taker before START: behind the ball, `taker_distance` from it, facing the target. At
+    the own kick-off every target (a team-mate) lies in the own half, so "behind the ball"
+    would be in the opponent half, where the rules allow no robot deeper than 0.3 m: the taker
+    then stands beside the ball on the halfway line (it takes the ball round after START)."""
 
     keeper = True  # a goal kick is taken from inside the goal area
     avoid_ball = True
@@ -147,7 +154,10 @@ class PrepareSetPiece(Position):
         gx, gy = tx - bx, ty - by
         gn = math.hypot(gx, gy) or 1.0
         d = s.params.taker_distance
-        return (bx - gx / gn * d, by - gy / gn * d, math.atan2(gy, gx))
+        x, y = bx - gx / gn * d, by - gy / gn * d
+        if s.set_piece == "kickoff" and x > 0.0:
+            x, y = 0.0, math.copysign(d, y if y != 0.0 else 1.0)
+        return (x, y, math.atan2(gy, gx))
 
 
 class GetSetPieceBall(ApproachBall):
@@ -374,6 +384,7 @@ def make_own_set_play(p: StrategyParams) -> Play:
         SupportSetPlay("SupportSetPlay"),
     ], "OthersAtOwnSetPlay", when="not the taker")
     return Guarded(lambda s: s.referee_phase in ("pre_set_piece", "set_piece") and s.own_set_piece and s.set_piece != "dropball", [
+        LostAtKickoff("LostAtOwnKickoff"),
         penalty,
         PrepareSetPiece("PrepareSetPiece"),
         taker,
@@ -421,10 +432,141 @@ class KeepDistance(Position):
         return (x, y, s.face(bx, by))
 
 
+class LeaveKeepOff(Play):
+    """Deep inside the keep-off circle of a set play (an opponent's, or a drop ball; the keeper
+    too): get out first, straight away from the ball to just beyond the circle, on the field
+    and in front of the own goal line, facing the ball. The referee counts a robot that is
+    still there after 10 s (issue 4), so a robot that makes no progress (blocked by robots
+    standing round it) tries the ways out further round, alternately to either side, every
+    `STUCK_TIME`. invocation: `ENTER` inside the circle; commitment: until `LEAVE` inside it.
+    At a kick-off the way out leads into the own half; a way whose end (kept on the field) lies
+    in the circle is skipped. With the pose lost (pushed about in a crowd, the robot may not see
+    enough lines for a while) it still gets away from the ball it sees, in its own frame: the
+    rest of the tree needs the pose and would only turn. Memory: since when and from how far in
+    it has tried the present way out."""
+
+    ENTER = 0.3  # m inside the circle
+    LEAVE = 0.05
+    STUCK_TIME = 1.0  # s without getting `PROGRESS` farther out: another way out
+    PROGRESS = 0.1  # m
+    TURNS = tuple(math.radians(a) for a in (0.0, 50.0, -50.0, 100.0, -100.0, 150.0, -150.0))
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(name)
+        self.way = 0
+        self.since: float | None = None
+        self.depth = 0.0
+
+    @staticmethod
+    def _sees_ball(s: PlaySituation) -> bool:
+        """The robot sees the ball itself: its position relative to the robot is then right even
+        with the pose lost (the world model places the ball with the same pose)."""
+        return s.ball_known and s.belief.ball.source == "own"
+
+    def _inside(self, s: PlaySituation) -> float | None:
+        """How far inside the circle the robot is, or None (no circle to keep off, or the pose
+        lost and the ball not seen)."""
+        keep = s.keep_off
+        if keep is None or (s.own_set_piece and s.taker):
+            return None
+        cx, cy, r = keep
+        if s.pose_known:
+            return r - s.distance_to(cx, cy)
+        if self._sees_ball(s):  # lost: the ball relative to the robot (at a kick-off on the centre spot)
+            return r - s.ball_distance
+        return None
+
+    def invocation(self, s: PlaySituation) -> bool:
+        d = self._inside(s)
+        return d is not None and d > self.ENTER
+
+    def commitment(self, s: PlaySituation) -> bool:
+        d = self._inside(s)
+        return d is not None and d > self.LEAVE
+
+    def gain_control(self, s: PlaySituation) -> None:
+        self.way, self.since, self.depth = 0, s.time, self._inside(s) or 0.0
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        keep = s.keep_off
+        assert keep is not None  # inside the domain
+        cx, cy, r = keep
+        d = self._inside(s) or 0.0
+        if d < self.depth - self.PROGRESS:  # getting out: keep the way
+            self.since, self.depth = s.time, d
+        elif self.since is not None and s.time - self.since > self.STUCK_TIME:
+            self.way = (self.way + 1) % len(self.TURNS)
+            self.since, self.depth = s.time, d
+        if not s.pose_known:  # lost: straight away from the ball seen, in the robot frame
+            rx, ry = s.ball_rel
+            rn = math.hypot(rx, ry) or 1.0
+            a = math.atan2(-ry / rn, -rx / rn) + self.TURNS[self.way]
+            v = min(1.0, 0.5 + d)
+            return DriveCommand(v * math.cos(a), v * math.sin(a), 0.0, "none", 0.0, False)
+        bx, by = s.position
+        if s.set_piece == "kickoff":  # out of the circle into the own half
+            base = math.atan2(by - cy, -abs(bx - cx) - 0.5)
+        else:
+            base = math.atan2(by - cy, bx - cx) if (bx - cx) ** 2 + (by - cy) ** 2 > 1e-6 else math.atan2(-cy, -_HL - cx)
+        # the way out: the present one, or the next round whose end, kept on the field (a robot
+        # beyond the touch line behind a kick-in's ball cannot get out straight away from it),
+        # lies outside the circle
+        n = len(self.TURNS)
+        for k in range(n):
+            way = (self.way + k) % n
+            a = base + self.TURNS[way]
+            x, y = cx + (r + 0.3) * math.cos(a), cy + (r + 0.3) * math.sin(a)
+            x = clip(x, -_HL + 0.3, _HL + 0.3)
+            y = clip(y, -_HW - 0.3, _HW + 0.3)
+            if (x - cx) ** 2 + (y - cy) ** 2 >= (r - 0.05) ** 2:
+                self.way = way
+                break
+        motion = s.params.keeper_motion if s.role == "goalkeeper" else s.params.motion
+        return drive(s, (x, y), s.face(cx, cy), motion, avoid_ball=True)
+
+
+class LostAtKickoff(Play):
+    """A kick-off with the pose lost: the rules want every robot in its own half, and the rest
+    of the tree needs the pose (it would only turn). The ball lies on the centre spot, so if the
+    robot sees it, the ball relative to the robot and the heading (which the world model keeps
+    better than the position) tell how far the robot is from the halfway line: it drives
+    towards the own half until it is `CLEAR` m inside. invocation: a kick-off being prepared,
+    the pose lost, the ball seen by the robot itself, the robot less than `ENTER` m inside its
+    half; commitment: less than `CLEAR`."""
+
+    ENTER = 0.6  # m
+    CLEAR = 1.0
+
+    @staticmethod
+    def _x(s: PlaySituation) -> float | None:
+        """The robot's x (team frame) from the ball on the centre spot, or None."""
+        if s.pose_known or s.set_piece != "kickoff" or s.referee_phase != "pre_set_piece":
+            return None
+        if not (s.ball_known and s.belief.ball.source == "own"):
+            return None
+        rx, ry = s.ball_rel
+        c, sn = math.cos(s.heading), math.sin(s.heading)
+        return -(c * rx - sn * ry)
+
+    def invocation(self, s: PlaySituation) -> bool:
+        x = self._x(s)
+        return x is not None and x > -self.ENTER
+
+    def commitment(self, s: PlaySituation) -> bool:
+        x = self._x(s)
+        return x is not None and x > -self.CLEAR
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        c, sn = math.cos(s.heading), math.sin(s.heading)
+        return DriveCommand(-c, sn, 0.0, "none", 0.0, False)  # team -x at 1 m/s, in the robot frame
+
+
 def make_opponent_set_play(p: StrategyParams) -> Play:
     keeper = Guarded(lambda s: s.role == "goalkeeper", [KeepGoalAtSetPlay("KeepGoalAtOpponentSetPlay")], "KeeperAtOpponentSetPlay", when="role goalkeeper")
     return Guarded(lambda s: s.referee_phase in ("pre_set_piece", "set_piece") and not s.own_set_piece
                    and s.set_piece not in (None, "dropball") and s.phase != "running", [
+        LeaveKeepOff("LeaveKeepOff"),
+        LostAtKickoff("LostAtOpponentKickoff"),
         keeper,
         WatchSetPlay("WatchSetPlay"),
         KickoffDefence("KickoffDefence"),
@@ -468,6 +610,7 @@ class DropBallPosition(Position):
 def make_drop_ball(p: StrategyParams) -> Play:
     keeper = Guarded(lambda s: s.role == "goalkeeper", [KeepGoalAtSetPlay("KeepGoalAtDropBall")], "KeeperAtDropBall", when="role goalkeeper")
     return Guarded(lambda s: s.referee_phase == "pre_set_piece" and s.set_piece == "dropball", [
+        LeaveKeepOff("LeaveDropBall"),
         keeper,
         DropBallContest("DropBallContest"),
         DropBallPosition("DropBallPosition"),

@@ -33,6 +33,22 @@ _HL, _HW = FIELD.half_length, FIELD.half_width
 _GOAL_AIMS = (0.6, -0.6, 0.3, -0.3, 0.0)
 
 
+def rule_ball_spot(set_piece: str | None, own: bool, last: Point) -> Point:
+    """Where the rules put the ball for a set piece after it went out near `last` (team frame):
+    a kick-in on the touch line where it went out, a corner at the corner of that side (at the
+    opponent goal for an own corner), a goal kick in the goal area of the team taking it; else
+    `last`."""
+    x, y = last
+    sy = 1.0 if y >= 0.0 else -1.0
+    if set_piece == "throwin":
+        return (max(-_HL + 0.5, min(_HL - 0.5, x)), sy * (_HW - 0.25))
+    if set_piece == "corner":
+        return ((1.0 if own else -1.0) * (_HL - 0.25), sy * (_HW - 0.25))
+    if set_piece == "goalkick":
+        return ((-1.0 if own else 1.0) * (_HL - 1.0), sy * 1.0)
+    return last
+
+
 @dataclass(frozen=True, eq=False)
 class PlaySituation(Situation):
     """One cycle's input of the strategy. `memory` is the robot's `TeamMemory` (None: no
@@ -272,7 +288,8 @@ class PlaySituation(Situation):
     @cached_property
     def set_piece_ball(self) -> Point:
         """Where the ball of the set piece is: the centre at kick-off, else the believed ball,
-        else where it was at START."""
+        else where it was at START, else where the rules place it (`rule_ball_spot`) from the
+        last believed ball (the ball is carried there while nobody sees it)."""
         if self.set_piece == "kickoff":
             return (0.0, 0.0)
         if self.ball_known:
@@ -280,7 +297,7 @@ class PlaySituation(Situation):
         ref = self.context.referee
         if ref is not None and ref.ball_at_set_piece is not None:
             return ref.ball_at_set_piece
-        return self.ball
+        return rule_ball_spot(self.set_piece, self.own_set_piece, self.ball)
 
     @cached_property
     def keep_off(self) -> tuple[float, float, float] | None:
@@ -292,12 +309,14 @@ class PlaySituation(Situation):
         p = self.params
         m = p.distance_margin
         if sp == "dropball":
-            return (bx, by, p.dropball_distance + m)
+            return (bx, by, p.dropball_distance + p.dropball_margin)
         if self.own_set_piece:
             return None
         if sp == "kickoff":
             return (0.0, 0.0, FIELD.centre_circle_radius + m)
         if sp == "penalty":
+            if self.role == "goalkeeper":
+                return None  # the keeper stands on its goal line
             return (bx, by, max(self.team.set_piece_distance, p.penalty_distance) + m)
         return (bx, by, self.team.set_piece_distance + m)
 

@@ -236,3 +236,25 @@ def test_attacker_keeps_a_contested_ball_when_the_way_to_the_goal_is_open():
     bel = belief(-3.0, 0.0, 0.0, b=ball(-2.5, 0.0), obstacles=[(-2.5, 0.8)])
     _, path, _ = decide(bel, context("attacker"))
     assert path[-1] == "TakeBallToGoal"
+
+
+def test_defender_goal_side_of_an_opponents_ball_in_the_own_half_tackles():
+    """An opponent dribbles at (-3, 0.5) towards the own goal; the defender is 1.5 m goal side
+    of the ball, the nearest defender: it goes for the ball head-on."""
+    bel = belief(-4.5, 0.3, phi=0.0, b=ball(-3.0, 0.5, -1.5, 0.0), obstacles=[(-2.6, 0.5)],
+                 mates=[mate(3, -1.0, 1.0, "attacker"), mate(5, -6.0, -2.0, "defender_right")])
+    cmd, path, _ = decide(bel, context("defender_left", number=4))
+    assert "Tackle" in path
+    assert towards(bel, cmd, -3.0, 0.5)
+
+
+def test_defender_does_not_tackle_from_the_wrong_side_or_far():
+    # the defender is up the field of the ball: it does not chase it from behind
+    bel = belief(-1.5, 0.5, b=ball(-3.0, 0.5, -1.5, 0.0), obstacles=[(-2.6, 0.5)], mates=[mate(3, -1.0, 1.0, "attacker")])
+    _, path, _ = decide(bel, context("defender_left", number=4))
+    assert "Tackle" not in path
+    # another defender is nearer to the ball
+    bel = belief(-6.5, 0.3, b=ball(-3.0, 0.5, -1.5, 0.0), obstacles=[(-2.6, 0.5)],
+                 mates=[mate(3, -1.0, 1.0, "attacker"), mate(5, -4.0, 0.0, "defender_right")])
+    _, path, _ = decide(bel, context("defender_left", number=4))
+    assert "Tackle" not in path

@@ -4,7 +4,7 @@ and what command comes out."""
 import math
 
 import pytest
-from strategy_helpers import ball, belief, context, decide, holding, mate, referee, towards
+from strategy_helpers import ball, belief, context, decide, holding, mate, referee, team_velocity, towards
 
 from shared.geometry import FIELD
 
@@ -121,9 +121,13 @@ def test_opponent_set_piece_keeps_the_distance(command):
     bx, by = -3.0, 0.0
     bel = belief(-2.0, 0.5, b=ball(bx, by), mates=[mate(3, 2.0, 2.0, "attacker")])
     cmd, path, _ = decide(bel, context("defender_left", number=4, ref=referee((command, "opponent"))))
-    assert path[-2:] == ["OpponentSetPlay", "KeepDistance"]
-    # it stands 1.1 m from the ball: it must get out to 2 m + margin
+    # it stands 1.1 m from the ball: it must get out to 2 m + margin, first of all
+    assert path[-2:] == ["OpponentSetPlay", "LeaveKeepOff"]
     assert not towards(bel, cmd, bx, by)
+    # just outside, it takes its place
+    bel = belief(bx + 1.0, 2.7, b=ball(bx, by), mates=[mate(3, 2.0, 2.0, "attacker")])
+    _, path, _ = decide(bel, context("defender_left", number=4, ref=referee((command, "opponent"))))
+    assert path[-2:] == ["OpponentSetPlay", "KeepDistance"]
 
 
 def test_opponent_set_piece_position_is_outside_the_circle():
@@ -136,8 +140,44 @@ def test_opponent_set_piece_position_is_outside_the_circle():
 def test_opponent_kickoff_defence_in_the_own_half_out_of_the_circle():
     bel = belief(-1.0, 0.5, b=ball(0.0, 0.0), mates=[mate(3, -3.0, 0.0, "attacker")])
     cmd, path, _ = decide(bel, context("supporter", number=4, ref=referee(("KICKOFF", "opponent"))))
-    assert path[-1] == "KickoffDefence"
+    assert path[-1] == "LeaveKeepOff"  # in the centre circle: out first
     assert not towards(bel, cmd, 0.0, 0.0)
+    bel = belief(-3.0, 0.5, b=ball(0.0, 0.0), mates=[mate(3, -3.0, 2.0, "attacker")])
+    _, path, _ = decide(bel, context("supporter", number=4, ref=referee(("KICKOFF", "opponent"))))
+    assert path[-1] == "KickoffDefence"
+
+
+def test_inside_the_keep_off_circle_and_blocked_another_way_out_is_tried():
+    """Pinned between robots, the way straight out makes no progress: after a second it tries
+    the way out further round."""
+    bx, by = -3.0, 0.0
+    walls = [(-1.9, 0.0), (-2.0, 0.45), (-2.0, -0.45)]  # robots round it on the far side
+    ref = referee(("THROWIN", "opponent"))
+    bel = belief(-2.4, 0.0, b=ball(bx, by), obstacles=walls, t=10.0)
+    cmd, path, strat = decide(bel, context("supporter", number=4, ref=ref))
+    assert path[-1] == "LeaveKeepOff"
+    for k in range(1, 40):  # it stays where it is
+        bel = belief(-2.4, 0.0, b=ball(bx, by), obstacles=walls, t=10.0 + k / 30.0)
+        cmd, path, strat = decide(bel, context("supporter", number=4, ref=ref), strat)
+    assert path[-1] == "LeaveKeepOff"
+    vx, vy = team_velocity(bel, cmd)
+    assert abs(vy) > abs(vx)  # another way: round, not straight out through the robots
+
+
+def test_in_the_centre_circle_at_an_opponent_kickoff_it_leaves_into_the_own_half():
+    bel = belief(0.6, 0.3, b=ball(0.0, 0.0))
+    cmd, path, _ = decide(bel, context("attacker", ref=referee(("KICKOFF", "opponent"))))
+    assert path[-1] == "LeaveKeepOff"
+    vx, _ = team_velocity(bel, cmd)
+    assert vx < 0.0
+
+
+@pytest.mark.parametrize("role", ["goalkeeper", "defender_left"])
+def test_drop_ball_close_to_a_robot_it_gets_out_first(role):
+    bel = belief(-8.3, 0.2, b=ball(-8.0, 0.0))
+    cmd, path, _ = decide(bel, context(role, number=1 if role == "goalkeeper" else 4, ref=referee("DROP_BALL")))
+    assert path[-1] == "LeaveDropBall"
+    assert not towards(bel, cmd, -8.0, 0.0)
 
 
 def test_opponent_penalty_keeper_on_the_goal_line():
@@ -167,3 +207,136 @@ def test_drop_ball_after_start_the_game_runs():
     bel = belief(0.0, 1.0, b=ball(1.0, 1.0))
     _, path, _ = decide(bel, context("attacker", ref=referee("DROP_BALL", "START")))
     assert "NormalPlay" in path
+
+
+# --- set plays never want a place the rules forbid ------------------------------------------------
+
+
+def _situation(bel, ctx):
+    _, _, strat = decide(bel, ctx)
+    s = strat.last_situation
+    assert s is not None
+    return s
+
+
+def test_drop_ball_in_front_of_the_own_goal_the_contest_place_is_legal():
+    """Behind the ball on the way from the own goal is in the own goal area: a field player
+    leaves that towards the ball, so the place must be taken on the circle elsewhere."""
+    from robot_agent.behavior.strategy.common import set_play_target
+
+    bx, by = -FIELD.half_length + 1.0, 0.0
+    bel = belief(-6.0, 0.5, b=ball(bx, by))
+    s = _situation(bel, context("attacker", ref=referee("DROP_BALL")))
+    keep = s.keep_off
+    x, y = set_play_target(s, bx - keep[2], by, keep)
+    assert math.hypot(x - bx, y - by) >= keep[2] - 1e-3
+    gax = -FIELD.half_length + FIELD.goal_area_depth
+    assert not (x < gax + 0.25 and abs(y) < FIELD.goal_area_width / 2.0 + 0.25)
+
+
+def test_drop_ball_in_front_of_the_own_goal_the_keeper_keeps_the_distance_in_front_of_its_line():
+    from robot_agent.behavior.strategy.common import set_play_target
+
+    bx, by = -FIELD.half_length + 1.0, 0.2
+    bel = belief(-8.4, 0.0, b=ball(bx, by))
+    s = _situation(bel, context("goalkeeper", number=1, ref=referee("DROP_BALL")))
+    keep = s.keep_off
+    x, y = set_play_target(s, -8.4, 0.1, keep, keeper=True)
+    assert math.hypot(x - bx, y - by) >= keep[2] - 1e-3 and x >= -FIELD.half_length + 0.2
+
+
+@pytest.mark.parametrize("bx", [-4.0, 0.0, 4.0])
+def test_opponent_set_piece_places_keep_a_margin_beyond_the_distance(bx):
+    """The referee counts a robot closer than 1.8 m; the strategy wants at least 2.4 m."""
+    from robot_agent.behavior.strategy.common import set_play_target
+
+    by = FIELD.half_width - 0.25
+    bel = belief(bx - 0.5, by - 1.0, b=ball(bx, by))
+    s = _situation(bel, context("defender_left", number=4, ref=referee(("THROWIN", "opponent"))))
+    keep = s.keep_off
+    assert keep[2] >= 2.4
+    for wx, wy in ((bx, by - 0.5), (bx + 1.0, by), (bx - 0.3, by - 1.9)):
+        x, y = set_play_target(s, wx, wy, keep)
+        assert math.hypot(x - bx, y - by) >= keep[2] - 1e-3
+
+
+def test_opponent_kickoff_places_are_in_the_own_half_out_of_the_circle():
+    from robot_agent.behavior.strategy.common import set_play_target
+
+    bel = belief(1.0, 0.5, b=ball(0.0, 0.0))
+    s = _situation(bel, context("supporter", number=4, ref=referee(("KICKOFF", "opponent"))))
+    keep = s.keep_off
+    for wx, wy in ((0.5, 0.0), (1.0, 1.0), (-0.2, 2.5), (0.0, -0.1)):
+        x, y = set_play_target(s, wx, wy, keep)
+        assert math.hypot(x, y) >= keep[2] - 1e-3 and x <= -0.1
+
+
+def test_own_kickoff_the_taker_does_not_stand_in_the_opponent_half():
+    """Every kick-off target (a team-mate) is in the own half: behind the ball would be in the
+    opponent half, where the rules allow no robot deeper than 0.3 m."""
+    bel = belief(-1.0, 0.0, b=ball(0.0, 0.0), mates=[mate(4, -4.0, 0.3, "defender")])
+    _, path, strat = decide(bel, context("attacker", ref=referee(("KICKOFF", "own"))))
+    assert path[-1] == "PrepareSetPiece"
+    s = strat.last_situation
+    from robot_agent.behavior.strategy.set_plays import PrepareSetPiece
+
+    x, _, _ = PrepareSetPiece("p").place(s)
+    assert x <= 0.0
+
+
+def test_unseen_ball_of_a_set_piece_is_where_the_rules_place_it():
+    from robot_agent.behavior.strategy.situation import rule_ball_spot
+
+    hl, hw = FIELD.half_length, FIELD.half_width
+    assert rule_ball_spot("corner", False, (-9.3, 2.0)) == (-(hl - 0.25), hw - 0.25)
+    assert rule_ball_spot("corner", True, (9.3, -2.0)) == (hl - 0.25, -(hw - 0.25))
+    assert rule_ball_spot("goalkick", False, (9.2, -1.5)) == (hl - 1.0, -1.0)
+    assert rule_ball_spot("throwin", False, (2.0, 6.3)) == (2.0, hw - 0.25)
+
+
+def test_with_the_pose_lost_inside_the_circle_it_backs_away_from_the_ball_it_sees():
+    """A robot that lost its pose next to the ball of an opponent throw-in: the rest of the tree
+    would only turn (HoldPosition); it moves away from the ball in its own frame."""
+    from dataclasses import replace
+
+    bel = replace(belief(2.0, 0.0, phi=0.0, b=ball(3.0, 0.0)), lost=True)
+    cmd, path, _ = decide(bel, context("attacker", ref=referee(("THROWIN", "opponent"))))
+    assert path[-1] == "LeaveKeepOff"
+    assert cmd.vx < -0.3 and abs(cmd.vy) < 0.1  # the ball ahead: backwards
+    # not seeing the ball itself, it cannot tell: it turns to find the lines
+    bel = replace(belief(2.0, 0.0, phi=0.0, b=replace(ball(3.0, 0.0), source="team")), lost=True)
+    _, path, _ = decide(bel, context("attacker", ref=referee(("THROWIN", "opponent"))))
+    assert path[-1] == "HoldPosition"
+
+
+@pytest.mark.parametrize("target", ["own", "opponent"])
+def test_with_the_pose_lost_at_a_kickoff_it_drives_into_the_own_half(target):
+    """Lost in the opponent half at a kick-off: the ball it sees on the centre spot and its
+    heading say where the halfway line is; it drives towards the own half."""
+    from dataclasses import replace
+
+    # heading pi/2 (facing +y of the team frame); the ball 1 m behind-left in the robot frame,
+    # i.e. the robot stands at x = +2.5 in the team frame
+    phi = math.pi / 2.0
+    bel = replace(belief(2.5, -3.0, phi=phi, b=ball(0.0, 0.0)), lost=True)
+    cmd, path, _ = decide(bel, context("supporter", number=4, ref=referee(("KICKOFF", target))))
+    assert path[-1] in ("LostAtOwnKickoff", "LostAtOpponentKickoff")
+    vx, vy = team_velocity(bel, cmd)
+    assert vx < -0.9 and abs(vy) < 0.1
+    # in the own half it does nothing of the kind (it turns to find the lines)
+    bel = replace(belief(-2.5, -3.0, phi=phi, b=ball(0.0, 0.0)), lost=True)
+    _, path, _ = decide(bel, context("supporter", number=4, ref=referee(("KICKOFF", target))))
+    assert path[-1] == "HoldPosition"
+
+
+def test_beyond_the_touch_line_behind_a_kick_in_ball_it_gets_out_along_the_line():
+    """The attacker followed the ball out over the touch line and stands 1 m behind where the
+    kick-in is taken: straight away from the ball is off the field, so it leaves along the line
+    into the field, not towards the ball."""
+    bx, by = 1.5, FIELD.half_width - 0.25
+    bel = belief(bx, by + 1.0, phi=0.0, b=ball(bx, by))
+    cmd, path, _ = decide(bel, context("attacker", ref=referee(("THROWIN", "opponent"))))
+    assert path[-1] == "LeaveKeepOff"
+    vx, vy = team_velocity(bel, cmd)
+    assert abs(vx) > abs(vy) or vy > 0.0  # along the line (or out), never at the ball
+    assert not towards(bel, cmd, bx, by)

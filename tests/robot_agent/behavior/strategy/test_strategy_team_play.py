@@ -136,3 +136,35 @@ def test_team_mates_play_on_when_told_the_set_play_was_taken():
     assert "OpponentSetPlay" in path
     _, path, _ = decide(bel, context("defender_left", number=4, ref=ref, messages=[(2, SET_PLAY_TAKEN)]), strat)
     assert "NormalPlay" in path
+
+
+def test_captain_shoots_at_an_open_corner_from_far_rather_than_dribble_on():
+    """7.5 m out, the keeper on the left post: the right corner is open (the keeper cannot get
+    there in time); the way ahead is free, yet it shoots."""
+    from strategy_helpers import context, decide, holding
+
+    from shared.geometry import FIELD
+
+    hl = FIELD.half_length
+    phi = math.atan2(-0.7 - 0.0, hl - 1.5)
+    bel = holding(1.5, 0.0, phi, obstacles=[(hl - 0.3, 0.9)])
+    cmd, path, _ = decide(bel, context("attacker"))
+    assert path[-1] in ("ShootAtOpenCorner", "ShootNow")
+    assert cmd.kick == "flat"
+
+
+def test_no_pass_an_opponent_can_step_into():
+    """The line to the team-mate is clear, but an opponent 0.8 m beside it halfway gets there
+    before the ball: no pass (most passes were lost to such opponents)."""
+    from robot_agent.behavior.strategy.ball_play import choose_receiver, pass_interceptable
+
+    free = holding(-2.0, 0.0, 0.0, obstacles=[(-0.6, 0.0)], mates=[mate(3, 2.0, 2.5, "supporter")])
+    _, _, strat = decide(free, context("attacker", number=2, strategy={"pass_readiness": 0.8}))
+    assert choose_receiver(strat.last_situation) is not None
+    # an opponent beside the way, 2.5 m out
+    blocked = holding(-2.0, 0.0, 0.0, obstacles=[(-0.6, 0.0), (0.4, 0.6)], mates=[mate(3, 2.0, 2.5, "supporter")])
+    _, _, strat = decide(blocked, context("attacker", number=2, strategy={"pass_readiness": 0.8}))
+    s = strat.last_situation
+    assert s.clear_line(s.mouth, (2.0, 2.5), end_margin=0.6)
+    assert pass_interceptable(s, s.mouth, (2.0, 2.5))
+    assert choose_receiver(s) is None
