@@ -144,6 +144,12 @@ class SimpleWorldModelParams:
     quality_smoothing: float = 0.15  # weight of the newest frame in the quality average
     lost_below: float = 0.35  # quality under which the robot counts as lost ...
     found_above: float = 0.55  # ... until it is above this again
+    # the coloured goals against the twin: the field is point-symmetric, so white points alone
+    # cannot tell (x, y, phi) from (-x, -y, phi + pi); a robot pushed or lost near the centre can
+    # end up tracking the twin. If the goals are seen this far off where the estimate expects them
+    mirror_error: float = 1.2  # rad ...
+    mirror_match: float = 0.5  # ... and within this of where the twin expects them ...
+    mirror_frames: int = 10  # ... in this many frames with goals in a row: flip to the twin
     # ball filter
     ball_accel_noise: float = 4.0  # m/s^2 (friction, bumps, dribbling)
     ball_range_noise_base: float = 0.02  # m; sigma_r = base + quad * d^2 (camera resolution)
@@ -345,8 +351,14 @@ class SimpleWorldModel(WorldModel):
         self._cmd: tuple[float, float, float] | None = None
         self._cmd_t = -math.inf
         self._reset_time = -math.inf
+        self._own_goal: str | None = None  # colour of the goal this robot defends
+        self._mirror_votes = 0
+        self.flips = 0  # mirrored estimates turned to their twin by the goals
 
     # ------------------------------------------------------------------------------------------
+    def note_own_goal(self, colour: str) -> None:
+        self._own_goal = colour
+
     def reset_pose(self, x: float, y: float, phi: float) -> None:
         p = self.params
         self._x, self._y, self._phi = float(x), float(y), _wrap(float(phi))
@@ -381,6 +393,11 @@ class SimpleWorldModel(WorldModel):
                 xf, yf, phif = self._fit(S, xc, yc, phic)
                 self._apply_correction(tc, xc, yc, phic, xf, yf, phif)
                 xc, yc, phic = xf, yf, phif
+        if observation.goals and self._own_goal is not None:
+            twin = self._check_mirror(xc, yc, phic, observation.goals)
+            if twin is not None:
+                self._apply_correction(tc, xc, yc, phic, *twin)
+                xc, yc, phic = twin
 
         c, s = math.cos(phic), math.sin(phic)
         if n:  # the world points, (n, 2): the transpose of their x and y rows
@@ -394,6 +411,32 @@ class SimpleWorldModel(WorldModel):
         self._obstacles_update(tc, xc, yc, c, s, observation)
 
     # --- self-localization --------------------------------------------------------------------
+    def _goal_error(self, x: float, y: float, phi: float, goals: tuple) -> float:
+        """Mean angular error (rad) between the seen bearings of the coloured goals and where they
+        would be from pose (x, y, phi) (the own goal's centre at -x, the other's at +x)."""
+        gx = self.field.half_length + self.field.goal_depth / 2.0
+        err = 0.0
+        for g in goals:
+            px = -gx if g.colour == self._own_goal else gx
+            err += abs(_wrap(g.bearing - (math.atan2(-y, px - x) - phi)))
+        return err / len(goals)
+
+    def _check_mirror(self, x: float, y: float, phi: float, goals: tuple) -> tuple[float, float, float] | None:
+        """The twin (-x, -y, phi + pi), if the goals have been seen where it, not the estimate,
+        expects them for `mirror_frames` frames in a row; else None."""
+        p = self.params
+        twin = (-x, -y, _wrap(phi + math.pi))
+        if self._goal_error(x, y, phi, goals) > p.mirror_error and self._goal_error(*twin, goals) < p.mirror_match:
+            self._mirror_votes += 1
+        else:
+            self._mirror_votes = 0
+        if self._mirror_votes < p.mirror_frames:
+            return None
+        self._mirror_votes = 0
+        self.flips += 1
+        log.warning("mirrored pose: the goals say the twin (%.2f, %.2f, %.2f)", *twin)
+        return twin
+
     def _integrate(self, odo: Odometry) -> None:
         p = self.params
         t = odo.time

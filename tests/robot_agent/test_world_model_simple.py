@@ -32,7 +32,7 @@ def empty_obs(t, balls=(), obstacles=()):
     return VisualObservation(t, tuple(balls), np.zeros((0, 2)), tuple(obstacles))
 
 
-def drive(seconds=40.0, seed=1, lines=True, latency=0.05, robots=((2.0, 1.0, 0.0), (-3.0, -2.0, 0.0), (4.0, -2.5, 0.0))):
+def drive(seconds=40.0, seed=1, lines=True, latency=0.05, robots=((2.0, 1.0, 0.0), (-3.0, -2.0, 0.0), (4.0, -2.5, 0.0)), goals=False):
     """Drive waypoints around the field at up to 2 m/s while turning; the wheel odometry slips
     (scale errors, a yaw bias, noise); the camera frame is `latency` older than the encoders.
     Returns the position errors of the world model and of dead reckoning alone."""
@@ -40,6 +40,8 @@ def drive(seconds=40.0, seed=1, lines=True, latency=0.05, robots=((2.0, 1.0, 0.0
     cam = DetectionCamera(np.random.default_rng(seed + 100))
     vis = DetectionVision()
     wm = SimpleWorldModel(latency=0.0)
+    if goals:
+        wm.note_own_goal("blue")
     x, y, phi = -7.0, -3.0, 0.3
     wm.reset_pose(x, y, phi)
     dr = [x, y, phi]
@@ -73,7 +75,7 @@ def drive(seconds=40.0, seed=1, lines=True, latency=0.05, robots=((2.0, 1.0, 0.0
         dr[1] += (math.sin(ph) * ovx + math.cos(ph) * ovy) * DT
         dr[2] += oom * DT
         tc, cx, cy, cphi = hist[max(0, len(hist) - 1 - lag)]
-        obs = vis.process(cam.capture(CameraTruth(tc, (cx, cy, cphi), (1.0, 0.5, BALL.radius), robots)))
+        obs = vis.process(cam.capture(CameraTruth(tc, (cx, cy, cphi), (1.0, 0.5, BALL.radius), robots, own_goal_blue=True if goals else None)))
         if not lines:
             obs = VisualObservation(obs.capture_time, obs.balls, np.zeros((0, 2)), obs.obstacles)
         wm.update(odo(t, ovx, ovy, oom), obs, NO_TEAM)
@@ -346,3 +348,31 @@ def test_observation_older_than_history_and_gaps_do_not_crash():
 def test_timing_update():
     u, b = time_update(cycles=300)
     print(f"\nSimpleWorldModel.update: {u * 1e3:.3f} ms, belief: {b * 1e3:.3f} ms per cycle")
+
+
+@pytest.mark.parametrize("own_goal", ["blue", None])
+def test_a_mirrored_pose_is_turned_to_its_twin_by_the_coloured_goals(own_goal):
+    # the robot believes the twin of where it is: the white points fit both equally (the field
+    # is point-symmetric), the goals do not; without knowing its own goal it cannot tell
+    cam = DetectionCamera(np.random.default_rng(6))
+    vis = DetectionVision()
+    wm = SimpleWorldModel(latency=0.0)
+    if own_goal:
+        wm.note_own_goal(own_goal)
+    true = (-3.0, 1.5, 0.4)
+    wm.reset_pose(3.0, -1.5, wrap_angle(0.4 + math.pi))
+    for i in range(60):
+        t = (i + 1) * DT
+        truth = CameraTruth(t - 0.05, true, (30.0, 0.0, BALL.radius), (), own_goal_blue=True)
+        wm.update(odo(t), vis.process(cam.capture(truth)), NO_TEAM)
+    b = wm.belief(2.0)
+    if own_goal:
+        assert wm.flips == 1
+        assert math.hypot(b.x - true[0], b.y - true[1]) < 0.1 and abs(wrap_angle(b.phi - true[2])) < 0.05
+    else:
+        assert wm.flips == 0 and math.hypot(b.x + true[0], b.y + true[1]) < 0.1
+
+
+def test_a_correct_pose_never_flips():
+    err, _, wm = drive(seconds=20.0, goals=True)  # around the field, both goals seen from everywhere
+    assert wm.flips == 0 and err[:, 0].mean() < 0.1
