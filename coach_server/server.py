@@ -147,7 +147,8 @@ class TreeAssembler:
         return len(parts), next(iter(parts.values())).parts
 
 
-REFEREE_RTO_S = 0.03  # referee commands are retransmitted sooner than other reliable messages
+REFEREE_RTO_S = 0.03  # referee commands are retransmitted sooner than other reliable messages ...
+REFEREE_STEADY = 7  # ... and eight times at that pace before any backoff (at 30 % loss all nine tries fail once in 50,000)
 
 
 def api_token_for(tc: Any, team: str) -> tuple[str, bool]:
@@ -523,7 +524,7 @@ class CoachServer:
             self.phase = "set_piece"
         data = dump(msg)
         for n in self.numbers:
-            self.link.send_reliable(n, "referee", data, rto=REFEREE_RTO_S)
+            self.link.send_reliable(n, "referee", data, rto=REFEREE_RTO_S, steady=REFEREE_STEADY)
         log.info("referee: %s (%s)", command, target)
 
     def worldstate(self) -> dict[str, Any]:

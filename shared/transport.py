@@ -224,6 +224,7 @@ class _Pending:
     last_sent: float = float("-inf")
     tries: int = 0
     rto: float | None = None  # first retransmission timeout of this message (None: the link's RTO)
+    steady: int = 0  # this many retransmissions after the first keep the first timeout (no backoff)
     acked: bool = False  # the peer acknowledged it (it is in the peer's inbox)
 
 
@@ -378,15 +379,16 @@ class LinkEndpoint(SecureEndpoint):
         link.counters.peer_restarts += 1
 
     # -- sending ---------------------------------------------------------------------------------
-    def send_reliable(self, peer: int, typ: str, payload: Any, flush: bool = True, rto: float | None = None) -> _Pending:
+    def send_reliable(self, peer: int, typ: str, payload: Any, flush: bool = True, rto: float | None = None, steady: int = 0) -> _Pending:
         """Reliable delivery; `rto`: a shorter first retransmission timeout for a message that
-        must arrive soon (a referee command: at 30 % loss it then reaches a robot within a few
-        tenths of a second nearly always). Returns the message's record: its `acked` turns True
-        when the peer has acknowledged it."""
+        must arrive soon, and `steady`: that many more retransmissions at that timeout before the
+        backoff (a referee command, 7: nine tries within 0.24 s, which at 30 % loss all fail
+        once in 50,000).
+        Returns the message's record: its `acked` turns True when the peer has acknowledged it."""
         link = self.peers.get(peer) or self.add_peer(peer)
         if payload_size([0, typ, payload]) > MAX_PAYLOAD - 64:
             raise ValueError(f"reliable message {typ} too large for one datagram")
-        pending = link.unacked[link.next_rid] = _Pending(link.next_rid, typ, payload, rto=rto)
+        pending = link.unacked[link.next_rid] = _Pending(link.next_rid, typ, payload, rto=rto, steady=steady)
         link.next_rid += 1
         if flush:
             self._flush_link(link)
@@ -409,7 +411,7 @@ class LinkEndpoint(SecureEndpoint):
         now = self.clock()
         rel: list[list[Any]] = []
         for p in link.unacked.values():
-            rto = min((p.rto or self.RTO) * (1.5 ** max(0, p.tries - 1)), self.RTO_MAX)
+            rto = min((p.rto or self.RTO) * (1.5 ** max(0, p.tries - 1 - p.steady)), self.RTO_MAX)
             if p.tries == 0 or now - p.last_sent >= rto:
                 if p.tries > 0:
                     link.counters.retransmitted += 1

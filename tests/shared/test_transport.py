@@ -248,3 +248,24 @@ async def test_no_loss_measured_on_a_perfect_link_or_before_enough_datagrams():
     finally:
         for t in ts:
             t.close()
+
+
+def test_a_steady_message_is_retransmitted_at_its_first_timeout_before_any_backoff():
+    clock = FakeClock()
+    coach = LinkEndpoint(KEY, 0, clock, accepted_senders=range(1, 16), seed=1)
+    coach.add_peer(3, ("127.0.0.1", 9))  # a peer that never answers (no transport: nothing leaves)
+    steady = coach.send_reliable(3, "referee", {"i": 0}, rto=0.03, steady=7)
+    plain = coach.send_reliable(3, "role", {"i": 1}, rto=0.03)
+    sent = {"steady": [], "plain": []}
+    for k in range(1, 41):  # 0.4 s in 10 ms ticks
+        clock.t = k * 0.01
+        before = (steady.tries, plain.tries)
+        coach.tick()
+        if steady.tries > before[0]:
+            sent["steady"].append(round(clock.t, 2))
+        if plain.tries > before[1]:
+            sent["plain"].append(round(clock.t, 2))
+    # the first retransmission and seven more every 30 ms (nine tries in all), then the backoff
+    assert sent["steady"][:8] == [0.03, 0.06, 0.09, 0.12, 0.15, 0.18, 0.21, 0.24] and sent["steady"][8] > 0.28
+    # with no steady ones the timeout grows from the first retransmission on
+    assert sent["plain"][:3] == [0.03, 0.08, 0.15]
