@@ -387,13 +387,14 @@ class CoachServer:
         has heard every robot, or `coach.assign_grace_s` after the first, so that a robot whose
         first state is late (a slow link) is not left out of the first assignment, playing its
         own role beside the one the coach gave another."""
-        heard = [self.robots[n].heard for n in self.numbers if self.robots[n].heard is not None]
-        if not heard:
-            return
-        if self._first_heard is None:
-            self._first_heard = min(heard)
-        if len(heard) < len(self.numbers) and self.clock() - self._first_heard < self.cfg.coach.assign_grace_s and self.roles.epoch == 0:
-            return
+        if self.roles.epoch == 0:  # nothing assigned yet
+            heard = [self.robots[n].heard for n in self.numbers if self.robots[n].heard is not None]
+            if not heard:
+                return
+            if self._first_heard is None:
+                self._first_heard = min(heard)
+            if len(heard) < len(self.numbers) and self.clock() - self._first_heard < self.cfg.coach.assign_grace_s:
+                return
         active = []
         for n in self.numbers:
             rec = self.robots[n]
@@ -749,9 +750,8 @@ class CoachServer:
                 return dict(impairment=view.impairment, impairment_version=view.version, impairment_applied=view.applied,
                             outage_remaining_s=view.outage_remaining_s)
 
-            loss = link.rx_loss()
             out.append(LinkStats(**common, direction="robot_to_coach", sent=st.up_sent if st else 0, delivered=c.delivered,
-                                 loss_measured=round(loss, 3) if loss is not None else None,
+                                 loss_measured=round(rec.up_loss, 3) if rec.up_loss is not None else None,
                                  quiet_limit_s=round(rec.quiet_limit_s, 3) if rec.quiet_limit_s is not None else None,
                                  dropped_by_impairment=st.up_dropped if st else 0, rejected=rejected_up,
                                  retransmitted=st.up_retransmitted if st else 0, rate_limited=st.up_rate_limited if st else 0,

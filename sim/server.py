@@ -94,10 +94,9 @@ class SimServer:
         self.refbox = RefBoxServer(cfg.sim.host, cfg.sim.refbox_port)
         self.stats = GameStats([s.team for s in self.slots], in_play=not cfg.sim.auto_referee)
         self._still_s = np.zeros(len(self.slots))  # how long each robot has stood still
-        self.stopped_robot_s = {t: 0.0 for t in TEAMS}  # robot seconds stood still (after the first) in play
-        # the same per robot as intervals [from, to] of simulated time, for figures over a window
-        self.stops: dict[str, list[list[float]]] = {f"{sl.team}.{sl.number}": [] for sl in self.slots}
-        self._stop_open = [False] * len(self.slots)
+        # per robot (slot index): intervals [from, to] of simulated time in which it stood still
+        # (after its first second) while the ball was in play
+        self.stops: list[list[list[float]]] = [[] for _ in self.slots]
         self.endpoint = SimEndpoint(self, key_bytes(cfg.sim.key))
         self.subscribers: dict[Address, float] = {}
         # lock-step: per coach (its monitor address), the newest truth frame it has handled and
@@ -165,8 +164,19 @@ class SimServer:
         the game is the same as with no lookahead, since no command acts earlier than it would)."""
         return self.step - self.lookahead
 
+    @property
+    def stopped_robot_s(self) -> dict[str, float]:
+        """Per team: robot seconds stood still (after the first) while the ball was in play."""
+        out = {t: 0.0 for t in TEAMS}
+        for slot, intervals in zip(self.slots, self.stops):
+            out[slot.team] += sum(b - a for a, b in intervals)
+        return out
+
+    def _robots_answered(self, step: int) -> bool:
+        return all(s.answered_step >= step for s in self.slots if s.addr is not None)
+
     def _all_answered(self, step: int) -> bool:
-        return all(s.answered_step >= step for s in self.slots if s.addr is not None) and self._coaches_in_step()
+        return self._robots_answered(step) and self._coaches_in_step()
 
     def _coaches_in_step(self) -> bool:
         """Lock-step: every coach that reports the truth frames it handled (and did so within the
@@ -354,18 +364,12 @@ class SimServer:
             v = p.vel
             still = (np.hypot(v[:, 0], v[:, 1]) < 0.03) & (np.abs(v[:, 2]) < 0.05) & p.enabled
             self._still_s = np.where(still, self._still_s + self.dt, 0.0)
-            counted = set(np.nonzero(self._still_s > 1.0)[0].tolist())
-            for i in counted:
-                slot = self.slots[i]
-                self.stopped_robot_s[slot.team] += self.dt
-                iv = self.stops[f"{slot.team}.{slot.number}"]
-                if self._stop_open[i]:
-                    iv[-1][1] = round(self.t, 3)
-                elif len(iv) < 5000:
-                    iv.append([round(self.t - self.dt, 3), round(self.t, 3)])
-            self._stop_open = [i in counted for i in range(len(self.slots))]
-        else:
-            self._stop_open = [False] * len(self.slots)
+            for i in np.nonzero(self._still_s > 1.0)[0].tolist():
+                iv = self.stops[i]
+                if iv and abs(iv[-1][1] - (self.t - self.dt)) < 1e-9:  # still standing since the last step
+                    iv[-1][1] = self.t
+                else:
+                    iv.append([self.t - self.dt, self.t])
         self.history.append(self._snapshot())
 
     # -- running -----------------------------------------------------------------------------------
@@ -405,8 +409,9 @@ class SimServer:
                 if end_t is not None and self.t >= end_t + GRACE_S:
                     break
                 if self.mode == "lockstep":
-                    if not self._all_answered(self._needed_step()):
-                        if not self._coaches_in_step():
+                    coaches_ok = self._coaches_in_step()
+                    if not (coaches_ok and self._robots_answered(self._needed_step())):
+                        if not coaches_ok:
                             self.coach_waits += 1
                         self._waiting = asyncio.get_running_loop().create_future()
                         done, _ = await asyncio.wait((self._waiting,), timeout=self.cfg.sim.step_timeout_s)
@@ -452,7 +457,7 @@ class SimServer:
             "stats": self.stats.as_dict(),
             "legality": self.referee.legality,
             "stopped_robot_s": {t: round(v, 2) for t, v in self.stopped_robot_s.items()},
-            "robot_stops": self.stops,
+            "robot_stops": {f"{sl.team}.{sl.number}": [[round(a, 3), round(b, 3)] for a, b in iv] for sl, iv in zip(self.slots, self.stops)},
         }
 
     def request_stop(self) -> None:

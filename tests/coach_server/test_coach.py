@@ -182,31 +182,29 @@ def test_a_robot_on_a_lossy_uplink_is_given_longer_before_it_counts_as_gone():
 
 
 def test_the_goal_is_handed_over_only_once_the_old_goalkeeper_has_its_new_role():
+    def exchange_at(*xs):
+        for n, x in enumerate(xs, start=1):
+            feed(c, n, "robot_state", state(n, x, 0.0))
+        c.exchange()
+
+    def acknowledge(n):
+        for m in c.link.peers[n].unacked.values():
+            m.acked = True
+        c.link.peers[n].unacked.clear()
+
     c = coach()
-    for n, x in ((1, -8.0), (2, 0.0), (3, -4.0)):
-        feed(c, n, "robot_state", state(n, x, 0.0))
-    c.exchange()
+    exchange_at(-8.0, 0.0, -4.0)
     assert c.robots[1].role == "goalkeeper"
-    for m in c.link.peers[1].unacked.values():
-        m.acked = True  # robot 1 has its first role
-    c.link.peers[1].unacked.clear()
+    acknowledge(1)  # robot 1 has its first role
     # the goalkeeper went far up the field; robot 3 stands in the goal now
-    for n, x in ((1, 5.0), (2, 0.0), (3, -8.5)):
-        feed(c, n, "robot_state", state(n, x, 0.0))
-    c.exchange()
+    exchange_at(5.0, 0.0, -8.5)
     assert c.roles.roles[3] == "goalkeeper" and c.robots[1].role != "goalkeeper"
     assert pending(c, 1, "role")[-1]["role"] == c.robots[1].role  # robot 1 is told to leave the goal
     assert "goalkeeper" not in [p["role"] for p in pending(c, 3, "role")] and c.robots[3].keeper_waiting  # robot 3 waits
-    for n, x in ((1, 5.0), (2, 0.0), (3, -8.5)):
-        feed(c, n, "robot_state", state(n, x, 0.0))
-    c.exchange()
+    exchange_at(5.0, 0.0, -8.5)
     assert c.robots[3].role != "goalkeeper"  # still not acknowledged: still waiting
-    for m in c.link.peers[1].unacked.values():
-        m.acked = True  # robot 1 acknowledges its new role
-    c.link.peers[1].unacked.clear()
-    for n, x in ((1, 5.0), (2, 0.0), (3, -8.5)):
-        feed(c, n, "robot_state", state(n, x, 0.0))
-    c.exchange()
+    acknowledge(1)  # robot 1 acknowledges its new role
+    exchange_at(5.0, 0.0, -8.5)
     assert c.robots[3].role == "goalkeeper" and pending(c, 3, "role")[-1]["role"] == "goalkeeper"
     assert c.keeper_handovers_waited == 1 and not c.robots[3].keeper_waiting
 

@@ -41,21 +41,31 @@ def config(mode="lockstep", duration=2.0):
     return TribotsConfig.model_validate(d)
 
 
-async def run_with_fakes(cfg, forward=1.0):
+async def start_server(cfg):
+    """The simulator running on a free port: (server, its task, its address)."""
     server = SimServer(cfg)
     task = asyncio.create_task(server.run())
     for _ in range(200):
         if server.endpoint.transport is not None:
             break
         await asyncio.sleep(0.01)
-    sim_addr = server.endpoint.transport.get_extra_info("sockname")[:2]
-    key = key_bytes(cfg.sim.key)
-    fakes = [FakeDrivers(t, 1, key, sim_addr, forward) for t in ("blue", "yellow")]
+    return server, task, server.endpoint.transport.get_extra_info("sockname")[:2]
+
+
+async def open_fakes(cfg, sim_addr, forward):
+    """Fake drivers of robot 1 of each team, said hello: (fakes, their transports)."""
+    fakes = [FakeDrivers(t, 1, key_bytes(cfg.sim.key), sim_addr, forward) for t in ("blue", "yellow")]
     transports = []
     for f in fakes:
         tr, _ = await open_endpoint(f, "127.0.0.1", 0)
         transports.append(tr)
         f.answer(-1)  # hello
+    return fakes, transports
+
+
+async def run_with_fakes(cfg, forward=1.0):
+    server, task, sim_addr = await start_server(cfg)
+    fakes, transports = await open_fakes(cfg, sim_addr, forward)
     # a stranger sends garbage and a forged command
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     s.sendto(b"garbage" * 5, sim_addr)
@@ -212,23 +222,12 @@ async def test_lockstep_keeps_within_the_slack_of_a_late_coach():
     d = cfg.model_dump()
     d["sim"]["lockstep_coach_slack_s"] = 0.1
     cfg = TribotsConfig.model_validate(d)
-    server = SimServer(cfg)
-    task = asyncio.create_task(server.run())
-    for _ in range(200):
-        if server.endpoint.transport is not None:
-            break
-        await asyncio.sleep(0.01)
-    sim_addr = server.endpoint.transport.get_extra_info("sockname")[:2]
-    key = key_bytes(cfg.sim.key)
-    coach = LaggingCoach(key, sim_addr, delay=0.05)  # 50 ms (wall) late with every report
+    server, task, sim_addr = await start_server(cfg)
+    coach = LaggingCoach(key_bytes(cfg.sim.key), sim_addr, delay=0.05)  # 50 ms (wall) late with every report
     ctr, _ = await open_endpoint(coach, "127.0.0.1", 0)
     coach.subscribe()
-    fakes = [FakeDrivers(t, 1, key, sim_addr, 0.0) for t in ("blue", "yellow")]
-    transports = [ctr]
-    for f in fakes:
-        tr, _ = await open_endpoint(f, "127.0.0.1", 0)
-        transports.append(tr)
-        f.answer(-1)
+    _, transports = await open_fakes(cfg, sim_addr, 0.0)
+    transports.append(ctr)
     result = await asyncio.wait_for(task, 60)
     for tr in transports:
         tr.close()
