@@ -133,9 +133,7 @@ class _Frame:
         return self.camera._sparse(self.scene, flat)
 
     def window(self, v0: int, v1: int, u0: int, u1: int) -> np.ndarray:
-        cam = self.camera
-        flat = (np.arange(v0, v1, dtype=np.int64)[:, None] * WIDTH + np.arange(u0, u1, dtype=np.int64)[None, :]).ravel()
-        return cam._sparse(self.scene, flat, cam._pixels_rect(flat, v0, v1, u0, u1)).reshape(v1 - v0, u1 - u0, 3)
+        return self.camera._window(self.scene, v0, v1, u0, u1)
 
     def perspective(self):
         cam = self.camera.perspective
@@ -226,6 +224,7 @@ class OmniCamera:
         self._strut_mask = self._strut_mask.astype(bool)
         self._pix_cache: dict = {}
         self._pix_all: dict | None = None
+        self._win_tables: dict | None = None
         self._label = np.zeros((HEIGHT, WIDTH), np.uint8)  # object labels of a sparse render
         self._label_scene: _Scene | None = None
         self._label_colours: list = []
@@ -237,8 +236,7 @@ class OmniCamera:
             noise = self.rng.standard_normal(shape, dtype=np.float32) * np.float32(p.noise_sigma)
             self._noise_add[k] = np.clip(noise, 0, 255)
             self._noise_sub[k] = np.clip(-noise, 0, 255)
-        self._gain = np.array([1.0, 1.0, 1.0])
-        self._ramp = np.arange(256, dtype=np.float64)
+        self._gain = [1.0, 1.0, 1.0]
         self._lit_gains = None  # the gains the lit textures were made with
         self._frame_gains = (1.0, 1.0, 1.0)  # the light of the last scene
         self._lit_cache: dict[tuple, tuple] = {}  # object colour -> colour under that light
@@ -288,11 +286,12 @@ class OmniCamera:
         p = self.params
         step = p.drift_per_frame
         lo, hi = p.brightness_range
-        self._brightness = float(np.clip(self._brightness * (1.0 + step * self.rng.normal()), lo, hi))
+        z = self.rng.standard_normal(4).tolist()
+        self._brightness = min(hi, max(lo, self._brightness * (1.0 + step * z[0])))
         wb = p.white_balance_range
-        self._gain = np.clip(self._gain * (1.0 + 0.5 * step * self.rng.normal(size=3)), 1.0 - wb, 1.0 + wb)
-        g = self._brightness * self._gain
-        return float(g[0]), float(g[1]), float(g[2])
+        self._gain = [min(1.0 + wb, max(1.0 - wb, g * (1.0 + 0.5 * step * n))) for g, n in zip(self._gain, z[1:])]
+        b = self._brightness
+        return b * self._gain[0], b * self._gain[1], b * self._gain[2]
 
     def _relight(self, gains: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
         """The textures under a frame's light, scaled per channel (for whole images; a sparse
@@ -301,7 +300,7 @@ class OmniCamera:
         g = np.asarray(gains)
         if self._lit_gains is None or not np.array_equal(g, self._lit_gains):
             self._lit_gains = g
-            lut = np.clip(np.rint(self._ramp[:, None] * g[None, :]), 0, 255).astype(np.uint8).reshape(256, 1, 3)
+            lut = light_table(gains)
             self._lit_near = cv2.LUT(self._tex_near, lut)
             self._lit_far = cv2.LUT(self._tex_far, lut)
         return self._lit_near, self._lit_far
@@ -359,7 +358,7 @@ class OmniCamera:
                     colour = NET
                 else:  # sgn < 0: the own goal
                     colour = BLUE_GOAL if (sgn < 0) == truth.own_goal_blue else YELLOW_GOAL
-                raw.append((math.hypot(x, y), "net", (sgn, colour)))
+                raw.append((math.hypot(x, y), "net", (self._net_poly((px, py, phi), sgn), colour)))
             for ay in (gy, -gy):
                 x, y = rel(sgn * fg.half_length, ay)
                 raw.append((math.hypot(x, y), "post", (x, y)))
@@ -373,7 +372,8 @@ class OmniCamera:
             elif kind == "post":
                 items.append(("cylinder", (g[0], g[1], fg.post_radius, next(polys)), self._lit(POST)))
             elif kind == "net":
-                items.append(("net", (g[0],), self._lit(g[1])))
+                if g[0] is not None:
+                    items.append(("net", (g[0],), self._lit(g[1])))
             else:
                 geo = self._ball_geometry(*g)
                 if geo is not None:
@@ -413,7 +413,7 @@ class OmniCamera:
                 if poly is not None:
                     cv2.fillPoly(img, [poly], col, cv2.LINE_AA, 4)
             elif kind == "net":
-                self._net(img, sc.pose, g[0], col)
+                cv2.fillPoly(img, [g[0]], col, cv2.LINE_AA, 4)
             else:
                 self._ball(img, g, col)
         if batch:
@@ -457,35 +457,30 @@ class OmniCamera:
             visible = ok & (m.rho_h * (d - r) / (m.a + d - r) < rmax)
         return [pts[i] if visible[i] else None for i in range(len(cyl))]
 
-    def _net_line(self, pose: tuple[float, float, float], sgn: float) -> tuple[np.ndarray, np.ndarray]:
-        """Robot-frame points along the goal's back net (x = +-9.5 m, |y| <= 1.06 m)."""
-        fg = self.params.field
-        px, py, phi = pose
-        xb = sgn * (fg.half_length + fg.goal_depth)
-        gw = fg.goal_width / 2.0 + fg.post_radius
-        ys = np.linspace(-gw, gw, 9)
-        c, s = math.cos(phi), math.sin(phi)
-        dx, dy = xb - px, ys - py
-        return c * dx + s * dy, -s * dx + c * dy
-
     def _net_poly(self, pose: tuple[float, float, float], sgn: float) -> np.ndarray | None:
-        """Image polygon (fixed point) of the goal's back net (1 m high, taller than the camera):
-        it hides what is behind it."""
-        m = self.mirror
-        x, y = self._net_line(pose, sgn)
-        rho_in = np.minimum(m.radius(np.hypot(x, y)), m.rho_max + 2)
-        if rho_in.min() >= m.rho_max:
+        """Image polygon (fixed point) of the goal's back net at x = sgn (half length + depth),
+        |y| <= half the goal width (1 m high, taller than the camera: it hides what is behind
+        it), through nine points along it; None if the mirror does not show it."""
+        m, fg = self.mirror, self.params.field
+        px, py, phi = pose
+        c, s = math.cos(phi), math.sin(phi)
+        dx = sgn * (fg.half_length + fg.goal_depth) - px
+        gw = fg.goal_width / 2.0 + fg.post_radius
+        rim = m.rho_max + 2.0
+        inner, outer, seen = [], [], False
+        for k in range(9):
+            dy = -gw + k * gw / 4.0 - py
+            x, y = c * dx + s * dy, -s * dx + c * dy
+            rho = m.radius(math.hypot(x, y))
+            seen |= rho < m.rho_max
+            a = math.atan2(y, x) - m.theta0
+            sa, ca = math.sin(a), math.cos(a)
+            r = min(rho, rim)
+            inner.append((m.cx - r * sa, m.cy - r * ca))
+            outer.append((m.cx - (m.rho_max + 4.0) * sa, m.cy - (m.rho_max + 4.0) * ca))
+        if not seen:
             return None
-        ang = np.arctan2(y, x) - m.theta0
-        inner = np.stack([m.cx - rho_in * np.sin(ang), m.cy - rho_in * np.cos(ang)], axis=1)
-        ro = m.rho_max + 4
-        outer = np.stack([m.cx - ro * np.sin(ang[::-1]), m.cy - ro * np.cos(ang[::-1])], axis=1)
-        return np.round(np.concatenate([inner, outer]) * 16).astype(np.int32)
-
-    def _net(self, img: np.ndarray, pose: tuple[float, float, float], sgn: float, colour: tuple) -> None:
-        poly = self._net_poly(pose, sgn)
-        if poly is not None:
-            cv2.fillPoly(img, [poly], colour, cv2.LINE_AA, 4)
+        return np.round(np.array(inner + outer[::-1]) * 16.0).astype(np.int32)
 
     def _ball_geometry(self, x: float, y: float, zc: float) -> tuple | None:
         """The ball (a sphere of radius r, centre at height zc) through the mirror: its image
@@ -577,13 +572,64 @@ class OmniCamera:
         self._pix_cache[key] = got
         return got
 
-    def _pixels_rect(self, flat: np.ndarray, v0: int, v1: int, u0: int, u1: int) -> dict:
-        """`_pixels` of the rectangle rows v0..v1-1, columns u0..u1-1 (whose flat indices are
-        `flat`), by slicing the whole-image tables instead of gathering."""
-        got = {k: a.reshape(HEIGHT, WIDTH)[v0:v1, u0:u1].ravel() for k, a in self._tables().items()}
-        got["flat"] = flat
-        got["noise"] = {}
-        return got
+    def _window(self, sc: _Scene, v0: int, v1: int, u0: int, u1: int) -> np.ndarray:
+        """`_full(sc)[v0:v1, u0:u1]`, rendered as `_sparse` renders its pixels but on the
+        rectangle as a whole: the floor coordinates sliced from the whole-image tables, the
+        texture(s) looked up over the window (it is small: a ball's surroundings), then the
+        objects, the struts and the dark outside copied in under masks, and the noise."""
+        v0, v1, u0, u1 = max(0, v0), min(HEIGHT, v1), max(0, u0), min(WIDTH, u1)
+        W = self._window_tables()
+        r = (slice(v0, v1), slice(u0, u1))
+        px, py, phi = sc.pose
+        c, s = math.cos(phi), math.sin(phi)
+        p = self.params
+        g = W["g"][r]
+        near = W["near"][r]
+        n_near = cv2.countNonZero(near)
+        out = None
+        for tex, res, use in ((self._tex_far, p.texture_res_far, n_near < near.size), (self._tex_near, p.texture_res_near, n_near > 0)):
+            if use:
+                M = np.array([[c / res, -s / res, (px - self._tx0) / res - 0.5], [-s / res, -c / res, (self._ty0 - py) / res - 0.5]], np.float32)
+                floor = _remap_at(tex, cv2.transform(g, M), nearest=tex is self._tex_far)
+                out = floor if out is None else cv2.copyTo(floor, near, out)  # the near texture where it is used
+        if sc.light is None:
+            sc.light = light_table(sc.gains)
+        cv2.LUT(out, sc.light, dst=out)
+        label, colours = self._labels(sc)
+        if len(colours) > 1:
+            lab = label[r]
+            if cv2.countNonZero(lab):
+                table = np.zeros((256, 1, 3), np.uint8)
+                table[: len(colours), 0] = colours
+                cv2.copyTo(cv2.LUT(cv2.merge((lab, lab, lab)), table), lab, out)
+        for mask, grey in ((W["strut"][r], _STRUT_AND_DARK[0, 0]), (W["outside"][r], _STRUT_AND_DARK[1, 0])):
+            if cv2.countNonZero(mask):
+                fill = np.empty_like(out)
+                fill.fill(grey)  # both are grey: one value for all three channels
+                cv2.copyTo(fill, mask, out)
+        # the noise, inside the mirror's bounding box (the full render adds it there only)
+        a0, a1, b0, b1 = max(v0, self._v0), min(v1, self._v1), max(u0, self._u0), min(u1, self._u1)
+        if a0 < a1 and b0 < b1:
+            o = out[a0 - v0 : a1 - v0, b0 - u0 : b1 - u0]
+            rr = (slice(a0 - self._v0, a1 - self._v0), slice(b0 - self._u0, b1 - self._u0))
+            cv2.add(o, self._noise_add[sc.noise][rr], dst=o)
+            cv2.subtract(o, self._noise_sub[(sc.noise + 1) % 4][rr], dst=o)
+        return out
+
+    def _window_tables(self) -> dict:
+        """The whole-image tables as images for `_window`: the floor points as one (H, W, 2)
+        map, and 8-bit masks (near floor, strut, outside the mirror); built on first use."""
+        W = self._win_tables
+        if W is None:
+            T = self._tables()
+            inside = T["inside"].reshape(HEIGHT, WIDTH)
+            W = self._win_tables = {
+                "g": np.stack([T["gx"], T["gy"]], axis=1).reshape(HEIGHT, WIDTH, 2),
+                "near": (T["near"].reshape(HEIGHT, WIDTH) & ~self._strut_mask).view(np.uint8),
+                "strut": (self._strut_mask & inside).view(np.uint8),
+                "outside": (~inside).view(np.uint8),
+            }
+        return W
 
     def _noise_at(self, P: dict, k: int) -> tuple[np.ndarray, np.ndarray]:
         """Noise frame k (what adds, what subtracts) at the pixels of P, made on first use."""
@@ -615,10 +661,7 @@ class OmniCamera:
                 cv2.fillPoly(label, [poly], code, cv2.LINE_8, 4)
                 colours.append(col)
             elif kind == "net":
-                poly = self._net_poly(sc.pose, g[0])
-                if poly is None:
-                    continue
-                cv2.fillPoly(label, [poly], code, cv2.LINE_8, 4)
+                cv2.fillPoly(label, [g[0]], code, cv2.LINE_8, 4)
                 colours.append(col)
             else:
                 cu, cv, a_rad, a_tan, ang, hl = g
@@ -636,9 +679,10 @@ class OmniCamera:
         lit textures (`cv2.remap` over the list of pixels), the objects' shapes filled into a label
         image (without anti-aliasing), the same noise.
 
-        Every pixel's colour is gathered in one `take` from a small table of this frame's
-        colours: the floor samples, the strut's and the background's, the objects' (scattering
-        three-byte rows into place costs numpy six times as much)."""
+        Every pixel's colour is gathered in one `take` from a table of this frame's colours: the
+        floor samples, the strut's and the background's, the objects'. The table's rows are
+        four bytes (BGR and a pad), so that the gather moves 32-bit words: numpy gathers rows of
+        three bytes three times slower than that and the two conversions together."""
         if P is None:
             P = self._pixels(flat)
         if "base" not in P:
@@ -646,18 +690,18 @@ class OmniCamera:
         px, py, phi = sc.pose
         c, s = math.cos(phi), math.sin(phi)
         p = self.params
-        parts = []
         light = sc.light
         if light is None:  # the frame's gains as a lookup table (cv2.multiply by a scalar is three times slower)
-            light = sc.light = np.clip(np.rint(self._ramp[:, None] * np.asarray(sc.gains)[None, :]), 0, 255).astype(np.uint8).reshape(256, 1, 3)
+            light = sc.light = light_table(sc.gains)
+        tab = P["table"]
         for name, tex, res in (("near", self._tex_near, p.texture_res_near), ("far", self._tex_far, p.texture_res_far)):
             g = P[name + "_g"]
             if g is not None:
                 M = np.array([[c / res, -s / res, (px - self._tx0) / res - 0.5], [-s / res, -c / res, (self._ty0 - py) / res - 0.5]], np.float32)
-                coords = cv2.transform(g, M)
-                floor = cv2.remap(tex, coords, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
-                parts.append(cv2.LUT(floor, light, dst=floor).reshape(-1, 3))  # this frame's light
-        parts.append(_STRUT_AND_DARK)
+                floor = _remap_at(tex, cv2.transform(g, M), nearest=tex is self._tex_far)
+                cv2.LUT(floor, light, dst=floor)  # this frame's light
+                at = P[name + "_at"]
+                cv2.cvtColor(floor, cv2.COLOR_BGR2BGRA, dst=tab[at : at + floor.shape[0] * floor.shape[1]].reshape(floor.shape[0], floor.shape[1], 4))
         # objects: the same polygons and ellipses as the whole render, filled into a label image
         # (cheap in C, only their area is touched) and read at the pixels
         label, colours = self._labels(sc)
@@ -666,9 +710,11 @@ class OmniCamera:
             lab = label.ravel().take(flat)
             lab *= P["free"]  # struts and what lies outside the mirror cover the objects
             if lab.any():
-                parts.append(np.asarray(colours, np.uint8))
-                idx = np.where(lab != 0, lab.astype(np.int32) + np.int32(P["objects_at"]), idx)
-        out = np.concatenate(parts).take(idx, axis=0)
+                at = P["objects_at"]
+                tab[at : at + len(colours), :3] = colours
+                idx = np.where(lab != 0, lab.astype(np.int32) + np.int32(at), idx)
+        words = tab.view(np.uint32).ravel().take(idx)
+        out = cv2.cvtColor(words.view(np.uint8).reshape(1, -1, 4), cv2.COLOR_BGRA2BGR).reshape(-1, 3)
         add, sub = self._noise_at(P, sc.noise)
         o = out.reshape(-1, 1, 3)
         cv2.add(o, add, dst=o)
@@ -686,6 +732,7 @@ class OmniCamera:
             if sel.size:
                 g = _remap_points(np.stack([P["gx"][sel], P["gy"][sel]], axis=1).astype(np.float32))
                 base[sel] = at + np.arange(sel.size, dtype=np.int32)
+                P[name + "_at"] = at
                 at += g.shape[0] * g.shape[1]
                 P[name + "_g"] = g
             else:
@@ -694,6 +741,8 @@ class OmniCamera:
         base[~inside] = at + 1
         P["base"] = base
         P["objects_at"] = at + 2
+        P["table"] = np.zeros((at + 2 + 256, 4), np.uint8)  # see `_sparse`; the strut's and the dark rows stay
+        P["table"][at : at + 2, :3] = _STRUT_AND_DARK
         P["free"] = (inside & ~strut).astype(np.uint8)
 
 _TEXTURES: dict = {}
@@ -709,6 +758,25 @@ def _remap_points(pts: np.ndarray, width: int = 4096) -> np.ndarray:
     out[:n] = pts
     out[n:] = pts[-1]
     return out.reshape(rows, width, 2)
+
+
+def _remap_at(tex: np.ndarray, coords: np.ndarray, nearest: bool = False) -> np.ndarray:
+    """Look-ups of `tex` at the texel coordinates `coords` (float32, 2 channels): bilinear
+    through fixed-point maps, which `cv2.remap` walks twice as fast as float ones (the same
+    1/32 texel interpolation steps), or the nearest texel."""
+    if nearest:
+        return cv2.remap(tex, coords, None, cv2.INTER_NEAREST, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
+    m1, m2 = cv2.convertMaps(coords, None, cv2.CV_16SC2)
+    return cv2.remap(tex, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
+
+
+_RAMP = np.repeat(np.arange(256, dtype=np.uint8).reshape(256, 1, 1), 3, axis=2)
+
+
+def light_table(gains: tuple[float, float, float]) -> np.ndarray:
+    """The lookup table (256, 1, 3) of a light's per-channel gains (BGR), rounded and
+    saturated, for `cv2.LUT`."""
+    return cv2.multiply(_RAMP, (gains[0], gains[1], gains[2], 0.0))
 
 
 _STRUT_AND_DARK = np.array([[8, 8, 8], [0, 0, 0]], np.uint8)  # the rows of `_sparse`'s table after the floor

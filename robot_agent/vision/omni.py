@@ -3,9 +3,10 @@ adaptive exposure and white balance, white line points along radial scan lines, 
 obstacles, each projected to robocentric ground coordinates through the calibrated mirror model.
 
 Per frame (about 1 ms here):
-1. Samples along `rays` radial scan lines, one per image pixel of radius (precomputed flat
-   indices into the image); the scan lines skip the dead angles of the mirror mount, and start
-   just after one, so that no blob is cut by the seam of the polar grid.
+1. Samples along `rays` radial scan lines, one per image pixel of radius, one per two near the
+   robot where the floor's resolution is highest (precomputed flat indices into the image); the
+   scan lines skip the dead angles of the mirror mount, and start just after one, so that no
+   blob is cut by the seam of the polar grid.
 2. Auto white balance and exposure: the mean colour of the samples classified as carpet is
    compared with the carpet's reference colour; per-channel gains follow it smoothly.
 3. Colour classes from a lookup table over 32 x 32 x 32 colour cells, computed in HSI space
@@ -37,7 +38,6 @@ from robot_agent.vision.mirror import HEIGHT, WIDTH, MirrorModel, calibrated_mir
 from shared.geometry import BALL, FIELD, ROBOT
 
 GREEN, WHITE, ORANGE, BLACK, BLUE, YELLOW, OTHER = 1, 2, 3, 4, 5, 6, 0
-N_CLASSES = 7
 CLASS_NAMES = {GREEN: "carpet", WHITE: "line", ORANGE: "ball", BLACK: "obstacle", BLUE: "blue goal", YELLOW: "yellow goal", OTHER: "other"}
 
 
@@ -48,6 +48,10 @@ class OmniVisionParams:
     strut_margin: float = math.radians(3.5)  # half width of the dead angle, with a margin
     rho_start: float = 4.0  # px beyond the mirror's inner radius where scanning starts
     rho_stop: float = 3.0  # px before its rim
+    # radial sampling: every pixel of radius, but every `near_step`-th where the floor is nearer
+    # than `near_step_within` m (a line of MSL width is 5 px wide and more there, the ball 25 px)
+    near_step: int = 2
+    near_step_within: float = 1.4
     # HSI classes (on white-balanced colours, 0..255 intensity, hue in degrees)
     black_max_intensity: float = 60.0
     white_max_saturation: float = 0.22
@@ -109,8 +113,12 @@ class OmniVision(Vision):
         # a gap in the azimuths (a strut) separates blobs; consecutive rays are neighbours
         gaps = np.diff(np.unwrap(self.alphas)) > 1.5 * step
         self._gap_after = np.concatenate([gaps, [True]])
-        rho = np.arange(m.rho_min + p.rho_start, m.rho_max - p.rho_stop, 1.0)
+        r0, r1 = m.rho_min + p.rho_start, m.rho_max - p.rho_stop
+        r_near = min(r1, max(r0, float(m.radius(p.near_step_within))))
+        coarse = np.arange(r0, r_near, float(max(1, p.near_step)))
+        rho = np.concatenate([coarse, np.arange(coarse[-1] + p.near_step if len(coarse) else r0, r1, 1.0)])
         self.rho = rho
+        self._rho_step = np.gradient(rho) if len(rho) > 1 else np.ones(1)  # px per sample
         self.dist = np.asarray(m.distance(rho))
         self.beta = np.arctan2(self.dist, m.height)  # viewing angle from the vertical
         U = np.empty((len(alphas), len(rho)))
@@ -122,9 +130,9 @@ class OmniVision(Vision):
         self._flat = (vi * WIDTH + ui).ravel()
         self._shape = U.shape
         self._cos, self._sin = np.cos(self.alphas), np.sin(self.alphas)
-        # expected run length of a line crossed perpendicularly, per sample (px)
+        # the longest run a line crossed obliquely gives, in samples
         mpp = np.array([m.metres_per_pixel(r) for r in rho])
-        self._line_max_len = np.maximum(2.0, p.line_max_obliquity * p.line_width / mpp + 1.0)
+        self._line_max_len = np.maximum(2.0, (p.line_max_obliquity * p.line_width / mpp + 1.0) / self._rho_step)
         self._close_kernel = np.ones((1, 5), np.uint8)  # bridges gaps of up to 3 samples along a scan line
         self._confirm_kernel = np.ones((1, 2 * p.line_confirm_samples + 1), np.uint8)
         self._gain = np.ones(3)
@@ -183,11 +191,11 @@ class OmniVision(Vision):
         mask = (cls == GREEN).view(np.uint8)
         if cv2.countNonZero(mask) < 700:
             return
-        mean = np.asarray(cv2.mean(np.ascontiguousarray(samples), mask=mask)[:3])  # every carpet sample, in one pass
-        target = np.asarray(p.carpet_reference) / np.maximum(mean, 1.0)
+        mean = cv2.mean(np.ascontiguousarray(samples), mask=mask)  # every carpet sample, in one pass
         lo, hi = p.gain_limits
-        self._gain = np.clip((1.0 - p.gain_smoothing) * self._gain + p.gain_smoothing * target, lo, hi)
-        if np.max(np.abs(self._gain / self._lut_gain - 1.0)) > p.lut_rebuild:
+        k = p.gain_smoothing
+        self._gain = np.array([min(hi, max(lo, (1.0 - k) * g + k * ref / max(m, 1.0))) for g, ref, m in zip(self._gain.tolist(), p.carpet_reference, mean)])
+        if max(abs(g / g0 - 1.0) for g, g0 in zip(self._gain.tolist(), self._lut_gain.tolist())) > p.lut_rebuild:
             self._build_lut()
 
     # -- the pipeline ------------------------------------------------------------------------------
@@ -225,10 +233,10 @@ class OmniVision(Vision):
     def _goals(self, cls: np.ndarray) -> tuple[GoalObservation, ...]:
         """The coloured goals: the mean azimuth of each goal colour's samples on the scan lines."""
         out = []
-        present = np.bincount(cls.ravel(), minlength=N_CLASSES)
         for code, colour in ((BLUE, "blue"), (YELLOW, "yellow")):
-            if present[code] >= self.params.goal_min_samples:
-                per_ray = np.count_nonzero(cls == code, axis=1)  # each sample counts with its ray's azimuth
+            mask = cls == code
+            if cv2.countNonZero(mask.view(np.uint8)) >= self.params.goal_min_samples:
+                per_ray = np.count_nonzero(mask, axis=1)  # each sample counts with its ray's azimuth
                 out.append(GoalObservation(colour, math.atan2(float(per_ray @ self._sin), float(per_ray @ self._cos))))
         return tuple(out)
 
@@ -238,11 +246,13 @@ class OmniVision(Vision):
         K, S = white.shape
         pad = np.zeros((K, S + 2), np.int8)
         pad[:, 1:-1] = white
-        d = np.diff(pad, axis=1)
-        ks, s0 = np.nonzero(d == 1)  # run starts (first white sample)
-        _, s1 = np.nonzero(d == -1)  # run ends (first sample after)
-        if not len(ks):
+        # the changes along each scan line: a run's start (first white sample) and its end
+        # (first sample after) alternate, since every row begins and ends outside a run
+        edges = np.flatnonzero(np.diff(pad, axis=1))
+        if not len(edges):
             return np.zeros((0, 2))
+        ks, s0 = np.divmod(edges[0::2], S + 1)
+        s1 = edges[1::2] - ks * (S + 1)
         green = cls == GREEN
         before = np.maximum(s0 - 1, 0)
         after = np.minimum(s1, S - 1)
@@ -375,9 +385,11 @@ class OmniVision(Vision):
         vv, uu = np.nonzero(labels == lab)
         du, dv = uu + u0 - m.cx, vv + v0 - m.cy
         rho = np.hypot(du, dv)
-        az = np.arctan2(-du, -dv) + m.theta0
-        ca, sa = float(np.cos(az).mean()), float(np.sin(az).mean())
-        return float(rho.min()) - 0.5, float(rho.max()) + 0.5, math.atan2(sa, ca), int(len(rho))
+        # the pixels' mean azimuth: the direction of the mean of their unit vectors, which are
+        # (-dv, -du) / rho turned by theta0 (alpha = atan2(-du, -dv) + theta0)
+        inv = 1.0 / np.maximum(rho, 1e-9)
+        mean = math.atan2(-float(du @ inv), -float(dv @ inv)) + m.theta0
+        return float(rho.min()) - 0.5, float(rho.max()) + 0.5, mean, int(len(rho))
 
     def _balls(self, bgr, cls: np.ndarray, obstacles: list[ObstacleObservation], t: float, stereo: bool = False) -> tuple[BallObservation, ...]:
         """The ball (at most one). With a stereo pair, candidates that do not look like a ball

@@ -81,6 +81,7 @@ from __future__ import annotations
 import logging
 import math
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -137,6 +138,29 @@ def fit_linear(ts: list[float], xs: list[float], ys: list[float], ws: list[float
     if stt <= 1e-12:
         return LinearFit(tm, xm, ym, 0.0, 0.0, 1.0 / W, math.inf)
     return LinearFit(tm, xm, ym, stx / stt, sty / stt, 1.0 / W, 1.0 / stt)
+
+
+def fit_linear_equal(obs: Sequence[tuple[float, float, float]], w: float, ridge: float = 0.0) -> LinearFit:
+    """`fit_linear` of (t, x, y) observations that all weigh w, in two plain loops (a tracker
+    refits several of these every frame)."""
+    n = len(obs)
+    tm = xm = ym = 0.0
+    for t, x, y in obs:
+        tm += t
+        xm += x
+        ym += y
+    tm, xm, ym = tm / n, xm / n, ym / n
+    stt = stx = sty = 0.0
+    for t, x, y in obs:
+        d = t - tm
+        stt += d * d
+        stx += d * (x - xm)
+        sty += d * (y - ym)
+    W = n * w
+    stt = w * stt + ridge * W
+    if stt <= 1e-12:
+        return LinearFit(tm, xm, ym, 0.0, 0.0, 1.0 / W, math.inf)
+    return LinearFit(tm, xm, ym, w * stx / stt, w * sty / stt, 1.0 / W, 1.0 / stt)
 
 
 @dataclass(frozen=True)

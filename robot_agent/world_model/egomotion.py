@@ -14,20 +14,22 @@ equations. With m = phi0 + omega tau / 2 and sinc(a) = sin(a) / a,
 
     M(tau) = tau sinc(omega tau / 2) [[cos m, -sin m], [sin m, cos m]],
 
-exact for any omega and well-conditioned as omega -> 0. Output: robot-frame (u, w, omega) and the
+exact for any omega and well-conditioned as omega -> 0. M(tau) acts as multiplication by the
+complex number mu = tau sinc(omega tau / 2) e^(i m), so with z = x + i y and v = u + i w the
+2N equations are the complex regression z_i = p0 + mu_i v, solved in closed form. Output: robot-frame (u, w, omega) and the
 team-frame velocity R(phi(t)) (u, w) at the requested time (the model's heading there). The
 estimate is an average over the window: it lags a change of velocity by about half the window.
 """
 
 from __future__ import annotations
 
+import cmath
 import logging
 import math
 from collections import deque
 from dataclasses import dataclass
 from typing import NamedTuple
 
-import numpy as np
 
 log = logging.getLogger(__name__)
 
@@ -54,12 +56,11 @@ class Egomotion(NamedTuple):
     poses: int  # how many poses the estimate rests on
 
 
-def _arc_matrix(phi0: float, omega: float, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The two independent entries (a, b) of M(tau) = [[a, -b], [b, a]]."""
+def _arc(phi0: float, omega: float, tau: float) -> complex:
+    """M(tau) as the complex number mu = a + i b of M = [[a, -b], [b, a]]."""
     half = 0.5 * omega * tau
-    sinc = np.sinc(half / math.pi)  # numpy's sinc is sin(pi x) / (pi x)
-    m = phi0 + half
-    return tau * sinc * np.cos(m), tau * sinc * np.sin(m)
+    sinc = math.sin(half) / half if abs(half) > 1e-9 else 1.0 - half * half / 6.0
+    return cmath.rect(tau * sinc, phi0 + half)
 
 
 class EgomotionEstimator:
@@ -95,34 +96,33 @@ class EgomotionEstimator:
         self._solve()
 
     def _solve(self) -> None:
+        """The two regressions of the module docstring, in plain floats (ten poses at most)."""
         n = len(self._poses)
         if n < 2:
             self._fit = None
             return
-        a = np.array(self._poses)
-        t_ref = float(a[-1, 0])
-        tau = a[:, 0] - t_ref
+        t_ref = self._poses[-1][0]
+        taus = [q[0] - t_ref for q in self._poses]
         # step 1: heading = phi0 + omega tau (both weights equal: plain regression)
-        tm = float(tau.mean())
-        dt = tau - tm
-        stt = float(dt @ dt)
+        tm = sum(taus) / n
+        hm = sum(q[3] for q in self._poses) / n
+        stt = sum((t - tm) * (t - tm) for t in taus)
         if stt <= 1e-12:
             self._fit = None
             return
-        omega = float(dt @ (a[:, 3] - a[:, 3].mean())) / stt
-        phi0 = float(a[:, 3].mean()) - omega * tm
-        # step 2: given omega, p = p0 + M(tau) (u, w) is linear in (p0x, p0y, u, w)
-        ma, mb = _arc_matrix(phi0, omega, tau)
-        A = np.zeros((2 * n, 4))
-        A[0::2, 0] = 1.0
-        A[1::2, 1] = 1.0
-        A[0::2, 2], A[0::2, 3] = ma, -mb
-        A[1::2, 2], A[1::2, 3] = mb, ma
-        b = np.empty(2 * n)
-        b[0::2], b[1::2] = a[:, 1], a[:, 2]
-        sol, *_ = np.linalg.lstsq(A, b, rcond=None)
-        p0x, p0y, u, w = (float(v) for v in sol)
-        self._fit = (t_ref, phi0, omega, p0x, p0y, u, w)
+        omega = sum((t - tm) * (q[3] - hm) for t, q in zip(taus, self._poses)) / stt
+        phi0 = hm - omega * tm
+        # step 2: given omega, z_i = p0 + mu_i v, a complex linear regression
+        mus = [_arc(phi0, omega, t) for t in taus]
+        zs = [complex(q[1], q[2]) for q in self._poses]
+        mm, zm = sum(mus) / n, sum(zs) / n
+        smm = sum(abs(m - mm) ** 2 for m in mus)
+        if smm <= 1e-18:
+            self._fit = None
+            return
+        v = sum((m - mm).conjugate() * (z - zm) for m, z in zip(mus, zs)) / smm
+        p0 = zm - mm * v
+        self._fit = (t_ref, phi0, omega, p0.real, p0.imag, v.real, v.imag)
 
     def estimate(self, t: float | None = None) -> Egomotion | None:
         """The velocity (and the model's pose) at time t (default: the latest pose's time);
@@ -131,9 +131,8 @@ class EgomotionEstimator:
             return None
         t_ref, phi0, omega, p0x, p0y, u, w = self._fit
         tau = 0.0 if t is None else t - t_ref
-        ma, mb = _arc_matrix(phi0, omega, np.array([tau]))
-        a, b = float(ma[0]), float(mb[0])
-        x, y = p0x + a * u - b * w, p0y + b * u + a * w
+        z = complex(p0x, p0y) + _arc(phi0, omega, tau) * complex(u, w)
+        x, y = z.real, z.imag
         phi = phi0 + omega * tau
         c, s = math.cos(phi), math.sin(phi)
         return Egomotion(u, w, omega, c * u - s * w, s * u + c * w, x, y, math.remainder(phi, 2.0 * math.pi), len(self._poses))

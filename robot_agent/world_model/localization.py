@@ -237,7 +237,7 @@ class FieldDistanceMap:
 
     def signed(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(r, g_x, g_y): the tangent-form distance r = g . q - c and its gradient g, per point."""
-        row = self.table[self.cells(x, y)]
+        row = self.table.take(self.cells(x, y), axis=0)  # take: four times faster than table[idx]
         gx, gy = row[:, 0], row[:, 1]
         return gx * x + gy * y - row[:, 2], gx, gy
 
@@ -410,11 +410,10 @@ def fit_pose(
         H[0, 0] += lam
         H[1, 1] += lam
         H[2, 2] += lam
-        try:
-            d = np.linalg.solve(H, -b)
-        except np.linalg.LinAlgError:
+        d = solve3(H, b)
+        if d is None:
             break
-        dx, dy, dphi = float(d[0]), float(d[1]), float(d[2])
+        dx, dy, dphi = -d[0], -d[1], -d[2]
         sxy = math.hypot(dx, dy)
         if sxy > p.max_step_xy:
             dx, dy = dx * p.max_step_xy / sxy, dy * p.max_step_xy / sxy
@@ -437,6 +436,37 @@ def fit_pose(
     wcurv = (2.0 / c2) * q * q  # rho'(r) / r
     H = (J * wcurv) @ J.T
     return Fit(x, y, wrap(phi), err, n, H, it)
+
+
+def solve3(A: np.ndarray, b: np.ndarray) -> tuple[float, float, float] | None:
+    """x with A x = b for a 3 x 3 matrix, by Cramer's rule in plain floats (np.linalg.solve
+    costs ten times as much for one small system); None if A is singular."""
+    (a, b_, c), (d, e, f), (g, h, i) = A.tolist()
+    u, v, w = b.tolist()
+    c0, c1, c2 = e * i - f * h, f * g - d * i, d * h - e * g  # cofactors of the first row
+    det = a * c0 + b_ * c1 + c * c2
+    if det == 0.0 or not math.isfinite(det):
+        return None
+    x0 = u * c0 + v * (c * h - b_ * i) + w * (b_ * f - c * e)
+    x1 = u * c1 + v * (a * i - c * g) + w * (c * d - a * f)
+    x2 = u * c2 + v * (b_ * g - a * h) + w * (a * e - b_ * d)
+    return x0 / det, x1 / det, x2 / det
+
+
+def inv3(A: np.ndarray) -> np.ndarray | None:
+    """The inverse of a 3 x 3 matrix by its cofactors (np.linalg.inv costs ten times as much
+    for one); None if A is singular."""
+    (a, b, c), (d, e, f), (g, h, i) = A.tolist()
+    c0, c1, c2 = e * i - f * h, f * g - d * i, d * h - e * g
+    det = a * c0 + b * c1 + c * c2
+    if det == 0.0 or not math.isfinite(det):
+        return None
+    k = 1.0 / det
+    return np.array([
+        [c0 * k, (c * h - b * i) * k, (b * f - c * e) * k],
+        [c1 * k, (a * i - c * g) * k, (c * d - a * f) * k],
+        [c2 * k, (b * g - a * h) * k, (a * e - b * d) * k],
+    ])
 
 
 def twin(x: float, y: float, phi: float) -> tuple[float, float, float]:
@@ -662,13 +692,15 @@ class LineLocalizer:
         scale = p.kernel**2 / (2.0 * p.point_sigma**2) * min(1.0, p.max_effective_points / n)
         info = fit.curvature * scale  # R^-1, the measurement information
         self._info = info
-        P_inv = np.linalg.inv(self._P)
-        Pn = np.linalg.inv(P_inv + info)
+        P_inv = inv3(self._P)
+        Pn = None if P_inv is None else inv3(P_inv + info)
+        if Pn is None:  # a degenerate covariance: keep the state, it is not worth a crash
+            return
         nu = np.array([fit.x - self._x, fit.y - self._y, wrap(fit.phi - self._phi)])
-        dx = Pn @ (info @ nu)
-        self._x += float(dx[0])
-        self._y += float(dx[1])
-        self._phi = wrap(self._phi + float(dx[2]))
+        dx = (Pn @ (info @ nu)).tolist()
+        self._x += dx[0]
+        self._y += dx[1]
+        self._phi = wrap(self._phi + dx[2])
         self._P = 0.5 * (Pn + Pn.T)
 
     # ------------------------------------------------------------------------------------------

@@ -3,7 +3,7 @@
 The robots on the field cannot be told apart by the vision, so each frame's obstacle sightings
 are first associated with the existing tracks (a data association problem), then each track's
 motion is estimated as for the ball: a constant-velocity model fitted by linear regression over
-a temporal window of its sightings (`ball.fit_linear`, eq. (2)).
+a temporal window of its sightings (`ball.fit_linear_equal`, eq. (2)).
 
 Association per frame: every track is predicted to the frame's time; the cost of pairing track i
 with sighting j is the squared distance between them; pairs further apart than the gate
@@ -26,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from robot_agent.world_model.ball import LinearFit, fit_linear
+from robot_agent.world_model.ball import LinearFit, fit_linear_equal
 from shared.lsap import linear_sum_assignment
 
 log = logging.getLogger(__name__)
@@ -103,9 +103,7 @@ class ObstacleTracker:
         self._tracks = []
 
     def _refit(self, tr: _Track) -> None:
-        o = tr.obs
-        w = 1.0 / self.params.sigma**2
-        tr.fit = fit_linear([a[0] for a in o], [a[1] for a in o], [a[2] for a in o], [w] * len(o), self.params.ridge)
+        tr.fit = fit_linear_equal(tr.obs, 1.0 / self.params.sigma**2, self.params.ridge)
 
     def update(self, t: float, observations: Iterable[object]) -> None:
         """One frame's sightings at time t (all of them, possibly none)."""

@@ -14,6 +14,7 @@ from robot_agent.world_model.ball import (
     BallParams,
     BinocularBallEstimator,
     fit_linear,
+    fit_linear_equal,
     range_sigma,
 )
 from shared.geometry import BALL
@@ -200,3 +201,17 @@ def test_monocular_ground_projection_and_too_few_sightings():
     est.add_mono_ground(2 * DT, 2.2, 0.0, 0.0, 0.0, 0.72, 0.01)
     e = est.estimate(2 * DT)
     assert e.x == pytest.approx(2.2, abs=0.05) and e.vx == pytest.approx(3.0, abs=0.3)
+
+
+def test_the_equal_weight_fit_is_the_weighted_fit():
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 5, 10):
+        t0 = float(rng.uniform(0.0, 600.0))  # late in a game: times far from zero
+        obs = [(t0 + i / 30.0, float(rng.normal()), float(rng.normal())) for i in range(n)]
+        for ridge in (0.0, 0.01):
+            a = fit_linear([o[0] for o in obs], [o[1] for o in obs], [o[2] for o in obs], [400.0] * n, ridge)
+            b = fit_linear_equal(obs, 400.0, ridge)
+            assert np.allclose(a, b, rtol=1e-9, atol=1e-9)
+    moving = [(k / 30.0, 1.0 + 2.0 * k / 30.0, -0.5 * k / 30.0) for k in range(10)]
+    f = fit_linear_equal(moving, 400.0)
+    assert f.vx == pytest.approx(2.0) and f.vy == pytest.approx(-0.5)

@@ -14,7 +14,9 @@ from robot_agent.world_model.localization import (
     LineLocalizer,
     LocalizationParams,
     fit_pose,
+    inv3,
     pose_error,
+    solve3,
     twin,
 )
 from shared.geometry import BALL, FIELD, wrap_angle
@@ -361,3 +363,13 @@ def test_distance_map_is_cached_on_disk_and_shared(tmp_path, monkeypatch):
     monkeypatch.setattr(L, "_MAPS", {})
     again = L.FieldDistanceMap.for_field(FIELD, 0.05, 1.0)
     assert not again.from_cache and np.array_equal(again.distance(xs, ys), built.distance(xs, ys))
+
+
+def test_the_small_solvers_agree_with_numpy():
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        A, b = rng.normal(size=(3, 3)), rng.normal(size=3)
+        assert np.allclose(solve3(A, b), np.linalg.solve(A, b), rtol=1e-7, atol=1e-9)
+        assert np.allclose(inv3(A), np.linalg.inv(A), rtol=1e-7, atol=1e-9)
+    singular = np.array([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 1.0, 1.0]])
+    assert solve3(singular, np.ones(3)) is None and inv3(singular) is None

@@ -253,7 +253,7 @@ def test_a_frame_rendered_sparsely_is_the_frame_rendered_whole():
     """The vision reads a simulated frame through sample()/window(), which render only those
     pixels: they must be the whole image's pixels, up to anti-aliased edges."""
     cam = OmniCamera(np.random.default_rng(7))
-    vis = OmniVision()
+    vis = OmniVision(params={"near_step": 1})  # the pixels of scan lines at every radius
     truth = scene(robots=ROBOTS + ((0.0, -1.0, 0.0), (-2.0, 3.0, 0.0)))
     img = cam.capture(truth)
     sparse = img.sample(vis._flat).astype(int)
