@@ -227,6 +227,7 @@ class OmniCamera:
         self._win_tables: dict | None = None
         self._label = np.zeros((HEIGHT, WIDTH), np.uint8)  # object labels of a sparse render
         self._label_scene: _Scene | None = None
+        self._label_dirty: list[tuple[int, int, int, int]] = []  # rectangles (u, v, w, h) drawn into it
         self._label_colours: list = []
         # sensor noise: a few fixed noise frames, split into what adds and what subtracts
         shape = (self._v1 - self._v0, self._u1 - self._u0, 3)
@@ -648,25 +649,28 @@ class OmniCamera:
         if self._label_scene is sc:
             return self._label, self._label_colours
         label = self._label
-        label.fill(0)
+        for u0, v0, w, h in self._label_dirty:  # clear what the last scene drew, not the image
+            label[v0 : v0 + h, u0 : u0 + w] = 0
+        dirty = self._label_dirty = []
         colours = [(0, 0, 0)]
         for kind, g, col in sc.items:
             code = len(colours)
             if code > 255:
                 break
-            if kind == "cylinder":
-                poly = g[3]
+            if kind == "cylinder" or kind == "net":
+                poly = g[3] if kind == "cylinder" else g[0]
                 if poly is None:
                     continue
                 cv2.fillPoly(label, [poly], code, cv2.LINE_8, 4)
-                colours.append(col)
-            elif kind == "net":
-                cv2.fillPoly(label, [g[0]], code, cv2.LINE_8, 4)
+                u0, v0, w, h = cv2.boundingRect(poly)  # fixed point: 16ths of a pixel
+                dirty.append((max(0, (u0 >> 4) - 1), max(0, (v0 >> 4) - 1), (w >> 4) + 3, (h >> 4) + 3))
                 colours.append(col)
             else:
                 cu, cv, a_rad, a_tan, ang, hl = g
                 f = lambda v: int(round(v * 16))  # noqa: E731
                 cv2.ellipse(label, (f(cu), f(cv)), (f(a_rad), f(a_tan)), ang, 0, 360, code, -1, cv2.LINE_8, 4)
+                r = int(max(a_rad, a_tan)) + 2
+                dirty.append((max(0, int(cu) - r), max(0, int(cv) - r), 2 * r + 1, 2 * r + 1))
                 colours.append(col[0])
                 if hl is not None and code + 1 <= 255:
                     cv2.ellipse(label, (f(hl[0]), f(hl[1])), (f(hl[2]), f(hl[3])), ang, 0, 360, code + 1, -1, cv2.LINE_8, 4)

@@ -244,11 +244,11 @@ class OmniVision(Vision):
         p = self.params
         white = cls == WHITE
         K, S = white.shape
-        pad = np.zeros((K, S + 2), np.int8)
+        pad = np.zeros((K, S + 2), bool)
         pad[:, 1:-1] = white
         # the changes along each scan line: a run's start (first white sample) and its end
         # (first sample after) alternate, since every row begins and ends outside a run
-        edges = np.flatnonzero(np.diff(pad, axis=1))
+        edges = np.flatnonzero(pad[:, 1:] != pad[:, :-1])
         if not len(edges):
             return np.zeros((0, 2))
         ks, s0 = np.divmod(edges[0::2], S + 1)
@@ -262,7 +262,7 @@ class OmniVision(Vision):
         ok &= green[ks, before] | green[ks, before2]
         ok &= green[ks, after] | green[ks, after2]
         centre = 0.5 * (s0 + s1 - 1)
-        ci = np.clip(centre.astype(np.int64), 0, S - 1)
+        ci = np.minimum(centre.astype(np.int64), S - 1)  # (centre >= 0: s1 > s0 >= 0)
         ok &= (s1 - s0) <= self._line_max_len[ci]
         ks, centre, ci = ks[ok], centre[ok], ci[ok]
         # a line crosses neighbouring scan lines at nearly the same radius; the long edge of a
@@ -282,16 +282,17 @@ class OmniVision(Vision):
         dist = np.interp(centre, np.arange(S), self.dist)
         near = dist <= p.line_max_distance
         ks, dist = ks[near], dist[near]
-        return np.stack([dist * self._cos[ks], dist * self._sin[ks]], axis=1)
+        out = np.empty((len(ks), 2))
+        np.multiply(dist, self._cos[ks], out=out[:, 0])
+        np.multiply(dist, self._sin[ks], out=out[:, 1])
+        return out
 
     def _blobs(self, mask: np.ndarray) -> list[tuple[int, int, int, int, int, float, float]]:
         """Connected regions of a (rays x samples) mask: (k0, k1, s0, s1, area, mean k, mean s)."""
         n, labels, stats, cent = cv2.connectedComponentsWithStats(mask.view(np.uint8), connectivity=8, ltype=cv2.CV_16U)  # 16-bit labels: 3x faster
-        out = []
-        for j in range(1, n):
-            x, y, w, h, area = stats[j]
-            out.append((int(y), int(y + h - 1), int(x), int(x + w - 1), int(area), float(cent[j][1]), float(cent[j][0])))
-        return out
+        if n <= 1:
+            return []
+        return [(y, y + h - 1, x, x + w - 1, area, cy, cx) for (x, y, w, h, area), (cx, cy) in zip(stats[1:n].tolist(), cent[1:n].tolist())]
 
     def _alpha_at(self, k: float) -> float:
         k0 = int(math.floor(k))

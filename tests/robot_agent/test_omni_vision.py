@@ -273,6 +273,20 @@ def test_a_frame_rendered_sparsely_is_the_frame_rendered_whole():
     assert abs(len(a.line_points) - len(b.line_points)) <= 0.15 * len(b.line_points)
 
 
+def test_a_sparse_frame_keeps_nothing_of_the_frame_before():
+    """The sparse render reuses its label image from frame to frame: what an earlier frame drew
+    (a robot close by, the ball) must be gone in the next one."""
+    vis = OmniVision(params={"near_step": 1})
+    crowded = scene(robots=ROBOTS + ((0.8, 0.3, 0.0), (0.0, -0.9, 0.0)))
+    empty = CameraTruth(0.0, (0.0, 0.0, 0.0), (20.0, 20.0, BALL.radius), ())
+    seen = []
+    for first in (crowded, empty):  # same seed: the second frames have the same light and noise
+        cam = OmniCamera(np.random.default_rng(8))
+        cam.capture(first).sample(vis._flat)
+        seen.append(cam.capture(empty).sample(vis._flat))
+    assert np.array_equal(seen[0], seen[1])
+
+
 def test_vision_sees_the_coloured_goals():
     pose = (-3.0, 1.0, 0.3)
     obs, _ = observe(CameraTruth(0.0, pose, (1.0, 0.0, BALL.radius), (), own_goal_blue=True), frames=3)
