@@ -81,6 +81,7 @@ class OmniVisionParams:
     ball_size_tolerance: tuple[float, float] = (0.35, 2.2)  # radial extent / expected
     ball_angular_tolerance: tuple[float, float] = (0.3, 2.5)  # pixel area / expected
     ball_max_distance: float = 7.0
+    speck_within: float = 2.5  # m: orange blobs nearer than this and much shorter than a ball are dropped unrefined
     ball_in_obstacle: float = 0.8  # drop balls closer than this * width / 2 to an obstacle centre
     track_gate: float = 1.0  # m: a ball this close to last frame's is the same ball
     track_memory: float = 0.5  # s
@@ -392,6 +393,23 @@ class OmniVision(Vision):
         mean = math.atan2(-float(du @ inv), -float(dv @ inv)) + m.theta0
         return float(rho.min()) - 0.5, float(rho.max()) + 0.5, mean, int(len(rho))
 
+    def _floor_ball_angle(self, rho0: float, rho1: float) -> float:
+        """The viewing angle (from the vertical) of the centre of a ball on the floor whose image
+        spans the radii rho0..rho1 (step 5 of the module docstring)."""
+        m = self.mirror
+        b0 = math.atan2(float(m.distance(max(rho0, 0.0))), m.height)
+        b1 = math.atan2(float(m.distance(min(rho1, m.rho_h - 1.0))), m.height)
+        return 0.5 * (b0 + b1)
+
+    def _ball_radial_size(self, bc: float) -> tuple[float, float]:
+        """A ball on the floor seen at viewing angle bc: its distance D and the radial extent of
+        its image, px (at least 1)."""
+        m, rb = self.mirror, self.params.ball_radius
+        h = m.height
+        D = (h - rb) * math.tan(bc)
+        delta = math.asin(min(1.0, rb / math.hypot(D, h - rb)))
+        return D, max(1.0, float(m.radius(h * math.tan(min(bc + delta, 1.55)))) - float(m.radius(h * math.tan(max(bc - delta, 0.0)))))
+
     def _balls(self, bgr, cls: np.ndarray, obstacles: list[ObstacleObservation], t: float, stereo: bool = False) -> tuple[BallObservation, ...]:
         """The ball (at most one). With a stereo pair, candidates that do not look like a ball
         on the floor (a flying ball looks farther and larger) are kept for the stereo check;
@@ -402,27 +420,34 @@ class OmniVision(Vision):
         rb, h = p.ball_radius, m.height
         cands = []
         orange = cv2.morphologyEx((cls == ORANGE).view(np.uint8), cv2.MORPH_CLOSE, self._close_kernel)
+        lo, hi = p.ball_size_tolerance
+        alo, ahi = p.ball_angular_tolerance
+        steps = self._rho_step
         for k0, k1, s0, s1, area, km, sm in self._blobs(orange):
+            # a ball nearer than `speck_within` is wider than two scan lines, so one of them
+            # crosses it near its middle: there the blob's radial extent on the scan lines is at
+            # most a sample short at each end of the ball's. A blob too short even so is a speck,
+            # not worth the ball's window (farther away a scan line may just graze the ball)
+            r0, r1 = self.rho[s0] - steps[s0], self.rho[s1] + steps[s1]
+            D0, exp0 = self._ball_radial_size(self._floor_ball_angle(r0, r1))
+            if D0 < p.speck_within and r1 - r0 < lo * exp0:
+                self.dropped["balls"] += 1
+                continue
             ref = self._refine(bgr, km, s0, s1)
             if ref is None:
                 self.dropped["balls"] += 1
                 continue
             rho0, rho1, a, npx = ref
-            b0 = math.atan2(float(m.distance(max(rho0, 0.0))), h)
-            b1 = math.atan2(float(m.distance(min(rho1, m.rho_h - 1.0))), h)
-            bc = 0.5 * (b0 + b1)
+            bc = self._floor_ball_angle(rho0, rho1)
             D = (h - rb) * math.tan(bc)
             dist_ok = 0.2 < D <= p.ball_max_distance
             if not dist_ok and not (stereo and D > 0.2):
                 self.dropped["balls"] += 1
                 continue
             # what a ball on the floor at D would look like
-            delta = math.asin(min(1.0, rb / math.hypot(D, h - rb)))
-            exp_rad = max(1.0, float(m.radius(h * math.tan(min(bc + delta, 1.55)))) - float(m.radius(h * math.tan(max(bc - delta, 0.0)))))
+            D, exp_rad = self._ball_radial_size(bc)
             got_rad = rho1 - rho0
             exp_px = math.pi / 4.0 * exp_rad * max(1.0, 0.5 * (rho0 + rho1) * 2.0 * math.asin(min(1.0, rb / D)))
-            lo, hi = p.ball_size_tolerance
-            alo, ahi = p.ball_angular_tolerance
             size_ok = lo <= got_rad / exp_rad <= hi
             area_ok = alo <= npx / max(exp_px, 1.0) <= ahi
             if got_rad / exp_rad < lo or (not area_ok and not (stereo and npx / max(exp_px, 1.0) > ahi)):
