@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import cv2
 import numpy as np
 
-from robot_agent.drivers.omni_camera import BALL_BGR, POST, ROBOT_BGR, WALL, _remap_points, _texture
+from robot_agent.drivers.omni_camera import BALL_BGR, POST, ROBOT_BGR, WALL, _remap_at, _texture, light_table
 from shared.geometry import BALL, FIELD, ROBOT
 from shared.simlink import CameraTruth
 
@@ -45,22 +46,32 @@ class PerspectiveModel:
         down = np.cross(fwd, right)
         return fwd, right, down
 
+    @cached_property
+    def _axes_floats(self) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+        return tuple(tuple(a.tolist()) for a in self.axes())  # type: ignore[return-value]
+
     def project(self, x: float, y: float, z: float) -> tuple[float, float, float]:
-        """Image (u, v) and depth of a robot-frame point (depth <= 0: behind the camera)."""
-        fwd, right, down = self.axes()
-        d = np.array([x - self.x, y - self.y, z - self.z])
-        depth = float(d @ fwd)
+        """Image (u, v) and depth of a robot-frame point (depth <= 0: behind the camera); in
+        plain floats (a goalkeeper's frame projects some fifty points)."""
+        fwd, right, down = self._axes_floats
+        dx, dy, dz = x - self.x, y - self.y, z - self.z
+        depth = dx * fwd[0] + dy * fwd[1] + dz * fwd[2]
         if depth <= 1e-6:
             return math.nan, math.nan, depth
         f = self.f
-        return self.width / 2.0 + f * float(d @ right) / depth, self.height / 2.0 + f * float(d @ down) / depth, depth
+        return (
+            self.width / 2.0 + f * (dx * right[0] + dy * right[1] + dz * right[2]) / depth,
+            self.height / 2.0 + f * (dx * down[0] + dy * down[1] + dz * down[2]) / depth,
+            depth,
+        )
 
     def ray(self, u: float, v: float) -> tuple[np.ndarray, np.ndarray]:
         """Origin and unit direction (robot frame) of the viewing ray through pixel (u, v)."""
-        fwd, right, down = self.axes()
-        f = self.f
-        d = fwd + right * ((u - self.width / 2.0) / f) + down * ((v - self.height / 2.0) / f)
-        return np.array([self.x, self.y, self.z]), d / np.linalg.norm(d)
+        fwd, right, down = self._axes_floats
+        a, b = (u - self.width / 2.0) / self.f, (v - self.height / 2.0) / self.f
+        d = [fwd[i] + right[i] * a + down[i] * b for i in range(3)]
+        n = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        return np.array([self.x, self.y, self.z]), np.array([d[0] / n, d[1] / n, d[2] / n])
 
 
 class PerspectiveCamera:
@@ -72,7 +83,7 @@ class PerspectiveCamera:
         noise = rng.normal(0.0, 4.0, (2, P_HEIGHT, P_WIDTH, 3)).astype(np.float32)
         self._noise_add = np.clip(noise[0], 0, 255).astype(np.uint8)
         self._noise_sub = np.clip(-noise[1], 0, 255).astype(np.uint8)
-        self._ramp = np.arange(256, dtype=np.float64)
+        self._grids: dict = {}  # pixel coordinate maps of the slices read, see `_grid`
 
     def _floor_homography(self, px: float, py: float, phi: float) -> np.ndarray:
         """3 x 3 map from texture pixels to image pixels for the floor plane z = 0."""
@@ -108,8 +119,7 @@ class PerspectiveCamera:
                 r = m.f * BALL.radius / depth
                 if -r < u < m.width + r and -r < v < m.height + r:
                     cv2.circle(img, (int(round(u * 16)), int(round(v * 16))), max(1, int(round(r * 16))), col, -1, cv2.LINE_AA, 4)
-        lut = np.clip(self._ramp[:, None] * np.asarray(gains)[None, :], 0, 255).astype(np.uint8)
-        cv2.LUT(img, lut.reshape(256, 1, 3), dst=img)
+        cv2.LUT(img, light_table(gains), dst=img)
         cv2.add(img, self._noise_add, dst=img)
         cv2.subtract(img, self._noise_sub, dst=img)
         img.setflags(write=False)
@@ -189,27 +199,38 @@ class PerspectiveCamera:
             colours.append(col)
         return label, np.asarray(colours, np.uint8)
 
-    def _sparse(self, truth: CameraTruth, gains: tuple[float, float, float], vv: np.ndarray, uu: np.ndarray, labels) -> np.ndarray:
-        """`render(truth, gains)` at pixels (vv, uu) only, (N, 3) uint8."""
+    def _grid(self, truth: CameraTruth, gains: tuple[float, float, float], rows: slice, cols: slice, labels) -> np.ndarray:
+        """`render(truth, gains)[rows, cols]`, rendered at those pixels only: the floor by looking
+        up the texture at the pixels' floor points (the inverse homography), the labels, the
+        hall above the horizon and the noise by the same slices of the whole-image arrays."""
         m = self.model
         px, py, phi = truth.pose
+        key = (rows.indices(m.height), cols.indices(m.width))
+        uv = self._grids.get(key)
+        if uv is None:  # the pixels' coordinates as a (rows, cols, 2) map, kept for the next frame
+            vs, us = np.arange(*key[0], dtype=np.float32), np.arange(*key[1], dtype=np.float32)
+            uv = np.empty((len(vs), len(us), 2), np.float32)
+            uv[:, :, 0], uv[:, :, 1] = us[None, :], vs[:, None]
+            if len(self._grids) >= 8:
+                self._grids.pop(next(iter(self._grids)))
+            self._grids[key] = uv
+        if uv.size == 0:
+            return np.zeros((*uv.shape[:2], 3), np.uint8)
         Hinv = np.linalg.inv(self._floor_homography(px, py, phi))
-        pts = _remap_points(np.stack([uu, vv], axis=1).astype(np.float32))
-        tex = cv2.perspectiveTransform(pts, Hinv)
-        out = cv2.remap(self._tex, tex, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL).reshape(-1, 3)[: len(uu)]
+        out = _remap_at(self._tex, cv2.perspectiveTransform(uv, Hinv))
         horizon = m.height / 2.0 - m.f * math.tan(m.pitch)
-        if horizon > 0:
-            out[vv <= int(min(m.height, horizon))] = (80, 75, 72)
+        if horizon > 0:  # the rows at and above the horizon: the hall
+            v0, _, dv = key[0]
+            above = min(out.shape[0], max(0, (int(min(m.height, horizon)) - v0) // dv + 1))
+            out[:above] = (80, 75, 72)
         label, colours = labels
-        lab = label[vv, uu]
-        hit = np.nonzero(lab)[0]
-        if hit.size:
+        lab = label[rows, cols]
+        if cv2.countNonZero(lab):
+            hit = lab != 0
             out[hit] = colours[lab[hit]]
-        lut = np.clip(self._ramp[:, None] * np.asarray(gains)[None, :], 0, 255).astype(np.uint8)
-        o = out.reshape(-1, 1, 3)
-        cv2.LUT(o, lut.reshape(256, 1, 3), dst=o)
-        cv2.add(o, self._noise_add[vv, uu].reshape(-1, 1, 3), dst=o)
-        cv2.subtract(o, self._noise_sub[vv, uu].reshape(-1, 1, 3), dst=o)
+        cv2.LUT(out, light_table(gains), dst=out)
+        cv2.add(out, self._noise_add[rows, cols], dst=out)
+        cv2.subtract(out, self._noise_sub[rows, cols], dst=out)
         return out
 
 
@@ -228,15 +249,11 @@ class PerspectiveFrame:
     def __getitem__(self, key) -> np.ndarray:
         if self._full is not None:
             return self._full[key]
-        if not (isinstance(key, tuple) and len(key) == 2 and all(isinstance(k, slice) for k in key)):
+        if not (isinstance(key, tuple) and len(key) == 2 and all(isinstance(k, slice) and (k.step or 1) > 0 for k in key)):
             return np.asarray(self)[key]
-        rows = np.arange(self.shape[0])[key[0]]
-        cols = np.arange(self.shape[1])[key[1]]
-        vv, uu = np.meshgrid(rows, cols, indexing="ij")
         if self._labels is None:
             self._labels = self.camera._labels(self.truth)
-        out = self.camera._sparse(self.truth, self.gains, vv.ravel(), uu.ravel(), self._labels)
-        return out.reshape(len(rows), len(cols), 3)
+        return self.camera._grid(self.truth, self.gains, key[0], key[1], self._labels)
 
     def __array__(self, dtype=None, copy=None) -> np.ndarray:
         if self._full is None:
