@@ -302,8 +302,9 @@ class LocalizationParams:
     search_points: int = 24  # subsampled white points to score candidates
     search_near_range: float = 4.0  # m; nearer points are preferred for scoring
     search_kernel: float = 0.4  # m, c of the coarse scoring
-    search_poses_per_cycle: int = 8000  # CPU bound of a cycle
+    search_poses_per_cycle: int = 2500  # CPU bound of a cycle (some 3 ms here: a lost robot keeps its 30 Hz)
     search_candidates: int = 6  # best distinct candidates refined
+    search_refines_per_cycle: int = 2  # of them per cycle (each some 1 ms here)
     search_separation: float = 0.8  # m (or 0.5 rad): distinct candidates
     refine_kernel_start: float = 1.0
     refine_iterations: int = 12
@@ -500,6 +501,8 @@ class _GlobalSearch:
         self.scores = np.empty(len(grid))
         self.done = 0
         self.motion = (0.0, 0.0, 0.0)
+        self.chosen: list[np.ndarray] | None = None  # the best distinct candidates, once scored
+        self.refined: list = []  # their local fits (and twins), a few per cycle
 
 
 class LineLocalizer:
@@ -734,30 +737,34 @@ class LineLocalizer:
             d = self.map.distance_coarse(wx.ravel(), wy.ravel()).reshape(wx.shape)
             s.scores[i0:i1] = robust_error(d, s.kernel).sum(axis=1)  # eq. (1), coarse
             s.done = i1
-            if i1 < len(g):
-                return
+            return  # the refinement of the best candidates gets a cycle of its own
         self._finish_search(s, pts)
 
     def _finish_search(self, s: _GlobalSearch, pts: np.ndarray) -> None:
         p = self.params
-        # best distinct candidates (non-maximum suppression), refined with the start frame's points
-        order = np.argsort(s.scores)
-        chosen: list[np.ndarray] = []
-        for k in order[: 400]:
-            c = s.grid[k]
-            if all(math.hypot(c[0] - o[0], c[1] - o[1]) > p.search_separation or abs(wrap(c[2] - o[2])) > 0.5 for o in chosen):
-                chosen.append(c)
-                if len(chosen) >= p.search_candidates:
-                    break
+        if s.chosen is None:
+            # best distinct candidates (non-maximum suppression), refined with the start frame's points
+            order = np.argsort(s.scores)
+            chosen: list[np.ndarray] = []
+            for k in order[: 400]:
+                c = s.grid[k]
+                if all(math.hypot(c[0] - o[0], c[1] - o[1]) > p.search_separation or abs(wrap(c[2] - o[2])) > 0.5 for o in chosen):
+                    chosen.append(c)
+                    if len(chosen) >= p.search_candidates:
+                        break
+            s.chosen = chosen
         assert s.full_points is not None
-        refined: list[Fit] = []
-        for c in chosen:
+        k0 = len(s.refined) // 2
+        for c in s.chosen[k0 : k0 + p.search_refines_per_cycle]:
             f = fit_pose(self.map, s.full_points, float(c[0]), float(c[1]), float(c[2]), p,
                          kernel_start=p.refine_kernel_start, max_iterations=p.refine_iterations)
             self.iterations += f.iterations
-            refined.append(f)
+            s.refined.append(f)
             tx, ty, tphi = twin(f.x, f.y, f.phi)  # the same E on the point-symmetric field
-            refined.append(Fit(tx, ty, tphi, f.error, f.points, f.curvature, 0))
+            s.refined.append(Fit(tx, ty, tphi, f.error, f.points, f.curvature, 0))
+        if len(s.refined) < 2 * len(s.chosen):
+            return  # more candidates to refine in the next cycle
+        refined = s.refined
         self._search = None
         if not refined:
             return
