@@ -208,6 +208,11 @@ class RobotRecord:
         return self.state.tree if self.state is not None else None
 
 
+def _resolve(fut: asyncio.Future) -> None:
+    if not fut.done():
+        fut.set_result(None)
+
+
 class MonitorEndpoint(SecureEndpoint):
     """Receives the simulator's truth stream (subscribing once a second)."""
 
@@ -272,7 +277,9 @@ class CoachServer:
         self.texts: deque[TextMsg] = deque(maxlen=100)
         self.ball: BallMsg | None = None
         self._stop_event = asyncio.Event()
-        self._truth_arrived = asyncio.Event()  # a new truth frame (lock-step: the loop wakes on it)
+        # a new truth frame (lock-step: the loop wakes on it, see `_wait_for_truth`)
+        self._truth_new = False
+        self._truth_waiter: asyncio.Future | None = None
 
     # -- robots ------------------------------------------------------------------------------------
     def active(self, n: int) -> bool:
@@ -293,7 +300,7 @@ class CoachServer:
         for n in self.numbers:
             rec, link = self.robots[n], self.link.peers[n]
             loss = link.rx_loss()
-            p50, p99 = link.latency.ms(0.50), link.latency.ms(0.99)
+            p50, p99 = link.latency.ms_pair(0.50, 0.99)
             jitter = (p99 - p50) / 1000.0 if p50 is not None and p99 is not None else 0.0
             hz = state_rate_hz(self.cfg.robot.exchange_hz, loss, base)
             rec.up_loss = loss
@@ -570,7 +577,25 @@ class CoachServer:
         self.truth.append(f)
         self.truth_times.append(f.time)
         self.clock.update(f.time)
-        self._truth_arrived.set()
+        self._truth_new = True
+        w = self._truth_waiter
+        if w is not None and not w.done():
+            w.set_result(None)
+
+    async def _wait_for_truth(self, timeout: float) -> None:
+        """Until a truth frame newer than the last wait's arrives, or `timeout` (wall) passes: a
+        future and a timer, not `asyncio.wait_for`, which makes a task of every wait (the loop
+        waits once or twice a simulated step)."""
+        if not self._truth_new:
+            loop = asyncio.get_running_loop()
+            fut = self._truth_waiter = loop.create_future()
+            timer = loop.call_later(timeout, _resolve, fut)
+            try:
+                await fut
+            finally:
+                timer.cancel()
+                self._truth_waiter = None
+        self._truth_new = False
 
     def truth_at(self, t: float) -> MonitorFrame | None:
         if not self.truth:
@@ -744,6 +769,7 @@ class CoachServer:
             st = rec.state.stats if rec.state is not None else None
             age = round(max(0.0, now - rec.heard), 3) if rec.heard is not None else None
             common = dict(robot=n, state_age_s=age)
+            up_p50, up_p99 = link.latency.ms_pair(0.50, 0.99, whole_run)
 
             def control(d: str) -> dict[str, Any]:
                 view = ctl.view(n, d)  # type: ignore[arg-type]
@@ -755,7 +781,7 @@ class CoachServer:
                                  quiet_limit_s=round(rec.quiet_limit_s, 3) if rec.quiet_limit_s is not None else None,
                                  dropped_by_impairment=st.up_dropped if st else 0, rejected=rejected_up,
                                  retransmitted=st.up_retransmitted if st else 0, rate_limited=st.up_rate_limited if st else 0,
-                                 latency_ms_p50=link.latency.ms(0.50, whole_run), latency_ms_p99=link.latency.ms(0.99, whole_run),
+                                 latency_ms_p50=up_p50, latency_ms_p99=up_p99,
                                  **control("up")))
             out.append(LinkStats(**common, direction="coach_to_robot", sent=c.sent, delivered=st.down_delivered if st else 0,
                                  dropped_by_impairment=c.dropped_by_impairment, rejected=st.down_rejected if st else 0,
@@ -853,11 +879,7 @@ class CoachServer:
                         handled = self.truth[-1].time
                         self.monitor.send_to(self.monitor.pack(Kind.MONITOR_SUBSCRIBE, {"team": self.team, "t": handled}),
                                              (self.cfg.sim.host, self.cfg.sim.port))
-                    try:
-                        await asyncio.wait_for(self._truth_arrived.wait(), 0.01)
-                    except asyncio.TimeoutError:
-                        pass
-                    self._truth_arrived.clear()
+                    await self._wait_for_truth(0.01)
                 else:
                     await asyncio.sleep(0.01)
         finally:

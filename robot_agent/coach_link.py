@@ -152,6 +152,7 @@ class CoachClient:
         """The robot's side of its link, for `LoopStatsMsg` (sent with every state)."""
         link = self.link.peers[COACH]
         c = link.counters
+        p50, p99 = link.latency.ms_pair(0.50, 0.99)
         return {
             "up_sent": c.sent,
             "up_dropped": c.dropped_by_impairment,
@@ -160,8 +161,8 @@ class CoachClient:
             "up_impairment_version": self.impairment_version,
             "down_delivered": c.delivered,
             "down_rejected": self.link.rejected.total + self.malformed,
-            "down_latency_ms_p50": link.latency.ms(0.50),
-            "down_latency_ms_p99": link.latency.ms(0.99),
+            "down_latency_ms_p50": p50,
+            "down_latency_ms_p99": p99,
         }
 
     def link_summary(self) -> dict[str, Any]:
@@ -169,6 +170,7 @@ class CoachClient:
         link = self.link.peers[COACH]
         c = link.counters
         imp = link.impairment
+        p50, p99 = link.latency.ms_pair(0.50, 0.99, whole_run=True)
         return {
             "link_up": {
                 "sent": c.sent,
@@ -183,8 +185,8 @@ class CoachClient:
                 "delivered": c.delivered,
                 "rejected": self.link.rejected.total + self.malformed,
                 "rejected_by_reason": self.link.rejected.by_reason,
-                "latency_ms_p50": link.latency.ms(0.50, whole_run=True),
-                "latency_ms_p99": link.latency.ms(0.99, whole_run=True),
+                "latency_ms_p50": p50,
+                "latency_ms_p99": p99,
                 "latency_samples": len(link.latency),
             },
         }

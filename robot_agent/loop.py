@@ -19,6 +19,7 @@ at which a busy machine preempts the process.)
 from __future__ import annotations
 
 import asyncio
+import bisect
 import gc
 import json
 import logging
@@ -58,10 +59,9 @@ def default_role(number: int) -> str:
     return {1: "goalkeeper", 2: "attacker", 3: "defender_left", 4: "defender_right"}.get(number, "supporter")
 
 
-def _percentile(xs: Any, q: float) -> float:
-    """Linear-interpolation percentile (numpy's default) of a short sequence, in plain Python:
+def _percentile(v: list[float], q: float) -> float:
+    """Linear-interpolation percentile (numpy's default) of a short sorted list, in plain Python:
     for the few hundred recent cycles in a state message this is ten times cheaper than numpy."""
-    v = sorted(xs)
     if not v:
         return 0.0
     h = (len(v) - 1) * q / 100.0
@@ -99,13 +99,20 @@ class CycleStats:
         self.cycles = 0
         self.misses = 0
         self.compute_ms = array("d")
+        # the newest RECENT of compute_ms, kept sorted: cheaper than a sort for every state message
+        self._recent_sorted: list[float] = []
         self.component_ms: dict[str, array] = {c: array("d") for c in COMPONENTS}
         self._series = [self.component_ms[c] for c in COMPONENTS]
 
     def record(self, total_s: float, parts: tuple[float, ...], late_s: float = 0.0) -> None:
         """`parts`: seconds spent in each of `COMPONENTS`, in that order."""
         self.cycles += 1
-        self.compute_ms.append(total_s * 1000.0)
+        ms = total_s * 1000.0
+        recent = self._recent_sorted
+        if len(recent) == self.RECENT:
+            del recent[bisect.bisect_left(recent, self.compute_ms[-self.RECENT])]
+        bisect.insort(recent, ms)
+        self.compute_ms.append(ms)
         for series, v in zip(self._series, parts):
             series.append(v * 1000.0)
         if total_s > self.period or late_s + total_s > self.period:
@@ -127,7 +134,7 @@ class CycleStats:
         }
 
     def message(self, link: dict[str, int]) -> LoopStatsMsg:
-        recent = self.compute_ms[-self.RECENT :]
+        recent = self._recent_sorted
         return LoopStatsMsg(
             cycles=self.cycles,
             deadline_misses=self.misses,
@@ -300,7 +307,7 @@ class RobotAgent:
         lp = b.line_points_world
         if lp is not None and len(lp):
             step = max(1, len(lp) // 40)
-            pts = [(round(float(x), 2), round(float(y), 2)) for x, y in lp[::step][:40]]
+            pts = [(round(x, 2), round(y, 2)) for x, y in lp[::step][:40].tolist()]
         clip = lambda v, m: max(-m, min(m, float(v)))  # noqa: E731
         msg = RobotStateMsg(
             number=self.number,

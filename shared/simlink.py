@@ -138,12 +138,13 @@ class CameraTruth:
         return out
 
     @staticmethod
-    def from_dict(d: Any) -> CameraTruth:
+    def from_dict(d: Any, own_goal_blue: bool | None = None) -> CameraTruth:
+        """The wire form, which leaves out `own_goal_blue` (the sensor frame carries it)."""
         if type(d) is not list or len(d) < 7 or (len(d) - 7) % 3 or len(d) > 7 + 3 * MAX_CAMERA_ROBOTS:
             raise ValueError(f"camera: expected a list of 7 + 3 k numbers, k <= {MAX_CAMERA_ROBOTS}")
         v = _vec(d, len(d), "camera")
         it = iter(v[7:])
-        return CameraTruth(v[0], v[1:4], v[4:7], tuple(zip(it, it, it)))  # type: ignore[arg-type]
+        return CameraTruth(v[0], v[1:4], v[4:7], tuple(zip(it, it, it)), own_goal_blue)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
@@ -195,11 +196,7 @@ class SensorFrame:
         g = d.get("g")
         if g is not None and (type(g) is not int or g not in (1, -1)):
             raise ValueError("g: expected 1 or -1")
-        camera = None
-        if cam is not None:
-            camera = CameraTruth.from_dict(cam)
-            if g is not None:
-                camera = CameraTruth(camera.capture_time, camera.pose, camera.ball, camera.robots, g == 1)
+        camera = None if cam is None else CameraTruth.from_dict(cam, None if g is None else g == 1)
         return SensorFrame(step, v[0], v[1], v[2:5], v[5:8], v[8:11], v[11:14], camera=camera)  # type: ignore[arg-type]
 
 

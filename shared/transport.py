@@ -32,6 +32,7 @@ out, and no latency is measured from that datagram.
 from __future__ import annotations
 
 import asyncio
+import bisect
 import logging
 import math
 import os
@@ -41,9 +42,11 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+import orjson
+
 from shared.clock import FollowClock, WallClock
 from shared.impairment import Impairment, ImpairmentConfig
-from shared.wire import MAX_PAYLOAD, Datagram, Kind, ReplayWindow, WireError, decode, encode, payload_size
+from shared.wire import MAX_PAYLOAD, Datagram, Kind, ReplayWindow, WireError, decode, encode, encode_body, payload_size
 
 log = logging.getLogger(__name__)
 
@@ -143,8 +146,11 @@ class SecureEndpoint(asyncio.DatagramProtocol):
         raise NotImplementedError
 
     # -- sending ---------------------------------------------------------------------------------
-    def pack(self, kind: int, payload: Any) -> bytes:
+    def pack(self, kind: int, payload: Any, body: bytes | None = None) -> bytes:
+        """The next datagram; `body`: the payload's JSON if the caller has it already."""
         self.seq += 1
+        if body is not None:
+            return encode_body(kind, self.sender_id, self.boot, self.seq, self.clock(), body, self.key)
         return encode(kind, self.sender_id, self.boot, self.seq, self.clock(), payload, self.key)
 
     def send_to(self, data: bytes, addr: Address) -> None:
@@ -188,15 +194,21 @@ class LinkCounters:
 
 class LatencyRecord:
     """One-way latencies of the datagrams received from a peer, in seconds of the shared clock:
-    the newest `window` for live figures, and the whole run (up to `keep`) for the summary."""
+    the newest `window` for live figures (also kept sorted: they are asked for about as often
+    as one arrives), and the whole run (up to `keep`) for the summary."""
 
     def __init__(self, window: int = 512, keep: int = 1_000_000) -> None:
         self.recent: deque[float] = deque(maxlen=window)
+        self._recent_sorted: list[float] = []
         self.all = array("f")
         self.keep = keep
 
     def add(self, seconds: float) -> None:
+        ordered = self._recent_sorted
+        if len(self.recent) == self.recent.maxlen:
+            del ordered[bisect.bisect_left(ordered, self.recent[0])]
         self.recent.append(seconds)
+        bisect.insort(ordered, seconds)
         if len(self.all) < self.keep:
             self.all.append(seconds)
 
@@ -204,16 +216,20 @@ class LatencyRecord:
         return len(self.all)
 
     @staticmethod
-    def _quantile(xs: list[float], q: float) -> float | None:
+    def _ms_of(xs: list[float], q: float) -> float | None:
+        """The q-quantile of sorted `xs`, in milliseconds."""
         if not xs:
             return None
-        xs.sort()
-        return xs[min(len(xs) - 1, max(0, math.ceil(q * len(xs)) - 1))]
+        return round(1000.0 * xs[min(len(xs) - 1, max(0, math.ceil(q * len(xs)) - 1))], 2)
 
     def ms(self, q: float, whole_run: bool = False) -> float | None:
         """The q-quantile (0..1) in milliseconds, of the recent window or the whole run."""
-        v = self._quantile(list(self.all if whole_run else self.recent), q)
-        return None if v is None else round(1000.0 * v, 2)
+        return self.ms_pair(q, q, whole_run)[0]
+
+    def ms_pair(self, q0: float, q1: float, whole_run: bool = False) -> tuple[float | None, float | None]:
+        """Two quantiles (e.g. p50 and p99) in milliseconds (the whole run: from one sort)."""
+        xs = sorted(self.all) if whole_run else self._recent_sorted
+        return self._ms_of(xs, q0), self._ms_of(xs, q1)
 
 
 @dataclass
@@ -430,9 +446,16 @@ class LinkEndpoint(SecureEndpoint):
         shared_base = clock_bases(self.clock)[1]
         if shared_base is not None:
             base["tb"] = round(shared_base, 6)  # in the size: every datagram carries it
+        # the usual case, all in one datagram: the greedy packing below would not split it (its
+        # estimate counts a comma before the first item of each list: two bytes more than this)
+        env: dict[str, Any] = {**base, "r": rel, "l": lat}
+        body = orjson.dumps(env)
+        if len(body) + 2 <= MAX_PAYLOAD:
+            self._emit(link, env, now, body)
+            return
         # pack greedily into datagrams of at most MAX_PAYLOAD bytes
         items = [("r", x) for x in rel] + [("l", x) for x in lat]
-        env: dict[str, Any] = {**base, "r": [], "l": []}
+        env = {**base, "r": [], "l": []}
         size = payload_size(env)
         for kind, x in items:
             s = payload_size(x) + 1
@@ -444,9 +467,9 @@ class LinkEndpoint(SecureEndpoint):
             size += s
         self._emit(link, env, now)
 
-    def _emit(self, link: PeerLink, env: dict[str, Any], now: float) -> None:
+    def _emit(self, link: PeerLink, env: dict[str, Any], now: float, body: bytes | None = None) -> None:
         link_base = clock_bases(self.clock)[0]
-        data = self.pack(Kind.COACH_LINK, env)
+        data = self.pack(Kind.COACH_LINK, env, body)
         link.counters.sent += 1
         imp = link.impairment
         dropped, limited = imp.stats.dropped, imp.stats.rate_limited

@@ -20,11 +20,11 @@ version or with a wrong tag. Replay protection (`ReplayWindow`) is per sender: a
 
 from __future__ import annotations
 
+import hashlib
 import hmac
 import struct
-from dataclasses import dataclass
 from enum import IntEnum
-from typing import Any
+from typing import Any, NamedTuple
 
 import orjson
 
@@ -53,8 +53,10 @@ class WireError(ValueError):
         self.reason = reason
 
 
-@dataclass(frozen=True)
-class Datagram:
+class Datagram(NamedTuple):
+    """A decoded datagram (a named tuple: three times cheaper to make than a frozen dataclass,
+    and every process decodes dozens of them a step)."""
+
     kind: int
     sender: int
     boot: int
@@ -63,17 +65,35 @@ class Datagram:
     payload: Any  # decoded JSON
 
 
+_KEYED: dict[bytes, Any] = {}  # per key: an HMAC-SHA256 object with the key set, to copy
+
+
+def _tag(key: bytes, msg: bytes) -> bytes:
+    """HMAC-SHA256 of `msg`, cut to `TAG_LEN`, from a copy of the keyed HMAC object made once
+    per key (`hmac.digest` sets the key up anew on every call)."""
+    base = _KEYED.get(key)
+    if base is None:
+        base = _KEYED[key] = hmac.new(key, digestmod=hashlib.sha256)
+    h = base.copy()
+    h.update(msg)
+    return h.digest()[:TAG_LEN]
+
+
 def key_bytes(secret: str | bytes) -> bytes:
     return secret.encode() if isinstance(secret, str) else secret
 
 
 def encode(kind: int, sender: int, boot: int, seq: int, timestamp: float, payload: Any, key: bytes) -> bytes:
-    body = orjson.dumps(payload)
+    return encode_body(kind, sender, boot, seq, timestamp, orjson.dumps(payload), key)
+
+
+def encode_body(kind: int, sender: int, boot: int, seq: int, timestamp: float, body: bytes, key: bytes) -> bytes:
+    """`encode` of a payload already serialised (`orjson.dumps`)."""
     if len(body) > MAX_PAYLOAD:
         raise WireError("oversized", f"payload of {len(body)} bytes > {MAX_PAYLOAD}")
     head = _HEADER.pack(MAGIC, WIRE_VERSION, int(kind), sender, boot & 0xFFFFFFFF, seq & 0xFFFFFFFF, timestamp, len(body))
     msg = head + body
-    return msg + hmac.digest(key, msg, "sha256")[:TAG_LEN]
+    return msg + _tag(key, msg)
 
 
 def payload_size(payload: Any) -> int:
@@ -97,7 +117,7 @@ def decode(data: bytes, key: bytes) -> Datagram:
     if HEADER_LEN + plen + TAG_LEN != n:
         raise WireError("malformed", "length mismatch")
     msg, tag = data[:-TAG_LEN], data[-TAG_LEN:]
-    if not hmac.compare_digest(hmac.digest(key, msg, "sha256")[:TAG_LEN], tag):
+    if not hmac.compare_digest(_tag(key, msg), tag):
         raise WireError("forged", "bad tag")
     try:
         payload = orjson.loads(msg[HEADER_LEN:])

@@ -44,6 +44,7 @@ from __future__ import annotations
 import logging
 import math
 import time as _time
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -292,6 +293,15 @@ class Physics:
         x, y, phi = self.pose[i].tolist()
         bx, by, bz = self.ball_pos.tolist()
         return self._in_mouth(x, y, math.cos(phi), math.sin(phi), bx, by, bz)
+
+    def ball_holders(self) -> Iterator[int]:
+        """The robots that have the ball in the mouth (`ball_in_mouth`), lazily: the state is
+        read when the first is asked for."""
+        bx, by, bz = self.ball_pos.tolist()
+        enabled = self.enabled.tolist()
+        for i, (x, y, phi) in enumerate(self.pose.tolist()):
+            if enabled[i] and self._in_mouth(x, y, math.cos(phi), math.sin(phi), bx, by, bz):
+                yield i
 
     def _in_mouth(self, x: float, y: float, c: float, s: float, bx: float, by: float, bz: float) -> bool:
         if bz > self.params.kick_max_height:

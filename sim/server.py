@@ -239,11 +239,12 @@ class SimServer:
     def _referee_view(self) -> RefereeView:
         p = self.physics
         lt = p.last_touch
+        poses = p.pose.tolist()
         return RefereeView(
             time=self.t,
-            ball=(float(p.ball_pos[0]), float(p.ball_pos[1]), float(p.ball_pos[2])),
+            ball=tuple(p.ball_pos.tolist()),
             ball_speed=float(np.hypot(p.ball_vel[0], p.ball_vel[1])),
-            robots=[RobotPos(s.team, float(p.pose[s.index, 0]), float(p.pose[s.index, 1]), s.number) for s in self.slots],
+            robots=[RobotPos(s.team, poses[s.index][0], poses[s.index][1], s.number) for s in self.slots],
             last_touch_team=None if lt is None else self.slots[lt].team,
         )
 
@@ -358,7 +359,7 @@ class SimServer:
         if self.cfg.sim.auto_referee:
             self._referee(events)
         p = self.physics
-        self.stats.step(self.t, self.dt, events, (i for i in range(p.n) if p.ball_in_mouth(i)),
+        self.stats.step(self.t, self.dt, events, p.ball_holders(),
                         self.referee.log[n_cmds:], p.ball_vel, second_half)
         if self.stats.in_play:  # robots standing still (a second and more) while the ball is in play
             v = p.vel

@@ -342,6 +342,8 @@ class DetectionCamera:
         self._gnx = int(math.ceil((field.length + 2 * m) / self._cell))
         self._gny = int(math.ceil((field.width + 2 * m) / self._cell))
         self._near_cache: dict[int, _CellMarkings | None] = {}
+        # cells that reach the same markings share their tables (1408 cells, some 120 sets)
+        self._by_markings: dict[tuple[bytes, bytes], _CellMarkings | None] = {}
         # which markings are within reach from anywhere in each cell: nearer than `line_max_range`
         # plus a cell (half a cell diagonal is less) to the cell centre
         reach = p.line_max_range + self._cell
@@ -533,9 +535,17 @@ class DetectionCamera:
         return hit
 
     def _build_cell(self, ix: int, iy: int) -> _CellMarkings | None:
-        """The markings that a scan ray from any point of grid cell (ix, iy) may reach."""
-        js, ia = self._seg_near[ix, iy].nonzero()[0], self._arc_near[ix, iy].nonzero()[0]
-        return self._rows.cell(js, ia, self._ray_angles) if len(js) or len(ia) else None
+        """The markings that a scan ray from any point of grid cell (ix, iy) may reach (built
+        once for each set of markings: neighbouring cells mostly reach the same)."""
+        seg, arc = self._seg_near[ix, iy], self._arc_near[ix, iy]
+        key = (seg.tobytes(), arc.tobytes())
+        try:
+            return self._by_markings[key]
+        except KeyError:
+            pass
+        js, ia = seg.nonzero()[0], arc.nonzero()[0]
+        cell = self._by_markings[key] = self._rows.cell(js, ia, self._ray_angles) if len(js) or len(ia) else None
+        return cell
 
     def _line_points(self, px: float, py: float, c: float, s: float, tmax: np.ndarray) -> np.ndarray:
         """Crossings of the radial scan lines with the field markings, robocentric, noisy; ray k

@@ -197,10 +197,10 @@ _MAPS: dict[tuple[FieldGeometry, float, float], "LineMap"] = {}
 
 
 class LineMap:
-    """Grid over the field (plus margin). Cell i holds (n_x, n_y, c): the unit normal n and
-    offset c of the tangent line of the marking nearest to the cell centre, oriented so that
-    n . q - c is the distance of the cell centre to it. For a point q in the cell, n . q - c is
-    its signed distance to that tangent: the d of eq. (1), linear in q."""
+    """Grid over the field (plus margin). Column i of `table` holds, for cell i, (n_x, n_y, c):
+    the unit normal n and offset c of the tangent line of the marking nearest to the cell centre,
+    oriented so that n . q - c is the distance of the cell centre to it. For a point q in the
+    cell, n . q - c is its signed distance to that tangent: the d of eq. (1), linear in q."""
 
     def __init__(self, field: FieldGeometry, resolution: float, margin: float) -> None:
         self.res = resolution
@@ -247,7 +247,8 @@ class LineMap:
         with np.errstate(invalid="ignore", divide="ignore"):
             nxv = np.where(on, fnx, dx / best)
             nyv = np.where(on, fny, dy / best)
-        self.table = np.stack([nxv, nyv, nxv * mx + nyv * my], axis=1)  # (cells, 3)
+        # (3, cells): rows n_x, n_y, c, so that a fit gathers a frame's cells straight into its rows
+        self.table = np.stack([nxv, nyv, nxv * mx + nyv * my])
         self.hi = np.array([self.nx - 1, self.ny - 1])
         self.hi_col = self.hi[:, None].astype(float)  # for clamping grid coordinates, one per row
         self.strides = np.array([self.ny, 1])
@@ -268,16 +269,17 @@ class LineMap:
         iy = ((y - self.y0) / self.res).astype(np.intp)
         np.minimum(np.maximum(ix, 0, out=ix), self.nx - 1, out=ix)  # ufuncs: np.clip's wrapper costs more
         np.minimum(np.maximum(iy, 0, out=iy), self.ny - 1, out=iy)
-        row = self.table[ix * self.ny + iy]
-        return np.abs(row[:, 0] * x + row[:, 1] * y - row[:, 2])
+        nx, ny, c = self.table.take(ix * self.ny + iy, axis=1)
+        return np.abs(nx * x + ny * y - c)
 
 
 # ----------------------------------------------------------------------------------------------
 
 
-@dataclass(slots=True)
+@dataclass(slots=True, eq=False)
 class _Track:
-    """An obstacle track in the team frame."""
+    """An obstacle track in the team frame (equal only to itself: two tracks at the same place
+    are two tracks)."""
 
     x: float
     y: float
@@ -537,7 +539,7 @@ class SimpleWorldModel(WorldModel):
             np.fmax(G, 0.0, out=G)
             np.fmin(G, m.hi_col, out=G)
             cell = np.dot(m.strides, G.astype(np.intp))
-            B[:3] = m.table.take(cell, axis=0).T  # n_x, n_y, c of the nearest tangent
+            m.table.take(cell, axis=1, out=B[:3])  # n_x, n_y, c of the nearest tangent
             # (r, d r / d phi) = n_x (q_x, -(R s)_y) + n_y (q_y, (R s)_x) - (c, 0): the signed
             # distance r = n . q - c of eq. (1), and d r / d phi = n . perp(R s)
             np.multiply(W[2:4], nx, out=rd)
@@ -730,9 +732,9 @@ class SimpleWorldModel(WorldModel):
             if tracks:
                 self._tracks = [tr for tr in tracks if tc - tr.t <= p.obstacle_timeout]
             return
-        # every track predicted to the capture time; nearest neighbour within the gate
-        pred = [(tr.x + tr.vx * (tc - tr.t), tr.y + tr.vy * (tc - tr.t)) for tr in tracks]
-        free = list(range(len(tracks)))
+        # every track predicted to the capture time, (x, y, track), those not yet matched in
+        # the order of the tracks; nearest neighbour within the gate (the first of equals)
+        free = [(tr.x + tr.vx * (tc - tr.t), tr.y + tr.vy * (tc - tr.t), tr) for tr in tracks]
         gate2 = p.obstacle_gate * p.obstacle_gate
         r_min, r_max = p.obstacle_min_radius, p.obstacle_max_radius
         alpha, beta = p.obstacle_alpha, p.obstacle_beta
@@ -744,21 +746,19 @@ class SimpleWorldModel(WorldModel):
                 rad = r_min
             if rad > r_max:
                 rad = r_max
-            best, bd = -1, gate2
-            for i in free:
-                qx, qy = pred[i]
-                dx, dy = qx - wx, qy - wy
+            best, bd = None, gate2
+            for cand in free:
+                dx, dy = cand[0] - wx, cand[1] - wy
                 d2 = dx * dx + dy * dy
                 if d2 < bd:
-                    best, bd = i, d2
-            if best < 0:
+                    best, bd = cand, d2
+            if best is None:
                 tracks.append(_Track(wx, wy, 0.0, 0.0, tc, rad, 1))
                 continue
             free.remove(best)
-            tr = tracks[best]
+            qx, qy, tr = best
             dt = tc - tr.t
             if dt > 1e-6:
-                qx, qy = pred[best]
                 ex, ey = wx - qx, wy - qy
                 vx, vy = tr.vx, tr.vy
                 tr.x += vx * dt + alpha * ex

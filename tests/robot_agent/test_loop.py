@@ -100,7 +100,7 @@ def test_stats_percentiles_match_numpy():
     rng = np.random.default_rng(3)
     xs = rng.exponential(1.0, 257).tolist()
     for q in (0, 1, 50, 99, 100):
-        assert abs(_percentile(xs, q) - float(np.percentile(xs, q))) < 1e-12
+        assert abs(_percentile(sorted(xs), q) - float(np.percentile(xs, q))) < 1e-12
     assert _percentile([], 50) == 0.0 and _percentile([2.0], 99) == 2.0
     st = CycleStats(1 / 30)
     for i, x in enumerate(xs):
@@ -182,3 +182,18 @@ def test_with_the_coach_silent_a_set_piece_without_start_is_played_on(agent, mon
         now[0] += 1 / 30
         agent.cycle(frame(k))
     assert agent.referee.phase in ("set_piece", "running") and agent.summary()["assumed_starts"] == 1
+
+
+def test_state_message_percentiles_cover_the_recent_cycles():
+    import numpy as np
+
+    from robot_agent.loop import COMPONENTS, CycleStats
+
+    xs = np.random.default_rng(4).exponential(1.0, 2 * CycleStats.RECENT + 17).tolist()
+    st = CycleStats(1 / 30)
+    for x in xs:
+        st.record(x / 1000.0, tuple(0.0 for _ in COMPONENTS))
+    m = st.message({})
+    recent = xs[-CycleStats.RECENT :]
+    assert abs(m.compute_ms_p50 - float(np.percentile(recent, 50))) < 1e-3
+    assert abs(m.compute_ms_p99 - float(np.percentile(recent, 99))) < 1e-3

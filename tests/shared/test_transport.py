@@ -269,3 +269,21 @@ def test_a_steady_message_is_retransmitted_at_its_first_timeout_before_any_backo
     assert sent["steady"][:8] == [0.03, 0.06, 0.09, 0.12, 0.15, 0.18, 0.21, 0.24] and sent["steady"][8] > 0.28
     # with no steady ones the timeout grows from the first retransmission on
     assert sent["plain"][:3] == [0.03, 0.08, 0.15]
+
+
+def test_latency_quantiles_follow_the_window():
+    import math
+    import random
+
+    from shared.transport import LatencyRecord
+
+    rng = random.Random(5)
+    rec = LatencyRecord(window=50)
+    assert rec.ms_pair(0.5, 0.99) == (None, None)
+    for _ in range(300):
+        rec.add(rng.choice([0.001, 0.01, 0.1]) * rng.random())
+        xs = sorted(rec.recent)
+        for q in (0.0, 0.5, 0.99, 1.0):
+            assert rec.ms(q) == round(1000.0 * xs[min(len(xs) - 1, max(0, math.ceil(q * len(xs)) - 1))], 2)
+    every = sorted(rec.all)
+    assert rec.ms(0.5, whole_run=True) == round(1000.0 * every[149], 2)

@@ -71,3 +71,16 @@ def test_replay_window():
     assert w.check(2, 1, 0.3) is None
     # an old boot's datagram replayed later is refused
     assert w.check(1, 21, 0.1) == "replayed"
+
+
+@pytest.mark.parametrize("key_len", [0, 16, 64, 65, 200])
+def test_tag_is_hmac_sha256(key_len):
+    import hmac
+    import os
+
+    from shared.wire import TAG_LEN, _tag
+
+    key = os.urandom(key_len)
+    for n in (0, 55, 64, 1400):
+        msg = os.urandom(n)
+        assert _tag(key, msg) == hmac.digest(key, msg, "sha256")[:TAG_LEN]
