@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -73,8 +73,10 @@ class BallObservation:
     confidence: float = 1.0
 
 
-@dataclass(frozen=True)
-class ObstacleObservation:
+class ObstacleObservation(NamedTuple):
+    """(A named tuple, as `ObstacleBelief`: a frame has a dozen, and a frozen dataclass costs
+    five times as much to make.)"""
+
     x: float  # robocentric centre of the visible obstacle, m
     y: float
     width: float  # visible width, m
@@ -142,8 +144,9 @@ class BallBelief:
     source: str  # "own", "team" or "none"
 
 
-@dataclass(frozen=True)
-class ObstacleBelief:
+class ObstacleBelief(NamedTuple):
+    """Another robot, team frame (a named tuple: every belief holds up to nine)."""
+
     x: float
     y: float
     vx: float
