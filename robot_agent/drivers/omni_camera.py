@@ -467,18 +467,21 @@ class OmniCamera:
         c, s = math.cos(phi), math.sin(phi)
         dx = sgn * (fg.half_length + fg.goal_depth) - px
         gw = fg.goal_width / 2.0 + fg.post_radius
-        rim = m.rho_max + 2.0
+        rho_h, a_m, rim, ro = m.rho_h, m.a, m.rho_max + 2.0, m.rho_max + 4.0
+        cx, cy, th = m.cx, m.cy, m.theta0
+        atan2, hypot, sin, cos = math.atan2, math.hypot, math.sin, math.cos
         inner, outer, seen = [], [], False
         for k in range(9):
             dy = -gw + k * gw / 4.0 - py
             x, y = c * dx + s * dy, -s * dx + c * dy
-            rho = m.radius(math.hypot(x, y))
+            d = hypot(x, y)
+            rho = rho_h * d / (a_m + d)  # the mirror's radius of a floor point (`MirrorModel.radius`)
             seen |= rho < m.rho_max
-            a = math.atan2(y, x) - m.theta0
-            sa, ca = math.sin(a), math.cos(a)
-            r = min(rho, rim)
-            inner.append((m.cx - r * sa, m.cy - r * ca))
-            outer.append((m.cx - (m.rho_max + 4.0) * sa, m.cy - (m.rho_max + 4.0) * ca))
+            ang = atan2(y, x) - th
+            sa, ca = sin(ang), cos(ang)
+            r = rho if rho < rim else rim
+            inner.append((cx - r * sa, cy - r * ca))
+            outer.append((cx - ro * sa, cy - ro * ca))
         if not seen:
             return None
         return np.round(np.array(inner + outer[::-1]) * 16.0).astype(np.int32)
@@ -653,28 +656,41 @@ class OmniCamera:
             label[v0 : v0 + h, u0 : u0 + w] = 0
         dirty = self._label_dirty = []
         colours = [(0, 0, 0)]
+        batch: list[np.ndarray] = []  # consecutive polygons of one colour share one label: one fillPoly
+
+        def flush() -> None:
+            if batch:
+                cv2.fillPoly(label, batch, len(colours) - 1, cv2.LINE_8, 4)
+                batch.clear()
+
         for kind, g, col in sc.items:
-            code = len(colours)
-            if code > 255:
-                break
             if kind == "cylinder" or kind == "net":
                 poly = g[3] if kind == "cylinder" else g[0]
                 if poly is None:
                     continue
-                cv2.fillPoly(label, [poly], code, cv2.LINE_8, 4)
+                if not batch or colours[-1] != col:
+                    flush()
+                    if len(colours) > 255:
+                        break
+                    colours.append(col)
+                batch.append(poly)
                 u0, v0, w, h = cv2.boundingRect(poly)  # fixed point: 16ths of a pixel
                 dirty.append((max(0, (u0 >> 4) - 1), max(0, (v0 >> 4) - 1), (w >> 4) + 3, (h >> 4) + 3))
-                colours.append(col)
             else:
+                flush()
+                code = len(colours)
+                if code > 254:
+                    break
                 cu, cv, a_rad, a_tan, ang, hl = g
                 f = lambda v: int(round(v * 16))  # noqa: E731
                 cv2.ellipse(label, (f(cu), f(cv)), (f(a_rad), f(a_tan)), ang, 0, 360, code, -1, cv2.LINE_8, 4)
                 r = int(max(a_rad, a_tan)) + 2
                 dirty.append((max(0, int(cu) - r), max(0, int(cv) - r), 2 * r + 1, 2 * r + 1))
                 colours.append(col[0])
-                if hl is not None and code + 1 <= 255:
+                if hl is not None:
                     cv2.ellipse(label, (f(hl[0]), f(hl[1])), (f(hl[2]), f(hl[3])), ang, 0, 360, code + 1, -1, cv2.LINE_8, 4)
                     colours.append(col[1])
+        flush()
         self._label_scene, self._label_colours = sc, colours
         return label, colours
 
