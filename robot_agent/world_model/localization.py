@@ -267,6 +267,7 @@ class LocalizationParams:
     kernel: float = 0.25  # c, as in Lauer et al. 2006
     kernel_start: float = 0.6  # first iteration's c, shrunk by `kernel_decay` per iteration
     kernel_decay: float = 0.6
+    sure_sigma_xy: float = 0.05  # m: a reliable prediction this precise starts with the final kernel
     max_iterations: int = 8
     min_iterations: int = 2
     step_tolerance: float = 1e-3  # m (and rad x 1 m): a smaller step ends the minimisation
@@ -671,7 +672,10 @@ class LineLocalizer:
             self._check_mirror(self._goals)
         if len(pts) < p.min_points:
             return
-        fit = fit_pose(self.map, pts, self._x, self._y, self._phi, p)
+        # a prediction the filter is sure of needs no wide kernel to pull it in from afar
+        P = self._P
+        sure = not self._lost and self._quality >= p.reliable_above and P[0, 0] + P[1, 1] < p.sure_sigma_xy**2
+        fit = fit_pose(self.map, pts, self._x, self._y, self._phi, p, kernel_start=p.kernel if sure else None)
         self.iterations += fit.iterations
         self.last_fit = fit
         self.last_error = fit.error
