@@ -586,6 +586,11 @@ class LineLocalizer:
     def searching(self) -> bool:
         return self._search is not None
 
+    def start_search(self) -> None:
+        """Take the pose for lost now (another estimator knows it is): the global search starts
+        with the next `correct`."""
+        self._lost, self._quality, self._search = True, 0.0, None
+
     # ------------------------------------------------------------------------------------------
     def predict(self, t: float, vx: float, vy: float, omega: float) -> None:
         """Dead reckoning up to time `t` with the robot-frame velocities (vx, vy, omega) held

@@ -62,6 +62,7 @@ from robot_agent.interfaces import (
     WorldBelief,
     WorldModel,
 )
+from robot_agent.world_model.localization import LineLocalizer
 from robot_agent.world_model.prediction import own_motion, roll
 from shared.geometry import BALL, FIELD, ROBOT, FieldGeometry
 
@@ -144,6 +145,7 @@ class SimpleWorldModelParams:
     quality_smoothing: float = 0.15  # weight of the newest frame in the quality average
     lost_below: float = 0.35  # quality under which the robot counts as lost ...
     found_above: float = 0.55  # ... until it is above this again
+    relocalize_after: float = 1.0  # s lost: then the paper's global search looks for the pose
     # the coloured goals against the twin: the field is point-symmetric, so white points alone
     # cannot tell (x, y, phi) from (-x, -y, phi + pi); a robot pushed or lost near the centre can
     # end up tracking the twin. If the goals are seen this far off where the estimate expects them
@@ -356,6 +358,9 @@ class SimpleWorldModel(WorldModel):
         self._own_goal: str | None = None  # colour of the goal this robot defends
         self._mirror_votes = 0
         self.flips = 0  # mirrored estimates turned to their twin by the goals
+        self._lost_since: float | None = None  # capture time from which the pose was lost
+        self._reloc: LineLocalizer | None = None  # the global search while lost (made on first need)
+        self.relocalizations = 0
 
     # ------------------------------------------------------------------------------------------
     def note_own_goal(self, colour: str) -> None:
@@ -400,6 +405,10 @@ class SimpleWorldModel(WorldModel):
             if twin is not None:
                 self._apply_correction(tc, xc, yc, phic, *twin)
                 xc, yc, phic = twin
+        found = self._relocalize(tc, xc, yc, phic, observation)
+        if found is not None:
+            self._apply_correction(tc, xc, yc, phic, *found)
+            xc, yc, phic = found
 
         c, s = math.cos(phic), math.sin(phic)
         if n:  # the world points, (n, 2): the transpose of their x and y rows
@@ -413,6 +422,39 @@ class SimpleWorldModel(WorldModel):
         self._obstacles_update(tc, xc, yc, c, s, observation)
 
     # --- self-localization --------------------------------------------------------------------
+    def _relocalize(self, tc: float, x: float, y: float, phi: float, obs: VisualObservation) -> tuple[float, float, float] | None:
+        """A pose far off cannot be pulled back by the local fit: after `relocalize_after` s
+        lost, the global search of the paper's localizer (`LineLocalizer`, spread over cycles,
+        the coloured goals against the twin) runs on the frames' white points and odometry until
+        it finds the pose, which it returns (at the capture time tc); None meanwhile."""
+        p = self.params
+        if not self._lost:
+            self._lost_since = None
+            if self._reloc is not None and self._reloc.searching:  # found by the local fit: drop the search
+                self._reloc.reset(x, y, phi)
+            return None
+        if self._lost_since is None:
+            self._lost_since = tc
+        if tc - self._lost_since < p.relocalize_after:
+            return None
+        loc = self._reloc
+        if loc is None:
+            loc = self._reloc = LineLocalizer(field=self.field)
+        if not loc.searching and not loc.lost:  # a new search, from here
+            loc.reset(x, y, phi)
+            loc.start_search()
+        vx, vy, om = self._odo
+        loc.predict(tc, vx, vy, om)
+        goals = [(g.colour == self._own_goal, g.bearing) for g in obs.goals] if self._own_goal and obs.goals else None
+        loc.correct(tc, obs.line_points, goals)
+        if loc.lost or loc.searching:
+            return None
+        self._P = (p.initial_sigma_xy**2, 0.0, 0.0, p.initial_sigma_xy**2, 0.0, p.initial_sigma_phi**2)
+        self._quality, self._lost, self._lost_since = loc.quality, False, None
+        self.relocalizations += 1
+        log.info("pose found by the global search: (%.2f, %.2f, %.2f)", *loc.pose)
+        return loc.pose
+
     def _goal_error(self, x: float, y: float, phi: float, goals: tuple) -> float:
         """Mean angular error (rad) between the seen bearings of the coloured goals and where they
         would be from pose (x, y, phi) (the own goal's centre at -x, the other's at +x)."""

@@ -376,3 +376,27 @@ def test_a_mirrored_pose_is_turned_to_its_twin_by_the_coloured_goals(own_goal):
 def test_a_correct_pose_never_flips():
     err, _, wm = drive(seconds=20.0, goals=True)  # around the field, both goals seen from everywhere
     assert wm.flips == 0 and err[:, 0].mean() < 0.1
+
+
+def test_a_robot_carried_far_away_finds_its_pose_by_the_global_search():
+    # lost for good: the local fit cannot pull back a pose 5 m off; the paper's global search,
+    # started after a second lost, finds it (the goals tell it from its twin)
+    cam = DetectionCamera(np.random.default_rng(11))
+    vis = DetectionVision()
+    wm = SimpleWorldModel(latency=0.0)
+    wm.note_own_goal("blue")
+    true = (-5.0, 2.0, 0.3)
+    wm.reset_pose(1.0, -1.5, 2.0)
+    lost_seen, found_at = False, None
+    for i in range(150):
+        t = (i + 1) * DT
+        truth = CameraTruth(t - 0.05, true, (30.0, 0.0, BALL.radius), (), own_goal_blue=True)
+        wm.update(odo(t), vis.process(cam.capture(truth)), NO_TEAM)
+        b = wm.belief(t)
+        lost_seen |= b.lost
+        if found_at is None and not b.lost and math.hypot(b.x - true[0], b.y - true[1]) < 0.1:
+            found_at = t
+    b = wm.belief(5.0)
+    assert lost_seen and wm.relocalizations == 1
+    assert found_at is not None and found_at < 4.0
+    assert math.hypot(b.x - true[0], b.y - true[1]) < 0.1 and abs(wrap_angle(b.phi - true[2])) < 0.05 and not b.lost
