@@ -116,7 +116,7 @@ class _Scene:
     gains: tuple[float, float, float]
     items: list  # (kind, geometry, colour), farthest first
     noise: int  # which noise frame
-    light: np.ndarray | None = None  # the gains as a lookup table, made on first use
+    light: np.ndarray  # the gains as a lookup table (`light_table`)
 
 
 class _Frame:
@@ -294,16 +294,14 @@ class OmniCamera:
         b = self._brightness
         return b * self._gain[0], b * self._gain[1], b * self._gain[2]
 
-    def _relight(self, gains: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
+    def _relight(self, sc: _Scene) -> tuple[np.ndarray, np.ndarray]:
         """The textures under a frame's light, scaled per channel (for whole images; a sparse
         render scales its floor samples instead, which is the same up to rounding and costs
         nothing like a pass over both textures)."""
-        g = np.asarray(gains)
-        if self._lit_gains is None or not np.array_equal(g, self._lit_gains):
-            self._lit_gains = g
-            lut = light_table(gains)
-            self._lit_near = cv2.LUT(self._tex_near, lut)
-            self._lit_far = cv2.LUT(self._tex_far, lut)
+        if self._lit_gains != sc.gains:
+            self._lit_gains = sc.gains
+            self._lit_near = cv2.LUT(self._tex_near, sc.light)
+            self._lit_far = cv2.LUT(self._tex_far, sc.light)
         return self._lit_near, self._lit_far
 
     def _lit(self, colour: tuple) -> tuple:
@@ -381,7 +379,7 @@ class OmniCamera:
                     items.append(("ball", geo, (self._lit(BALL_BGR), self._lit((70, 160, 250)))))
         k = self.frames % 4
         self.frames += 1
-        return _Scene((px, py, phi), gains, items, k)
+        return _Scene((px, py, phi), gains, items, k, light_table(gains))
 
     def _full(self, sc: _Scene) -> np.ndarray:
         p = self.params
@@ -389,7 +387,7 @@ class OmniCamera:
         n = self._n
         flags = cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP
         buf = self._buf
-        lit_near, lit_far = self._relight(sc.gains)
+        lit_near, lit_far = self._relight(sc)
         cv2.warpAffine(lit_near, self._crop_matrix(px, py, phi, p.near_half, p.near_res, p.texture_res_near), (n, n),
                        dst=buf[:n], flags=flags, borderMode=cv2.BORDER_CONSTANT, borderValue=WALL)
         cv2.warpAffine(lit_far, self._crop_matrix(px, py, phi, p.far_half, p.far_res, p.texture_res_far), (n, n),
@@ -576,6 +574,15 @@ class OmniCamera:
         self._pix_cache[key] = got
         return got
 
+    def _floor(self, pose: tuple[float, float, float], tex: np.ndarray, res: float, g: np.ndarray) -> np.ndarray:
+        """The texture `tex` (res m a texel) at the robot-frame floor points `g` (float32, 2
+        channels) of a robot at `pose`: bilinear in the near texture, the nearest texel in the far
+        one (as the whole render's far crop)."""
+        px, py, phi = pose
+        c, s = math.cos(phi), math.sin(phi)
+        M = np.array([[c / res, -s / res, (px - self._tx0) / res - 0.5], [-s / res, -c / res, (self._ty0 - py) / res - 0.5]], np.float32)
+        return _remap_at(tex, cv2.transform(g, M), nearest=tex is self._tex_far)
+
     def _window(self, sc: _Scene, v0: int, v1: int, u0: int, u1: int) -> np.ndarray:
         """`_full(sc)[v0:v1, u0:u1]`, rendered as `_sparse` renders its pixels but on the
         rectangle as a whole: the floor coordinates sliced from the whole-image tables, the
@@ -584,8 +591,6 @@ class OmniCamera:
         v0, v1, u0, u1 = max(0, v0), min(HEIGHT, v1), max(0, u0), min(WIDTH, u1)
         W = self._window_tables()
         r = (slice(v0, v1), slice(u0, u1))
-        px, py, phi = sc.pose
-        c, s = math.cos(phi), math.sin(phi)
         p = self.params
         g = W["g"][r]
         near = W["near"][r]
@@ -593,11 +598,8 @@ class OmniCamera:
         out = None
         for tex, res, use in ((self._tex_far, p.texture_res_far, n_near < near.size), (self._tex_near, p.texture_res_near, n_near > 0)):
             if use:
-                M = np.array([[c / res, -s / res, (px - self._tx0) / res - 0.5], [-s / res, -c / res, (self._ty0 - py) / res - 0.5]], np.float32)
-                floor = _remap_at(tex, cv2.transform(g, M), nearest=tex is self._tex_far)
+                floor = self._floor(sc.pose, tex, res, g)
                 out = floor if out is None else cv2.copyTo(floor, near, out)  # the near texture where it is used
-        if sc.light is None:
-            sc.light = light_table(sc.gains)
         cv2.LUT(out, sc.light, dst=out)
         label, colours = self._labels(sc)
         if len(colours) > 1:
@@ -707,19 +709,13 @@ class OmniCamera:
             P = self._pixels(flat)
         if "base" not in P:
             self._gather_plan(P)
-        px, py, phi = sc.pose
-        c, s = math.cos(phi), math.sin(phi)
         p = self.params
-        light = sc.light
-        if light is None:  # the frame's gains as a lookup table (cv2.multiply by a scalar is three times slower)
-            light = sc.light = light_table(sc.gains)
         tab = P["table"]
         for name, tex, res in (("near", self._tex_near, p.texture_res_near), ("far", self._tex_far, p.texture_res_far)):
             g = P[name + "_g"]
             if g is not None:
-                M = np.array([[c / res, -s / res, (px - self._tx0) / res - 0.5], [-s / res, -c / res, (self._ty0 - py) / res - 0.5]], np.float32)
-                floor = _remap_at(tex, cv2.transform(g, M), nearest=tex is self._tex_far)
-                cv2.LUT(floor, light, dst=floor)  # this frame's light
+                floor = self._floor(sc.pose, tex, res, g)
+                cv2.LUT(floor, sc.light, dst=floor)  # this frame's light (a LUT: cv2.multiply by a scalar is three times slower)
                 at = P[name + "_at"]
                 cv2.cvtColor(floor, cv2.COLOR_BGR2BGRA, dst=tab[at : at + floor.shape[0] * floor.shape[1]].reshape(floor.shape[0], floor.shape[1], 4))
         # objects: the same polygons and ellipses as the whole render, filled into a label image

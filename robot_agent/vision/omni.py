@@ -439,13 +439,11 @@ class OmniVision(Vision):
                 continue
             rho0, rho1, a, npx = ref
             bc = self._floor_ball_angle(rho0, rho1)
-            D = (h - rb) * math.tan(bc)
+            D, exp_rad = self._ball_radial_size(bc)  # where a ball on the floor would be, and its look
             dist_ok = 0.2 < D <= p.ball_max_distance
             if not dist_ok and not (stereo and D > 0.2):
                 self.dropped["balls"] += 1
                 continue
-            # what a ball on the floor at D would look like
-            D, exp_rad = self._ball_radial_size(bc)
             got_rad = rho1 - rho0
             exp_px = math.pi / 4.0 * exp_rad * max(1.0, 0.5 * (rho0 + rho1) * 2.0 * math.asin(min(1.0, rb / D)))
             size_ok = lo <= got_rad / exp_rad <= hi

@@ -441,18 +441,10 @@ def fit_pose(
 
 
 def solve3(A: np.ndarray, b: np.ndarray) -> tuple[float, float, float] | None:
-    """x with A x = b for a 3 x 3 matrix, by Cramer's rule in plain floats (np.linalg.solve
-    costs ten times as much for one small system); None if A is singular."""
-    (a, b_, c), (d, e, f), (g, h, i) = A.tolist()
-    u, v, w = b.tolist()
-    c0, c1, c2 = e * i - f * h, f * g - d * i, d * h - e * g  # cofactors of the first row
-    det = a * c0 + b_ * c1 + c * c2
-    if det == 0.0 or not math.isfinite(det):
-        return None
-    x0 = u * c0 + v * (c * h - b_ * i) + w * (b_ * f - c * e)
-    x1 = u * c1 + v * (a * i - c * g) + w * (c * d - a * f)
-    x2 = u * c2 + v * (b_ * g - a * h) + w * (a * e - b_ * d)
-    return x0 / det, x1 / det, x2 / det
+    """x with A x = b for a 3 x 3 matrix, through `inv3` (np.linalg.solve costs ten times as
+    much for one small system); None if A is singular."""
+    Ai = inv3(A)
+    return None if Ai is None else tuple((Ai @ b).tolist())  # type: ignore[return-value]
 
 
 def inv3(A: np.ndarray) -> np.ndarray | None:
