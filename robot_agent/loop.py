@@ -377,16 +377,27 @@ class RobotAgent:
             if time.monotonic() - self.last_frame_wall > 0.05:
                 self.coach.tick()  # the simulator is paused or gone: keep the link's timers going
 
+    def cycle_phase(self) -> float:
+        """Where in the period this robot's cycles start, on the host's monotonic clock: the
+        robots of a game spread their cycles evenly over the period, as far as their numbers go,
+        instead of starting them at chance moments that may coincide on a shared host (a
+        simulated game). A robot on its own computer is indifferent to its phase."""
+        slots = 2 * max(1, self.cfg.game.team_size)
+        slot = (2 * (self.number - 1) + (self.team == "yellow")) % slots
+        return slot / slots * self.period
+
     async def _run_realtime(self) -> None:
-        next_t = time.monotonic()
+        now = time.monotonic()
+        first = math.floor(now / self.period) * self.period + self.cycle_phase()
+        next_t = (first if first >= now else first + self.period) - self.period
         while not self.stop_requested:
             next_t += self.period
             delay = next_t - time.monotonic()
             if delay > 0:
                 await asyncio.sleep(delay)
             late = max(0.0, -delay)
-            if late > self.period:  # skip the cycles we cannot make up for
-                next_t = time.monotonic()
+            if late > self.period:  # skip the cycles we cannot make up for, keeping the phase
+                next_t += math.floor(late / self.period) * self.period
             frame = self.drivers.take()
             if frame is None:
                 self.coach.tick()

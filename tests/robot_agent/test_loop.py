@@ -197,3 +197,48 @@ def test_state_message_percentiles_cover_the_recent_cycles():
     recent = xs[-CycleStats.RECENT :]
     assert abs(m.compute_ms_p50 - float(np.percentile(recent, 50))) < 1e-3
     assert abs(m.compute_ms_p99 - float(np.percentile(recent, 99))) < 1e-3
+
+
+def test_robots_of_a_game_spread_their_cycles_over_the_period():
+    cfg = TribotsConfig()
+    phases = sorted(RobotAgent(cfg, team, n).cycle_phase() for team in ("blue", "yellow") for n in range(1, cfg.game.team_size + 1))
+    period = cfg.robot.period_s
+    gaps = [b - a for a, b in zip(phases, phases[1:])] + [phases[0] + period - phases[-1]]
+    assert len(phases) == 2 * cfg.game.team_size
+    assert min(gaps) == pytest.approx(period / len(phases))
+    assert max(gaps) == pytest.approx(period / len(phases))
+
+
+def test_real_time_cycles_start_on_the_robots_phase_and_keep_it_after_an_overrun(agent, monkeypatch):
+    import asyncio
+
+    import robot_agent.loop as loop_mod
+
+    clock = [1000.0123]  # a fake monotonic clock that sleeping advances exactly
+    starts = []
+
+    async def sleep(d):
+        clock[0] += d
+
+    def take():
+        starts.append(clock[0])
+        if len(starts) == 3:
+            clock[0] += 2.5 * agent.period  # a cycle that overran its period twice over
+        if len(starts) == 6:
+            agent.request_stop()
+        return None
+
+    monkeypatch.setattr(loop_mod.time, "monotonic", lambda: clock[0])
+    monkeypatch.setattr(loop_mod.asyncio, "sleep", sleep)
+    monkeypatch.setattr(agent.drivers, "take", take)
+    monkeypatch.setattr(agent.coach, "tick", lambda: None)
+    asyncio.run(agent._run_realtime())
+    phase, period = agent.cycle_phase(), agent.period
+    assert phase > 0.0  # blue 2 is not the first slot
+    assert starts[0] >= 1000.0123
+    on_phase = [(t - phase) / period == pytest.approx(round((t - phase) / period), abs=1e-6) for t in starts]
+    # the cycle after the overrun starts at once, late, on the newest frame; the next is back
+    # on the robot's phase, the cycles the overrun covered skipped
+    assert on_phase == [True, True, True, False, True, True]
+    steps = [(b - a) / period for a, b in zip(starts, starts[1:])]
+    assert steps == pytest.approx([1.0, 1.0, 2.5, 0.5, 1.0])
