@@ -45,6 +45,7 @@ from robot_agent.behavior.framework.contracts import (
     call_lose_control,
     call_output,
     call_transition,
+    call_transitions,
 )
 from robot_agent.behavior.framework.introspection import (
     LEGEND,
@@ -75,6 +76,7 @@ __all__ = [
     "call_lose_control",
     "call_output",
     "call_transition",
+    "call_transitions",
     "check_structure",
     "render_tree",
     "walk",

@@ -48,8 +48,9 @@ from robot_agent.behavior.framework.contracts import (
     call_gain_control,
     call_lose_control,
     call_output,
-    call_transition,
+    call_transitions,
     current_monitor,
+    has_own_transition,
 )
 
 __all__ = [
@@ -119,6 +120,9 @@ class Arbitrator(Behavior[SituationT, CommandT]):
         for option in self._options:
             if not isinstance(option, Behavior):
                 raise TypeError(f"arbitrator {self.name!r}: option {option!r} is not a Behavior")
+        # the options whose transition does something (an option's transition is a method of
+        # its class; one set on the instance later is not seen outside debug mode)
+        self._stateful = tuple(o for o in self._options if has_own_transition(o))
         self._intention: int | None = None
         self._previous: int | None = None
         self._active = False
@@ -186,8 +190,7 @@ class Arbitrator(Behavior[SituationT, CommandT]):
 
     def transition(self, situation: SituationT) -> None:
         self._previous = self._intention  # i_{t-1}
-        for option in self._options:
-            call_transition(option, situation)
+        call_transitions(self._options, self._stateful, situation)
         if not self._active:
             return
         conditions = self._conditions(situation, self._previous)

@@ -4,6 +4,7 @@ Composite behaviours (the arbitrators of `arbitrators`, the root driver `Behavio
 composite a user writes) call their options only through the four functions of this module:
 
     call_transition(option, s)   instead of option.transition(s)
+                                 (call_transitions for all options at once)
     call_gain_control(option, s) instead of option.gain_control(s)
     call_lose_control(option, s) instead of option.lose_control(s)
     call_output(option, s)       instead of option.output(s)
@@ -46,7 +47,9 @@ __all__ = [
     "call_lose_control",
     "call_output",
     "call_transition",
+    "call_transitions",
     "current_monitor",
+    "has_own_transition",
     "monitoring",
 ]
 
@@ -168,11 +171,33 @@ def monitoring(monitor: CycleMonitor) -> Iterator[CycleMonitor]:
 
 
 def call_transition(option: Behavior[S, C], situation: S) -> None:
-    """``option.transition(situation)``, reported to the current monitor."""
+    """``option.transition(situation)``, reported to the current monitor in debug mode (only
+    the debug checks ask which behaviours had their transition; a tree calls this for each of
+    its behaviours every cycle)."""
     monitor = _MONITOR.get()
-    if monitor is not None:
+    if monitor is not None and monitor.debug:
         monitor.on_transition(option)
     option.transition(situation)
+
+
+def has_own_transition(option: Behavior[Any, Any]) -> bool:
+    """False if ``option.transition`` is `Behavior`'s, which does nothing: outside debug mode a
+    composite may leave it uncalled (`call_transitions`)."""
+    return type(option).transition is not Behavior.transition or "transition" in vars(option)
+
+
+def call_transitions(options: Iterable[Behavior[S, C]], stateful: Iterable[Behavior[S, C]], situation: S) -> None:
+    """`call_transition` for every one of ``options``; outside debug mode only for ``stateful``,
+    those of them with a transition of their own (`has_own_transition`): the others' does
+    nothing, and a tree of a hundred behaviours would pay for the calls every cycle."""
+    monitor = _MONITOR.get()
+    if monitor is not None and monitor.debug:
+        for option in options:
+            monitor.on_transition(option)
+            option.transition(situation)
+    else:
+        for option in stateful:
+            option.transition(situation)
 
 
 def call_gain_control(option: Behavior[S, C], situation: S) -> None:
