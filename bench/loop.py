@@ -96,11 +96,14 @@ def _run(cfg: TribotsConfig, headless: bool, sample: bool) -> tuple[dict[str, An
 
 def run_loop_bench(a: argparse.Namespace) -> dict[str, Any]:
     base = load(a.config) if getattr(a, "config", None) else TribotsConfig()
-    if getattr(a, "pipeline", None):
+    if getattr(a, "pipeline", None) or getattr(a, "behavior", None):
         from tribots.cli import PIPELINES
 
         b = base.model_dump()
-        b["robot"]["camera"], b["robot"]["vision"], b["robot"]["world_model"] = PIPELINES[a.pipeline]
+        if a.pipeline:
+            b["robot"]["camera"], b["robot"]["vision"], b["robot"]["world_model"] = PIPELINES[a.pipeline]
+        if a.behavior:
+            b["robot"]["behavior"] = a.behavior
         base = TribotsConfig.model_validate(b)
     d = base.model_dump()
     d["game"].update(team_size=a.team_size, seed=a.seed, mode="realtime", duration_s=a.duration)

@@ -75,10 +75,10 @@ class TeamConfig(_Section):
 
 
 class RobotConfig(_Section):
-    camera: str = "detections"
-    vision: str = "detections"
-    world_model: str = "simple"
-    behavior: str = "simple_play"
+    camera: str = "omni"
+    vision: str = "omni"
+    world_model: str = "tribots"
+    behavior: str = "tribots"
     period_s: float = Field(1.0 / 30.0, gt=0.0, description="perception-action loop: 30 Hz")
     exchange_hz: float = Field(6.0, gt=0.0, le=30.0, description="state messages to the coach: 5-7 Hz")
     prediction_s: float = Field(0.1, ge=0.0, le=1.0, description="predict the world this far ahead (4.3)")

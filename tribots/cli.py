@@ -154,6 +154,8 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     bl.add_argument("--lockstep-runs", type=int, default=3, help="lock-step games to run (a shared machine's speed varies)")
     bl.add_argument("--config", help="TOML configuration (e.g. other camera, vision, world model components)")
     bl.add_argument("--pipeline", choices=sorted(PIPELINES), help="the robots' components (see tribots game --pipeline)")
+    bl.add_argument("--behavior", help="the robots' behaviour by name (default: the configuration's, the paper's strategy "
+                    "\"tribots\"; \"simple_play\" with --pipeline detections is the spine's game)")
 
     wanted = argv if argv is not None else sys.argv[1:]
     for name, (module, _, text) in BENCHES.items():
@@ -310,7 +312,11 @@ def _main(argv: list[str] | None = None) -> int:
     if a.cmd == "bench":
         if a.bench == "loop":
             from bench.loop import run_loop_bench
+            from robot_agent import components
 
+            if a.behavior is not None and a.behavior not in components.names("behavior"):
+                print(f"tribots bench loop: no behaviour named {a.behavior!r}; known: {', '.join(components.names('behavior'))}", file=sys.stderr)
+                return 2
             result = run_loop_bench(a)
         else:
             module, fn, _ = BENCHES[a.bench]

@@ -9,9 +9,12 @@ from shared.transport import Message
 from coach_server.server import CoachServer
 
 
-def coach(team_size=3):
+def coach(team_size=3, camera="detections"):
+    """A coach of robots without the goalkeeper's stereo camera (which ties the goal to the
+    robot that carries it, see the test of the keeper camera) unless `camera` says "omni"."""
     d = TribotsConfig().model_dump()
     d["game"]["team_size"] = team_size
+    d["robot"]["camera"] = camera
     return CoachServer(TribotsConfig.model_validate(d), "blue", use_sim=False, dashboard=False)
 
 

@@ -16,7 +16,8 @@ def test_bench_loop_prints_its_figures():
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     r = json.loads(proc.stdout)
-    assert r["components"] == {"camera": "detections", "vision": "detections", "world_model": "simple", "behavior": "simple_play"}
+    # the default game: the paper's image pipeline, world model and strategy
+    assert r["components"] == {"camera": "omni", "vision": "omni", "world_model": "tribots", "behavior": "tribots"}
     rt = r["realtime"]
     assert rt["cycles"] > 60 and 0.0 <= rt["deadline_miss_share"] <= 1.0
     assert rt["processes"]["kinds"]["robot"]["processes"] == 2 and rt["processes"]["total_peak_rss_mib"] > 0
@@ -26,6 +27,13 @@ def test_bench_loop_prints_its_figures():
         assert run["simulated_s"] == pytest.approx(4.0, abs=0.1)
         assert all(v > 0 for v in run["machine_reference_s"])
         assert run["cpu_ms_per_step"]["robots"] > 0
+
+
+def test_bench_loop_refuses_an_unknown_behaviour():
+    proc = subprocess.run([sys.executable, "-m", "tribots.cli", "bench", "loop", "--behavior", "tiki_taka", "--json"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "no behaviour named 'tiki_taka'" in proc.stderr and "simple_play" in proc.stderr
+    assert proc.stdout == ""
 
 
 def test_bench_vision_and_calibrate_run(tmp_path):

@@ -304,8 +304,8 @@ def frame(step):
                        CameraTruth(t, (-1.5, 0.0, 0.0), (1.0, 0.0, 0.11), ((-8.5, 0.0, 0.0),)))
 
 
-def make_agent(behavior: BehaviorComponent | None = None) -> RobotAgent:
-    agent = RobotAgent(TribotsConfig(), "blue", 2)
+def make_agent(behavior: BehaviorComponent | None = None, cfg: TribotsConfig | None = None) -> RobotAgent:
+    agent = RobotAgent(cfg or TribotsConfig(), "blue", 2)
     if behavior is not None:
         agent.behavior = behavior
     sent: list[tuple[bytes, object]] = []
@@ -403,7 +403,9 @@ def test_loop_answers_the_coachs_request_latest_value():
 
 
 def test_a_robot_without_a_tree_sends_none():
-    agent = make_agent()  # simple_play: not built on the framework
+    cfg = TribotsConfig()
+    cfg.robot.behavior = "simple_play"  # the spine's play: not built on the framework
+    agent = make_agent(cfg=cfg)
     assert agent.behavior.behavior_tree() is None
     agent._send_state(0.0, agent.world_model.belief(0.0))
     run_cycles(agent, 1, 10)

@@ -75,8 +75,10 @@ def test_state_goes_to_the_coach_at_the_exchange_rate(agent, monkeypatch):
     for k in range(1, 31):
         now[0] += 1 / 30  # a real-time second passes over 30 cycles
         agent.cycle(frame(k))
-    ups = [d for d, addr in agent.sent if addr == ("127.0.0.1", 9)]
-    assert 5 <= len(ups) <= 7  # 5-7 Hz (paper 3.2)
+    key = key_bytes(agent.cfg.team("blue").key)
+    states = [d for d, addr in agent.sent if addr == ("127.0.0.1", 9)
+              if any(typ == "robot_state" for _, _, typ, _ in decode(d, key).payload["l"])]
+    assert 5 <= len(states) <= 7  # 5-7 Hz (paper 3.2); the behaviour tree's structure goes besides
 
 
 def test_referee_and_role_from_the_coach(agent):
