@@ -122,8 +122,9 @@ def run_loop_bench(a: argparse.Namespace) -> dict[str, Any]:
             "compute_ms_p50_median": round(float(np.median([r["compute_ms_p50"] or 0 for r in robots])), 4),
             "compute_ms_p99_max": round(float(max(r["compute_ms_p99"] or 0 for r in robots)), 4),
             "behavior_ms_p99_max": round(float(max(((r.get("components_ms") or {}).get("behavior") or {}).get("p99", 0) for r in robots)), 4),
+            "behavior_cpu_ms_p99_max": round(float(max((r.get("behavior_cpu_ms") or {}).get("p99", 0) for r in robots)), 4),
             "robots": [
-                {k: r[k] for k in ("team", "number", "cycles", "deadline_misses", "compute_ms_p50", "compute_ms_p99", "components_ms")}
+                {k: r.get(k) for k in ("team", "number", "cycles", "deadline_misses", "compute_ms_p50", "compute_ms_p99", "components_ms", "behavior_cpu_ms")}
                 for r in robots
             ],
             "processes": rt_proc,

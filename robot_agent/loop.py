@@ -103,10 +103,17 @@ class CycleStats:
         self._recent_sorted: list[float] = []
         self.component_ms: dict[str, array] = {c: array("d") for c in COMPONENTS}
         self._series = [self.component_ms[c] for c in COMPONENTS]
+        # the behaviour's decision in CPU time besides its wall time: on a host shared by many
+        # processes the wall time of a step also holds the time others ran; the CPU time is the
+        # decision's own cost (reading the CPU clock costs 2 us here: done for this one step)
+        self.behavior_cpu_ms = array("d")
 
-    def record(self, total_s: float, parts: tuple[float, ...], late_s: float = 0.0) -> None:
-        """`parts`: seconds spent in each of `COMPONENTS`, in that order."""
+    def record(self, total_s: float, parts: tuple[float, ...], late_s: float = 0.0, behavior_cpu_s: float | None = None) -> None:
+        """`parts`: seconds spent in each of `COMPONENTS`, in that order; `behavior_cpu_s`: CPU
+        seconds of the behaviour's step."""
         self.cycles += 1
+        if behavior_cpu_s is not None:
+            self.behavior_cpu_ms.append(behavior_cpu_s * 1000.0)
         ms = total_s * 1000.0
         recent = self._recent_sorted
         if len(recent) == self.RECENT:
@@ -131,6 +138,7 @@ class CycleStats:
             "components_ms": {
                 k: {"p50": round(self.pct(v, 50), 4), "p99": round(self.pct(v, 99), 4)} for k, v in self.component_ms.items()
             },
+            "behavior_cpu_ms": {"p50": round(self.pct(self.behavior_cpu_ms, 50), 4), "p99": round(self.pct(self.behavior_cpu_ms, 99), 4)},
         }
 
     def message(self, link: dict[str, int]) -> LoopStatsMsg:
@@ -261,7 +269,9 @@ class RobotAgent:
         belief = self.world_model.belief(data.time + self.cfg.robot.prediction_s)
         self.referee.update(data.time, belief.ball)
         t4 = pc()
+        c4 = time.process_time()
         cmd = self.behavior.decide(belief, self.context)
+        c5 = time.process_time()
         t5 = pc()
         self.drivers.write(cmd, data.step)
         self.world_model.note_command(cmd, data.time)
@@ -281,7 +291,7 @@ class RobotAgent:
         self.coach.tick()
         t7 = pc()
         # in the order of COMPONENTS
-        self.stats.record(t7 - t0, ((t2 - t1) + (t6 - t5), t3 - t2, t4 - t3, t5 - t4, (t1 - t0) + (t7 - t6)), late_s)
+        self.stats.record(t7 - t0, ((t2 - t1) + (t6 - t5), t3 - t2, t4 - t3, t5 - t4, (t1 - t0) + (t7 - t6)), late_s, c5 - c4)
 
     def _tree_activity(self) -> BehaviorActivityMsg | None:
         """The behaviour tree's activity for the state message; first its structure to the

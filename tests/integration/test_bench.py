@@ -20,6 +20,7 @@ def test_bench_loop_prints_its_figures():
     assert r["components"] == {"camera": "omni", "vision": "omni", "world_model": "tribots", "behavior": "tribots"}
     rt = r["realtime"]
     assert rt["cycles"] > 60 and 0.0 <= rt["deadline_miss_share"] <= 1.0
+    assert 0.0 < rt["behavior_cpu_ms_p99_max"] and all(r["behavior_cpu_ms"]["p99"] > 0 for r in rt["robots"])
     assert rt["processes"]["kinds"]["robot"]["processes"] == 2 and rt["processes"]["total_peak_rss_mib"] > 0
     ls = r["lockstep"]
     assert len(ls["runs"]) == 2 and ls["speedup_best"] >= ls["speedup_median"] > 1.0

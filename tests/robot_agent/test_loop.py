@@ -62,6 +62,10 @@ def test_a_cycle_per_frame_with_timing(agent):
     assert all(len(v) == 30 for v in agent.stats.component_ms.values())
     s = agent.summary()
     assert s["cycles"] == 30 and s["compute_ms_p50"] > 0
+    # the decision's CPU time besides its wall time, cycle by cycle: never more than the wall
+    cpu, wall = agent.stats.behavior_cpu_ms, agent.stats.component_ms["behavior"]
+    assert len(cpu) == 30 and all(0.0 <= c <= w + 0.05 for c, w in zip(cpu, wall))
+    assert 0.0 < s["behavior_cpu_ms"]["p50"] <= s["behavior_cpu_ms"]["p99"]
 
 
 def test_state_goes_to_the_coach_at_the_exchange_rate(agent, monkeypatch):
