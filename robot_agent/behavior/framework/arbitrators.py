@@ -67,38 +67,50 @@ __all__ = [
 
 class OptionConditions(Generic[SituationT, CommandT]):
     """The options' conditions at one situation, asked lazily and each at most once, and the
-    index of the previous intention i_{t-1} (None if there is none)."""
+    index of the previous intention i_{t-1} (None if there is none). (Made for every
+    arbitrator's every question, a dozen times a cycle: slots, and lists for the memo.)"""
+
+    __slots__ = ("_options", "_situation", "previous", "_invocation", "_commitment")
 
     def __init__(self, options: Sequence[Behavior[SituationT, CommandT]], situation: SituationT,
                  previous: int | None) -> None:
         self._options = options
         self._situation = situation
         self.previous = previous
-        self._invocation: dict[int, bool] = {}
-        self._commitment: dict[int, bool] = {}
+        self._invocation: list[bool | None] = [None] * len(options)
+        self._commitment: list[bool | None] = [None] * len(options)
 
     def __len__(self) -> int:
         return len(self._options)
 
     def invocation(self, index: int) -> bool:
         """invoc_o(s_t) of option ``index``."""
-        if index not in self._invocation:
-            self._invocation[index] = bool(self._options[index].invocation(self._situation))
-        return self._invocation[index]
+        got = self._invocation[index]
+        if got is None:
+            got = self._invocation[index] = bool(self._options[index].invocation(self._situation))
+        return got
 
     def commitment(self, index: int) -> bool:
         """commit_o(s_t) of option ``index``."""
-        if index not in self._commitment:
-            self._commitment[index] = bool(self._options[index].commitment(self._situation))
-        return self._commitment[index]
+        got = self._commitment[index]
+        if got is None:
+            got = self._commitment[index] = bool(self._options[index].commitment(self._situation))
+        return got
 
     def previous_committed(self) -> bool:
         """commit_{i_{t-1}}(s_t); False without a previous intention."""
         return self.previous is not None and self.commitment(self.previous)
 
     def any_invocation(self) -> bool:
-        """The disjunction of invoc_o(s_t) over all options."""
-        return any(self.invocation(i) for i in range(len(self)))
+        """The disjunction of invoc_o(s_t) over all options (asked in order, up to the first
+        true one)."""
+        memo, options, situation = self._invocation, self._options, self._situation
+        for index, got in enumerate(memo):
+            if got is None:
+                got = memo[index] = bool(options[index].invocation(situation))
+            if got:
+                return True
+        return False
 
     def applicable(self, index: int) -> bool:
         """o in A_t = {o | invoc_o(s_t)} u {i_{t-1} | commit_{i_{t-1}}(s_t)}."""  # eq. (3)
