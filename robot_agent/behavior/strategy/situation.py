@@ -1,5 +1,5 @@
 """`PlaySituation`: the skills' `Situation` with the facts of a whole game that the strategy's
-conditions ask for, each computed at most once a cycle (``functools.cached_property`` on a fresh
+conditions ask for, each computed at most once a cycle (`shared.lazy.cached_property` on a fresh
 situation per cycle): the referee phase as the team sees it, the role, the opponents and
 obstacles, where this robot meets the ball, whether it is the team's nearest field player, the
 captain's announcements, the keep-off circle of a set play, the goal aim, ...
@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import cached_property
 from typing import Any
 
 from robot_agent.behavior.skills import InterceptParams, meet_point
@@ -22,6 +21,7 @@ from robot_agent.behavior.strategy.params import StrategyParams, TeamStrategy
 from robot_agent.behavior.strategy.team import PassAnnouncement, TeamMemory
 from robot_agent.interfaces import TeammateInfo
 from shared.geometry import BALL, FIELD, ROBOT
+from shared.lazy import cached_property
 
 __all__ = ["PlaySituation", "FIELD_ROLES", "ROLES", "DEFAULT_PARAMS"]
 
