@@ -92,7 +92,7 @@ class SimServer:
             half = min(half, g.duration_s / 2.0)
         self.referee = Referee(half_length=half, duration=g.duration_s, delay=cfg.sim.set_piece_delay_s, break_s=cfg.sim.half_time_break_s)
         self.refbox = RefBoxServer(cfg.sim.host, cfg.sim.refbox_port)
-        self.stats = GameStats([s.team for s in self.slots], in_play=not cfg.sim.auto_referee)
+        self.stats = GameStats([s.team for s in self.slots], in_play=not cfg.sim.auto_referee, numbers=[s.number for s in self.slots])
         self._still_s = np.zeros(len(self.slots))  # how long each robot has stood still
         # per robot (slot index): intervals [from, to] of simulated time in which it stood still
         # (after its first second) while the ball was in play
@@ -360,7 +360,7 @@ class SimServer:
             self._referee(events)
         p = self.physics
         self.stats.step(self.t, self.dt, events, p.ball_holders(),
-                        self.referee.log[n_cmds:], p.ball_vel, second_half)
+                        self.referee.log[n_cmds:], p.ball_vel, second_half, p.ball_pos)
         if self.stats.in_play:  # robots standing still (a second and more) while the ball is in play
             v = p.vel
             still = (np.hypot(v[:, 0], v[:, 1]) < 0.03) & (np.abs(v[:, 2]) < 0.05) & p.enabled

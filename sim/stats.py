@@ -37,6 +37,13 @@ Definitions (the parameters are attributes of `GameStats`, defaults in brackets)
   PENALTY; DROP_BALL belongs to nobody), counted at its START. **Executed**: the first robot to
   touch or kick the ball after the START is of the team, within `set_piece_time_s` [7 s, the MSL
   rule] of the START, before the referee stops play.
+- **Territory** (`attacking_half_s`, `attacking_third_s`, `territory`): the time in play the ball
+  lies in the half (the third) of the field the team attacks; `territory` is the team's share of
+  the two teams' `attacking_half_s`, so the two add up to 1.
+- **Goals** (`goals`, in the order scored): each goal's time, the scoring team, the robot that
+  touched the ball last (`team`, `number`; `own_goal` when it is of the conceding team), the last
+  kick before it (where and when, and by whom), and the restart it came from: the set piece whose
+  START put the ball in play and the seconds from that START to the goal.
 """
 
 from __future__ import annotations
@@ -78,6 +85,8 @@ class TeamStats:
     passes_intercepted: int = 0
     set_plays: int = 0
     set_plays_executed: int = 0
+    attacking_half_s: float = 0.0
+    attacking_third_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -93,6 +102,14 @@ class _SetPlay:
     start: float
 
 
+@dataclass(frozen=True)
+class _Kick:
+    robot: int
+    time: float
+    x: float
+    y: float
+
+
 class GameStats:
     """The statistics of one game, fed step by step; see the module docstring for the definitions."""
 
@@ -106,10 +123,13 @@ class GameStats:
         shot_range_m: float = 12.0,
         rolling_decel_mps2: float = PhysicsParams().ball_rolling_decel,
         in_play: bool = False,
+        numbers: Sequence[int] | None = None,
     ) -> None:
-        """`teams[i]`: the team of robot index i. `in_play`: whether the ball is in play before any
-        referee command (True for a game without a referee)."""
+        """`teams[i]`: the team of robot index i, `numbers[i]` its shirt number (default: its
+        place in its team, from 1). `in_play`: whether the ball is in play before any referee
+        command (True for a game without a referee)."""
         self.teams = list(teams)
+        self.numbers = list(numbers) if numbers is not None else [self.teams[:i + 1].count(t) for i, t in enumerate(self.teams)]
         self.field = field
         self.pass_window_s = pass_window_s
         self.set_piece_time_s = set_piece_time_s
@@ -123,6 +143,10 @@ class GameStats:
         self._pass: _Pass | None = None
         self._awarded: str | None = None  # team of the set piece waiting for its START
         self._set_play: _SetPlay | None = None
+        self.goals: list[dict[str, Any]] = []
+        self._last_kick: _Kick | None = None
+        self._restart: tuple[str | None, str | None, float | None] = (None, None, None)  # (command, team, START time)
+        self._pending: tuple[str | None, str | None] = (None, None)  # the set piece awaiting START
 
     # -- feeding -----------------------------------------------------------------------------------
     def step(
@@ -134,21 +158,27 @@ class GameStats:
         commands: Iterable[Command],
         ball_velocity: Sequence[float] = (0.0, 0.0),
         second_half: bool = False,
+        ball_position: Sequence[float] | None = None,
     ) -> None:
         """One simulation step ending at time `t` and lasting `dt`: its physics events, the robot
         indices that have the ball in the mouth at its end (consumed only while the ball is in
         play, so a lazy generator costs nothing otherwise), the referee commands issued in it,
-        the ball's velocity at its end (for shots) and which half is played."""
+        the ball's velocity and position at its end (for shots and territory) and which half is
+        played."""
         if self.in_play:
             for e in events:
                 self._event(e, ball_velocity, second_half)
             self._expire(t)
             self._possession(dt, holders)
+            if ball_position is not None:
+                self._territory(dt, float(ball_position[0]), second_half)
         for c in commands:
             self._command(c, t)
 
     def _event(self, e: Event, ball_velocity: Sequence[float], second_half: bool) -> None:
         if e.kind in ("goal", "out"):
+            if e.kind == "goal":
+                self._goal(e, second_half)
             self._end_pass(completed=False)
             return
         if e.kind not in ("touch", "kick") or e.robot is None:
@@ -168,6 +198,7 @@ class GameStats:
                 self._end_pass(completed=team == p.team, intercepted=team != p.team)
         self.last_touch = r
         if e.kind == "kick":
+            self._last_kick = _Kick(r, e.time, e.x, e.y)
             s = self.team[team]
             s.kicks += 1
             shot = self.is_shot(team, e.x, e.y, ball_velocity, second_half)
@@ -178,6 +209,35 @@ class GameStats:
             else:
                 s.passes_tried += 1
                 self._pass = _Pass(r, team, e.time)
+
+    def _goal(self, e: Event, second_half: bool) -> None:
+        side = 1.0 if e.x > 0.0 else -1.0  # x sign of the goal the ball went into
+        conceding = next((t for t in TEAMS if team_sign(t, second_half) == -side), None)
+        scoring = next((t for t in TEAMS if t != conceding), None)
+        g: dict[str, Any] = {"time": round(e.time, 3), "team": scoring, "y": round(e.y, 3)}
+        r = e.robot
+        if r is not None and 0 <= r < len(self.teams):
+            g.update(by_team=self.teams[r], by_number=self.numbers[r], own_goal=self.teams[r] != scoring)
+        else:
+            g.update(by_team=None, by_number=None, own_goal=False)
+        k = self._last_kick
+        if k is not None:
+            g["kick"] = {"team": self.teams[k.robot], "number": self.numbers[k.robot], "x": round(k.x, 3), "y": round(k.y, 3),
+                         "before_s": round(e.time - k.time, 3)}
+        else:
+            g["kick"] = None
+        command, team, start = self._restart
+        g["restart"] = {"command": command, "team": team, "before_s": None if start is None else round(e.time - start, 3)}
+        self.goals.append(g)
+
+    def _territory(self, dt: float, bx: float, second_half: bool) -> None:
+        third = self.field.half_length / 3.0
+        for name, s in self.team.items():
+            x = bx * team_sign(name, second_half)  # > 0: in the half the team attacks
+            if x > 0.0:
+                s.attacking_half_s += dt
+                if x > third:
+                    s.attacking_third_s += dt
 
     def _end_pass(self, completed: bool, intercepted: bool = False) -> None:
         p = self._pass
@@ -206,6 +266,9 @@ class GameStats:
     def _command(self, c: Command, t: float) -> None:
         if c.command == "START":
             self.in_play = True
+            self._restart = (*self._pending, t)
+            self._pending = (None, None)
+            self._last_kick = None
             if self._awarded is not None:
                 self.team[self._awarded].set_plays += 1
                 self._set_play = _SetPlay(self._awarded, t)
@@ -215,6 +278,7 @@ class GameStats:
         self._end_pass(completed=False)
         self._set_play = None
         if c.command in SET_PIECES or c.command == "DROP_BALL":
+            self._pending = (c.command, c.team if c.command in SET_PIECES else None)
             self.last_touch = None  # the ball is placed afresh
             self._awarded = c.team if c.command in SET_PIECES and c.team in self.team else None
 
@@ -235,14 +299,18 @@ class GameStats:
     def as_dict(self) -> dict[str, Any]:
         """The figures for the simulator's result JSON (`"stats"`)."""
         total = sum(s.possession_s for s in self.team.values())
+        ground = sum(s.attacking_half_s for s in self.team.values())
         teams = {}
         for name, s in self.team.items():
             d = asdict(s)
-            d["possession_s"] = round(s.possession_s, 3)
+            for k in ("possession_s", "attacking_half_s", "attacking_third_s"):
+                d[k] = round(d[k], 3)
             d["possession"] = round(s.possession_s / total, 4) if total > 0 else 0.0
+            d["territory"] = round(s.attacking_half_s / ground, 4) if ground > 0 else 0.0
             teams[name] = d
         return {
             "teams": teams,
+            "goals": list(self.goals),
             "in_play_s": round(self.in_play_s, 3),
             "params": {
                 "pass_window_s": self.pass_window_s,

@@ -28,7 +28,7 @@ from tribots.game import Game, build_report, prepare
 
 BASELINE = "simple_play"  # the spine's simple way of playing
 STRATEGY = "tribots"  # the full strategy of issue 4
-FIGURES = ("possession", "passes_tried", "passes_completed", "passes_intercepted", "shots", "kicks", "set_plays", "set_plays_executed")
+FIGURES = ("possession", "territory", "passes_tried", "passes_completed", "passes_intercepted", "shots", "kicks", "set_plays", "set_plays_executed")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -104,6 +104,7 @@ def summarize(i: int, seed: int, strategy_team: str, report: dict[str, Any], err
     for k in FIGURES:
         out[k] = mine.get(k, 0)
     out["opponent"] = {k: theirs.get(k, 0) for k in FIGURES}
+    out["goals"] = [goal_view(g, strategy_team) for g in (report.get("stats") or {}).get("goals", [])]
     out.update(
         duration_s=report.get("duration_s"),
         wall_s=report.get("wall_s"),
@@ -112,6 +113,26 @@ def summarize(i: int, seed: int, strategy_team: str, report: dict[str, Any], err
         error=error,
     )
     return out
+
+
+SET_PIECE_GOAL_S = 10.0  # s: a goal this soon after the START of a set piece came from it
+
+
+def goal_view(g: dict[str, Any], strategy_team: str) -> dict[str, Any]:
+    """A goal of the simulator's log (`sim.stats`) from the strategy's view: ``for`` (scored by
+    the strategy) and ``from``: "own goal", the set piece it came from (scored within
+    `SET_PIECE_GOAL_S` of its START: "KICKOFF", "CORNER", ...) or "open play"."""
+    restart = g.get("restart") or {}
+    since = restart.get("before_s")
+    if g.get("own_goal"):
+        origin = "own goal"
+    elif restart.get("command") and since is not None and since <= SET_PIECE_GOAL_S:
+        origin = str(restart["command"])
+    else:
+        origin = "open play"
+    kick = g.get("kick") or {}
+    return {"time": g.get("time"), "for": g.get("team") == strategy_team, "from": origin,
+            "kick_x": kick.get("x"), "kick_y": kick.get("y")}
 
 
 def totals(games: list[dict[str, Any]]) -> dict[str, Any]:
@@ -139,7 +160,18 @@ def totals(games: list[dict[str, Any]]) -> dict[str, Any]:
         "opponent_passes_tried": sum(int(g["opponent"]["passes_tried"]) for g in games),
         "opponent_passes_completed": sum(int(g["opponent"]["passes_completed"]) for g in games),
         "opponent_shots": sum(int(g["opponent"]["shots"]) for g in games),
+        "mean_territory": round(sum(g["territory"] for g in games) / n, 4) if n else None,
+        "goals_from": {side: _origins(games, side == "for") for side in ("for", "against")},
     }
+
+
+def _origins(games: list[dict[str, Any]], scored: bool) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for g in games:
+        for goal in g.get("goals", []):
+            if goal["for"] == scored:
+                out[goal["from"]] = out.get(goal["from"], 0) + 1
+    return dict(sorted(out.items()))
 
 
 HEADER = f"{'game':>4} {'seed':>5} {'side':>6} {'score':>6} {'diff':>4} {'poss':>5} {'passes':>8} {'shots':>5} {'set plays':>9} {'wall s':>7} {'speed-up':>8}"
@@ -227,9 +259,12 @@ def run_tournament(base: TribotsConfig, a: argparse.Namespace) -> int:
         print(f"\n{strategy} against {opponent}: {tot['games']} games, mean goal difference {tot['mean_goal_difference']}, "
               f"{tot['wins']} won, {tot['draws']} drawn, {tot['losses']} lost ({tot['goals_for']}:{tot['goals_against']})")
         mp = tot["mean_possession"]
-        print(f"  possession {mp if mp is None else f'{mp:.2f}'}, passes completed {tot['passes_completed']}/{tot['passes_tried']}, "
+        mt = tot["mean_territory"]
+        print(f"  possession {mp if mp is None else f'{mp:.2f}'}, territory {mt if mt is None else f'{mt:.2f}'}, passes completed {tot['passes_completed']}/{tot['passes_tried']}, "
               f"shots {tot['shots']}, set plays executed {tot['set_plays_executed']}/{tot['set_plays']}; "
               f"{result['wall_s']} s wall", flush=True)
+        for side, origins in tot["goals_from"].items():
+            print(f"  goals {side}: " + (", ".join(f"{k} {v}" for k, v in origins.items()) or "none"), flush=True)
     if interrupted:
         return 130
     return 1 if result["failed_games"] else 0

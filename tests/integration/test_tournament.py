@@ -9,7 +9,7 @@ import pytest
 
 pytestmark = pytest.mark.integration
 
-FIGURES = ("possession", "passes_tried", "passes_completed", "passes_intercepted", "shots", "kicks", "set_plays", "set_plays_executed")
+FIGURES = ("possession", "territory", "passes_tried", "passes_completed", "passes_intercepted", "shots", "kicks", "set_plays", "set_plays_executed")
 
 
 @pytest.fixture(scope="module")
@@ -68,6 +68,10 @@ def test_figures_are_consistent(run):
             assert side["passes_completed"] + side["passes_intercepted"] <= side["passes_tried"]
             assert side["passes_tried"] + side["shots"] == side["kicks"]
             assert side["set_plays_executed"] <= side["set_plays"]
+        if g["territory"] + g["opponent"]["territory"] > 0:
+            assert g["territory"] + g["opponent"]["territory"] == pytest.approx(1.0, abs=1e-3)
+        assert sum(goal["for"] for goal in g["goals"]) == g["goals_for"]
+        assert sum(not goal["for"] for goal in g["goals"]) == g["goals_against"]
         if g["possession"] + g["opponent"]["possession"] > 0:
             assert g["possession"] + g["opponent"]["possession"] == pytest.approx(1.0, abs=1e-3)
         assert g["set_plays"] + g["opponent"]["set_plays"] >= 2  # a kick-off per half
@@ -76,6 +80,8 @@ def test_figures_are_consistent(run):
     for k in ("passes_tried", "passes_completed", "shots", "set_plays", "set_plays_executed"):
         assert tot[k] == sum(g[k] for g in games)
     assert tot["passes_completed"] <= tot["passes_tried"]
+    assert sum(tot["goals_from"]["for"].values()) == tot["goals_for"]
+    assert sum(tot["goals_from"]["against"].values()) == tot["goals_against"]
 
 
 def test_report_file_holds_every_game_report_with_its_stats(run):
@@ -86,6 +92,25 @@ def test_report_file_holds_every_game_report_with_its_stats(run):
         assert r["seed"] == g["seed"] and r["mode"] == "lockstep" and r["team_size"] == 2
         assert r["behaviors"] == {"blue": "simple_play", "yellow": "simple_play"}
         assert set(r["stats"]["teams"]) == {"blue", "yellow"}
+
+
+def test_goal_origins_from_the_strategys_view():
+    from tribots.tournament import goal_view, totals
+
+    log = [
+        {"time": 50.0, "team": "blue", "own_goal": False, "kick": {"x": 6.0, "y": 1.0}, "restart": {"command": "CORNER", "team": "blue", "before_s": 4.0}},
+        {"time": 90.0, "team": "blue", "own_goal": False, "kick": None, "restart": {"command": "KICKOFF", "team": "blue", "before_s": 30.0}},
+        {"time": 95.0, "team": "yellow", "own_goal": True, "kick": None, "restart": {"command": None, "team": None, "before_s": 2.0}},
+    ]
+    views = [goal_view(g, "blue") for g in log]
+    assert [(v["for"], v["from"]) for v in views] == [(True, "CORNER"), (True, "open play"), (False, "own goal")]
+    assert (views[0]["kick_x"], views[1]["kick_x"]) == (6.0, None)
+    game = {"goal_difference": 1, "result": "win", "goals_for": 2, "goals_against": 1, "possession": 0.5, "territory": 0.6,
+            "passes_tried": 0, "passes_completed": 0, "shots": 0, "set_plays": 0, "set_plays_executed": 0,
+            "opponent": {"passes_tried": 0, "passes_completed": 0, "shots": 0}, "goals": views}
+    tot = totals([game])
+    assert tot["goals_from"] == {"for": {"CORNER": 1, "open play": 1}, "against": {"own goal": 1}}
+    assert tot["mean_territory"] == 0.6
 
 
 @pytest.mark.parametrize(

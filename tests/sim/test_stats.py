@@ -29,13 +29,13 @@ class Game:
         self.stats = GameStats(TEAMS, **kw)
         self.t = 0.0
 
-    def at(self, t, events=(), holders=(), commands=(), vel=(0.0, 0.0), second_half=False):
+    def at(self, t, events=(), holders=(), commands=(), vel=(0.0, 0.0), second_half=False, ball=None):
         while self.t + DT < t - 1e-9:  # empty steps up to t
             self.t += DT
-            self.stats.step(self.t, DT, [], holders, [], vel, second_half)
+            self.stats.step(self.t, DT, [], holders, [], vel, second_half, ball)
         self.t = t
         cmds = [RefCommand(t, c, team) for c, team in commands]
-        self.stats.step(t, DT, list(events), holders, cmds, vel, second_half)
+        self.stats.step(t, DT, list(events), holders, cmds, vel, second_half, ball)
         return self
 
     def start(self, t=0.0, team="blue", kind="KICKOFF"):
@@ -177,6 +177,43 @@ def test_without_a_referee_the_ball_is_in_play_from_the_start():
     y = g.team("yellow")
     assert (y["kicks"], y["passes_completed"]) == (1, 1)
     assert y["possession"] == 1.0
+
+
+def test_goals_logged_with_scorer_last_kick_and_restart():
+    g = Game().start(0.0, "yellow", "CORNER")  # yellow's corner, START at 1 s
+    g.at(3.0, [Ev("kick", 3.0, Y2, x=-5.0, y=1.0)], vel=(-6.0, 0.0))
+    g.at(3.5, [Ev("touch", 3.5, B1)])  # deflected by a blue robot into its own goal
+    g.at(4.0, [Ev("goal", 4.0, B1, x=-9.0, y=0.3)], commands=[("STOP", None), ("GOAL", "yellow"), ("KICKOFF", "blue")])
+    g.at(5.0, commands=[("START", None)])
+    g.at(9.0, [Ev("kick", 9.0, B2, x=6.0, y=0.0)], vel=(7.0, 0.0))
+    g.at(9.5, [Ev("goal", 9.5, B2, x=9.0, y=-0.2)], commands=[("STOP", None)])
+    first, second = g.stats.as_dict()["goals"]
+    assert (first["team"], first["by_team"], first["by_number"], first["own_goal"]) == ("yellow", "blue", 1, True)
+    assert first["kick"] == {"team": "yellow", "number": 2, "x": -5.0, "y": 1.0, "before_s": 1.0}
+    assert first["restart"] == {"command": "CORNER", "team": "yellow", "before_s": 3.0}
+    assert (second["team"], second["by_team"], second["by_number"], second["own_goal"]) == ("blue", "blue", 2, False)
+    assert second["kick"]["before_s"] == 0.5 and second["restart"] == {"command": "KICKOFF", "team": "blue", "before_s": 4.5}
+
+
+def test_goals_after_half_time_go_to_the_team_attacking_that_goal():
+    g = Game().start(0.0, "blue", "KICKOFF")
+    g.at(2.0, [Ev("goal", 2.0, Y1, x=9.0, y=0.0)], second_half=True)  # blue defends +x after half time
+    (goal,) = g.stats.as_dict()["goals"]
+    assert (goal["team"], goal["by_team"], goal["own_goal"], goal["kick"]) == ("yellow", "yellow", False, None)
+
+
+def test_territory_counts_the_ball_in_the_attacking_half_and_third_while_in_play():
+    g = Game()
+    g.at(1.0, ball=(6.0, 0.0))  # not in play yet: not counted
+    g.start(1.0)  # START at 2 s
+    g.at(3.0, ball=(4.0, 0.0))  # blue's attacking half, its attacking third from 3 m
+    g.at(4.0, ball=(-1.0, 0.0))
+    blue, yellow = g.team("blue"), g.team("yellow")
+    assert blue["attacking_half_s"] == pytest.approx(1.0) and blue["attacking_third_s"] == pytest.approx(1.0)
+    assert yellow["attacking_half_s"] == pytest.approx(1.0) and yellow["attacking_third_s"] == 0.0
+    assert blue["territory"] == pytest.approx(0.5)
+    g.at(5.0, ball=(-1.0, 0.0), second_half=True)  # ends changed: -x is blue's attacking half
+    assert g.team("blue")["territory"] == pytest.approx(2.0 / 3.0, abs=1e-3)
 
 
 def test_the_simulator_feeds_its_statistics_into_the_result():
