@@ -120,18 +120,23 @@ SET_PIECE_GOAL_S = 10.0  # s: a goal this soon after the START of a set piece ca
 
 def goal_view(g: dict[str, Any], strategy_team: str) -> dict[str, Any]:
     """A goal of the simulator's log (`sim.stats`) from the strategy's view: ``for`` (scored by
-    the strategy) and ``from``: "own goal", the set piece it came from (scored within
-    `SET_PIECE_GOAL_S` of its START: "KICKOFF", "CORNER", ...) or "open play"."""
+    the strategy) and ``from``: "own goal" (the conceding team touched the ball last and no
+    shot of the scorers was deflected), the set piece it came from (scored within
+    `SET_PIECE_GOAL_S` of its START: "CORNER (own)", "GOALKICK (opponent)", "DROP_BALL", ...) or
+    "open play"."""
     restart = g.get("restart") or {}
     since = restart.get("before_s")
-    if g.get("own_goal"):
+    kick = g.get("kick") or {}
+    scorer = g.get("team")
+    if g.get("own_goal") and kick.get("team") != scorer:
         origin = "own goal"
     elif restart.get("command") and since is not None and since <= SET_PIECE_GOAL_S:
         origin = str(restart["command"])
+        if restart.get("team"):
+            origin += " (own)" if restart["team"] == scorer else " (opponent)"
     else:
         origin = "open play"
-    kick = g.get("kick") or {}
-    return {"time": g.get("time"), "for": g.get("team") == strategy_team, "from": origin,
+    return {"time": g.get("time"), "for": scorer == strategy_team, "from": origin,
             "kick_x": kick.get("x"), "kick_y": kick.get("y")}
 
 

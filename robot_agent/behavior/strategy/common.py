@@ -10,7 +10,7 @@ import math
 from collections.abc import Callable, Iterable
 
 from robot_agent.behavior.framework import Behavior, OptionConditions, PriorityArbitrator
-from robot_agent.behavior.skills import drive
+from robot_agent.behavior.skills import MotionParams, drive
 from robot_agent.behavior.skills.situation import Point, clip, wrap
 from robot_agent.behavior.strategy.situation import PlaySituation
 from robot_agent.interfaces import DriveCommand
@@ -272,6 +272,10 @@ class Position(Play):
     def invocation(self, s: PlaySituation) -> bool:
         return s.pose_known and self.applies(s)
 
+    def motion(self, s: PlaySituation) -> MotionParams:
+        """The driving limits: the goalkeeper's or the field players'."""
+        return s.params.keeper_motion if self.keeper else s.params.motion
+
     def output(self, s: PlaySituation) -> DriveCommand:
         x, y, h = self.place(s)
         keep = s.keep_off
@@ -281,8 +285,7 @@ class Position(Play):
         else:
             extra = ()
         x, y = legal_target(s, x, y, self.keeper)
-        motion = s.params.keeper_motion if self.keeper else s.params.motion
-        cmd = drive(s, (x, y), h, motion, avoid_ball=self.avoid_ball, extra_obstacles=extra)
+        cmd = drive(s, (x, y), h, self.motion(s), avoid_ball=self.avoid_ball, extra_obstacles=extra)
         if h is None and self.search_turn:
             cmd = DriveCommand(cmd.vx, cmd.vy, s.params.search_omega, cmd.kick, cmd.kick_speed, cmd.dribbler)
         return cmd

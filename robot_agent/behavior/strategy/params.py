@@ -70,6 +70,10 @@ class StrategyParams:
     motion: MotionParams = field(default_factory=lambda: MotionParams(max_speed=3.0, max_accel=3.5))
     # the goalkeeper moves on short ways: quick but precise
     keeper_motion: MotionParams = field(default_factory=lambda: MotionParams(max_speed=2.5, max_accel=4.0, k_pos=4.0))
+    # ... and saving a shot, at full speed, braking late: a 7 m/s shot from 8 m crosses the
+    # keeper's line some 1.2 s after the kick, of which perception and actuation take 0.3-0.4 s;
+    # braking at 2 m/s^2 from the start the keeper would need 0.9 s for 0.8 m instead of 0.65 s
+    save_motion: MotionParams = field(default_factory=lambda: MotionParams(max_speed=3.0, max_accel=4.0, k_pos=5.0, brake_accel=4.0))
     # ball
     min_ball_confidence: float = 0.05
     rolling_decel: float = 0.4  # m/s^2

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from robot_agent.behavior.skills import ApproachParams, InterceptParams, mark_point
+from robot_agent.behavior.skills import ApproachParams, InterceptParams, MotionParams, mark_point
 from robot_agent.behavior.skills.defence import MarkParams
 from robot_agent.behavior.skills.situation import Point, clip
 from robot_agent.behavior.strategy.attack import (
@@ -71,27 +71,44 @@ class KeepGoal(Position):
 
 
 class SaveShot(Position):
-    """A ball rolling towards the own goal: to where it crosses the keeper's line, facing it.
-    invocation: the ball rolls towards the goal mouth and crosses the line within 3 s."""
+    """A ball rolling towards the own goal mouth: to where it crosses the keeper's line, facing
+    it. invocation: the ball, slowing down on the carpet (`rolling_decel`), still reaches the
+    keeper's line and crosses it in front of the goal (a slow ball from far away too: on the
+    line to the ball the keeper would cover the goal centre, not the post it rolls to)."""
 
     keeper = True
     avoid_ball = False
 
     def _crossing(self, s: PlaySituation) -> float | None:
+        key = "_save_crossing"
+        if key in s.__dict__:
+            return s.__dict__[key]
+        s.__dict__[key] = out = self._compute(s)
+        return out
+
+    @staticmethod
+    def _compute(s: PlaySituation) -> float | None:
         if not s.ball_known:
             return None
         ball = s.belief.ball
         if ball.vx > -0.3:
             return None
         line_x = -_HL + s.params.keeper_radius
-        t = (line_x - ball.x) / ball.vx
-        if not 0.0 <= t <= 3.0:
-            return None
-        y = ball.y + ball.vy * t
+        dx = line_x - ball.x
+        if dx > 0.0:
+            return None  # behind the keeper's line already
+        v = math.hypot(ball.vx, ball.vy)
+        way = dx * v / ball.vx  # along the ball's path to the line
+        if v * v < 2.0 * s.params.rolling_decel * way:
+            return None  # stops short of the line
+        y = ball.y + ball.vy / ball.vx * dx
         return y if abs(y) < FIELD.goal_width / 2.0 + 0.5 else None
 
     def applies(self, s: PlaySituation) -> bool:
         return self._crossing(s) is not None
+
+    def motion(self, s: PlaySituation) -> MotionParams:
+        return s.params.save_motion
 
     def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
         y = self._crossing(s)

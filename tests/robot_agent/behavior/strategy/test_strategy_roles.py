@@ -258,3 +258,27 @@ def test_defender_does_not_tackle_from_the_wrong_side_or_far():
                  mates=[mate(3, -1.0, 1.0, "attacker"), mate(5, -4.0, 0.0, "defender_right")])
     _, path, _ = decide(bel, context("defender_left", number=4))
     assert "Tackle" not in path
+
+
+def test_goalkeeper_goes_to_the_post_a_slow_ball_from_far_rolls_to():
+    """A slow ball from 8 m that will still reach the goal, at the left post: the keeper moves
+    there (on the line to the ball it would stand near the centre); one that stops short of the
+    line leaves it keeping the goal."""
+    # 7.8 m from the keeper's line, 2.65 m/s: it would roll 8.8 m at 0.4 m/s^2 and crosses the
+    # line at y = +0.8
+    reach = belief(-8.4, 0.0, b=ball(-0.6, -1.4, -2.55, 0.72))
+    cmd, path, _ = decide(reach, context("goalkeeper", number=1))
+    assert path[-1] == "SaveShot"
+    assert cmd.vy > 0.0
+    short = belief(-8.4, 0.0, b=ball(-0.6, -1.4, -1.5, 0.42))  # stops after 3 m
+    _, path, _ = decide(short, context("goalkeeper", number=1))
+    assert path[-1] != "SaveShot"
+
+
+def test_goalkeeper_saving_brakes_late():
+    """0.4 m from where a shot crosses its line, at 1.3 m/s: the keeper speeds up (it brakes at
+    4 m/s^2, late; braking at the 2 m/s^2 of its positioning it would hold 1.26 m/s)."""
+    bel = belief(-8.4, 0.4, b=ball(-4.0, 0.0, -6.0, 1.09), v=(0.0, 1.3, 0.0))  # crosses at y = +0.8
+    cmd, path, _ = decide(bel, context("goalkeeper", number=1))
+    assert path[-1] == "SaveShot"
+    assert cmd.vy > 1.35
