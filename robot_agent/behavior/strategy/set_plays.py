@@ -2,7 +2,8 @@
 free kick, goal kick, corner, kick-in (THROWIN), penalty, drop ball; and the referee's stops
 (stand still, park, game over).
 
-Own set plays: the *taker* (`PlaySituation.taker`: the attacker) stands behind the ball facing
+Own set plays: the *taker* (`PlaySituation.taker`: the attacker; deep in the own half the
+defender of the ball's side, while the attacker waits up the field) stands behind the ball facing
 where it will play it (``PrepareSetPiece``); after START it takes the ball and plays it
 (``TakeSetPiece``: get the ball, then shoot, pass or play it into space, the target chosen once)
 and must not touch it again before someone else has (``WaitAfterSetPiece``); the ball must be
@@ -45,6 +46,7 @@ from shared.geometry import FIELD
 __all__ = ["make_drop_ball", "make_game_over", "make_opponent_set_play", "make_own_set_play", "make_stopped", "set_piece_target"]
 
 _HL, _HW = FIELD.half_length, FIELD.half_width
+DEEP_RECEIVE_AHEAD = 5.0  # m ahead of a deep set piece's ball the attacker waits for it
 
 
 # ----------------------------------------------------------------------------------------------
@@ -336,7 +338,11 @@ class SupportSetPlay(Position):
 
     def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
         bx, by = s.set_piece_ball
-        if s.role in ("supporter", "attacker"):
+        if s.role == "attacker" and s.deep_taker_role is not None:
+            # a defender takes it deep in the own half: up the field for the ball played forward,
+            # within a set piece pass (`set_piece_pass_max`), towards the middle
+            x, y = bx + DEEP_RECEIVE_AHEAD, 0.5 * by
+        elif s.role in ("supporter", "attacker"):
             x, y = support_place(s) if s.ball_known else (bx + 2.0, by)
         else:
             x, y = block_place(s, bx, by, s.side)

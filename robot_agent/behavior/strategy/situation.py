@@ -33,6 +33,9 @@ _HL, _HW = FIELD.half_length, FIELD.half_width
 _GOAL_AIMS = (0.6, -0.6, 0.3, -0.3, 0.0)
 
 
+DEEP_SET_PIECE_X = -4.0  # m (team frame): an own free kick or kick-in short of this is a defender's
+
+
 def rule_ball_spot(set_piece: str | None, own: bool, last: Point) -> Point:
     """Where the rules put the ball for a set piece after it went out near `last` (team frame):
     a kick-in on the touch line where it went out, a corner at the corner of that side (at the
@@ -321,15 +324,36 @@ class PlaySituation(Situation):
         return (bx, by, self.team.set_piece_distance + m)
 
     @cached_property
+    def deep_taker_role(self) -> str | None:
+        """The role that takes an own goal kick, or a free kick or kick-in short of
+        `DEEP_SET_PIECE_X` (deep in the own half): the defender of the ball's side, else the
+        other one, else "defender", so that the attacker stays up the field for the ball played
+        forward instead of running back 10 m to take it (and leaving nobody there). None: not
+        such a set piece, or no defender in the team as this robot knows it (the attacker takes
+        it). The roles are the coach's, so the team agrees on the taker without positions."""
+        if not self.own_set_piece or self.set_piece not in ("goalkick", "freekick", "throwin"):
+            return None
+        bx, by = self.set_piece_ball
+        if self.set_piece != "goalkick" and bx > DEEP_SET_PIECE_X:
+            return None
+        roles = {self.role, *(m.role for m in self.mates)}
+        near, far = ("defender_left", "defender_right") if by >= 0.0 else ("defender_right", "defender_left")
+        return next((r for r in (near, far, "defender") if r in roles), None)
+
+    @cached_property
     def taker(self) -> bool:
-        """Whether this robot takes the own set piece: the attacker, or if the team has none,
-        the field player nearest to the ball. Without news of the team-mates the coach's roles
-        are assumed to include an attacker."""
+        """Whether this robot takes the own set piece: deep in the own half the defender of
+        `deep_taker_role`; else the attacker, or if the team has none, the field player nearest
+        to the ball. Without news of the team-mates the coach's roles are assumed to include an
+        attacker."""
         role = self.role
-        if role == "attacker":
-            return True
         if role == "goalkeeper":
             return False
+        deep = self.deep_taker_role
+        if deep is not None:
+            return role == deep
+        if role == "attacker":
+            return True
         mates = self.mates
         if not mates or any(m.role == "attacker" for m in mates):
             return False

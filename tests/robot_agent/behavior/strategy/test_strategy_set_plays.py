@@ -340,3 +340,49 @@ def test_beyond_the_touch_line_behind_a_kick_in_ball_it_gets_out_along_the_line(
     vx, vy = team_velocity(bel, cmd)
     assert abs(vx) > abs(vy) or vy > 0.0  # along the line (or out), never at the ball
     assert not towards(bel, cmd, bx, by)
+
+
+# --- own set pieces deep in the own half: a defender takes them -----------------------------
+
+
+def _team(*roles_at):
+    return [mate(n, x, y, role) for n, (role, x, y) in enumerate(roles_at, start=2)]
+
+
+def test_own_goal_kick_is_taken_by_the_defender_of_the_balls_side():
+    """The ball at the left of the own goal area: the left defender takes it, the attacker
+    (even if nearer) does not run back but waits up the field for it."""
+    ball_at = (-FIELD.half_length + 1.0, 1.0)
+    ref = referee(("GOALKICK", "own"))
+    mates = _team(("attacker", -5.0, 0.5), ("defender_right", -6.0, -2.0), ("supporter", 0.0, 2.0))
+    bel = belief(-4.0, 2.5, b=ball(*ball_at), mates=mates)
+    cmd, path, strat = decide(bel, context("defender_left", number=4, ref=ref))
+    assert strat.last_situation.taker and path[-1] == "PrepareSetPiece"
+    assert towards(bel, cmd, *ball_at)
+    mates = _team(("defender_left", -4.0, 2.5), ("defender_right", -6.0, -2.0), ("supporter", 0.0, 2.0))
+    bel = belief(-5.0, 0.5, b=ball(*ball_at), mates=mates)
+    cmd, path, strat = decide(bel, context("attacker", number=2, ref=ref))
+    assert not strat.last_situation.taker and path[-1] == "SupportSetPlay"
+    assert towards(bel, cmd, ball_at[0] + 5.0, 0.5)
+
+
+def test_deep_kick_in_on_the_right_is_the_right_defenders_else_the_other_defenders():
+    ref = referee(("THROWIN", "own"))
+    b = ball(-6.0, -FIELD.half_width + 0.25)
+    both = _team(("attacker", 0.0, 0.0), ("defender_left", -5.0, 2.0))
+    _, _, strat = decide(belief(-6.0, -3.0, b=b, mates=both), context("defender_right", number=5, ref=ref))
+    assert strat.last_situation.deep_taker_role == "defender_right" and strat.last_situation.taker
+    only_left = _team(("attacker", 0.0, 0.0))  # no right defender in the team
+    _, _, strat = decide(belief(-5.0, 2.0, b=b, mates=only_left), context("defender_left", number=4, ref=ref))
+    assert strat.last_situation.taker
+
+
+def test_set_pieces_up_the_field_and_teams_without_defenders_keep_the_attacker_as_taker():
+    up = referee(("THROWIN", "own"))
+    b = ball(-2.0, FIELD.half_width - 0.25)  # short of the own third: the attacker's
+    _, _, strat = decide(belief(0.0, 0.0, b=b, mates=_team(("defender_left", -4.0, 2.0))), context("attacker", ref=up))
+    assert strat.last_situation.deep_taker_role is None and strat.last_situation.taker
+    goal_kick = referee(("GOALKICK", "own"))
+    b = ball(-FIELD.half_length + 1.0, 1.0)
+    _, _, strat = decide(belief(-3.0, 0.0, b=b, mates=_team(("supporter", 0.0, 2.0))), context("attacker", ref=goal_kick))
+    assert strat.last_situation.taker  # no defender: the attacker takes the goal kick
