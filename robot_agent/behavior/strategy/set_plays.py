@@ -199,20 +199,42 @@ class PlaySetPiece(Play):
         return turn_with_ball_command(s, heading)
 
 
+def towards_own_goal(x: float, y: float, ux: float, uy: float) -> bool:
+    """Whether a ball played from (x, y) along the unit direction (ux, uy) heads for the own
+    goal (its line within a metre of the posts)."""
+    if ux > -0.05:
+        return False
+    return abs(y + uy / ux * (-_HL - x)) < FIELD.goal_width / 2.0 + 1.0
+
+
 class ReleaseBall(Play):
     """The set piece time runs out (`release_time` after START; MSL: 7 s): with the ball, kick
-    it the way the robot faces; without, drive into the ball with the kicker armed."""
+    it the way the robot faces; without, drive into the ball with the kicker armed. Never
+    towards the own goal (`towards_own_goal`; a taker in the own half that faces or pushes that
+    way, having come to the ball from up the field, would score for the opponent): facing it,
+    it turns with the ball to the opponent goal first; up the field of the ball it keeps on
+    getting the ball (`GetSetPieceBall`)."""
 
     def __init__(self, memory: SetPieceMemory, name: str | None = None) -> None:
         super().__init__(name)
         self.memory = memory
 
     def invocation(self, s: PlaySituation) -> bool:
-        return (s.pose_known and s.referee_phase == "set_piece" and s.set_piece_elapsed > s.params.release_time
-                and not self.memory.played(s) and s.ball_known)
+        if not (s.pose_known and s.referee_phase == "set_piece" and s.set_piece_elapsed > s.params.release_time
+                and not self.memory.played(s) and s.ball_known):
+            return False
+        if s.ball_in_mouth:
+            return True
+        b = s.belief
+        bx, by = s.ball
+        d = s.distance_to(bx, by)
+        return d < 1e-6 or not towards_own_goal(bx, by, (bx - b.x) / d, (by - b.y) / d)
 
     def output(self, s: PlaySituation) -> DriveCommand:
         if s.ball_in_mouth:
+            b = s.belief
+            if towards_own_goal(b.x, b.y, math.cos(b.phi), math.sin(b.phi)):
+                return turn_with_ball_command(s, s.direction_to(*s.opponent_goal))
             self.memory.note_played(s)
             return kick_command(s, "flat", dosed_kick(s, s.heading, 3.0))
         bx, by = s.ball

@@ -386,3 +386,19 @@ def test_set_pieces_up_the_field_and_teams_without_defenders_keep_the_attacker_a
     b = ball(-FIELD.half_length + 1.0, 1.0)
     _, _, strat = decide(belief(-3.0, 0.0, b=b, mates=_team(("supporter", 0.0, 2.0))), context("attacker", ref=goal_kick))
     assert strat.last_situation.taker  # no defender: the attacker takes the goal kick
+
+
+def test_release_never_plays_the_ball_towards_the_own_goal():
+    """The set piece time runs out for a taker deep in the own half: facing the own goal with
+    the ball it turns first; up the field of the ball it does not drive into it (that pushes it
+    towards the own goal) but keeps on going round it; from the goal side it releases."""
+    ref = referee(("FREEKICK", "own"), "START", t=0.0)
+    back = holding(-6.0, -1.5, math.pi, t=5.0)
+    cmd, path, _ = decide(back, context("defender_right", number=5, ref=ref))
+    assert path[-1] == "ReleaseBall" and cmd.kick == "none" and cmd.omega != 0.0
+    upfield = belief(-5.2, -1.5, phi=math.pi, b=ball(-6.0, -1.5), t=5.0)
+    _, path, _ = decide(upfield, context("defender_right", number=5, ref=ref))
+    assert path[-1] == "GetSetPieceBall"
+    goal_side = belief(-6.8, -1.5, phi=0.0, b=ball(-6.0, -1.5), t=5.0)
+    cmd, path, _ = decide(goal_side, context("defender_right", number=5, ref=ref))
+    assert path[-1] == "ReleaseBall" and cmd.kick == "flat"
