@@ -40,8 +40,8 @@ Definitions (the parameters are attributes of `GameStats`, defaults in brackets)
 - **Territory** (`attacking_half_s`, `attacking_third_s`, `territory`): the time in play the ball
   lies in the half (the third) of the field the team attacks; `territory` is the team's share of
   the two teams' `attacking_half_s`, so the two add up to 1.
-- **Goals** (`goals`, in the order scored): each goal's time, the scoring team, the robot that
-  touched the ball last (`team`, `number`; `own_goal` when it is of the conceding team), the last
+- **Goals** (`goals`, in the order scored): each goal's time, the scoring `team`, the robot that
+  touched the ball last (`by_team`, `by_number`; `own_goal` when it is of the conceding team), the last
   kick before it (where and when, and by whom), and the restart it came from: the set piece whose
   START put the ball in play and the seconds from that START to the goal.
 """
