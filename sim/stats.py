@@ -212,8 +212,7 @@ class GameStats:
 
     def _goal(self, e: Event, second_half: bool) -> None:
         side = 1.0 if e.x > 0.0 else -1.0  # x sign of the goal the ball went into
-        conceding = next((t for t in TEAMS if team_sign(t, second_half) == -side), None)
-        scoring = next((t for t in TEAMS if t != conceding), None)
+        scoring = next(t for t in TEAMS if team_sign(t, second_half) == side)  # the team attacking it
         g: dict[str, Any] = {"time": round(e.time, 3), "team": scoring, "y": round(e.y, 3)}
         r = e.robot
         if r is not None and 0 <= r < len(self.teams):

@@ -19,6 +19,7 @@ import signal
 import sys
 import tempfile
 import time
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -171,12 +172,8 @@ def totals(games: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def _origins(games: list[dict[str, Any]], scored: bool) -> dict[str, int]:
-    out: dict[str, int] = {}
-    for g in games:
-        for goal in g.get("goals", []):
-            if goal["for"] == scored:
-                out[goal["from"]] = out.get(goal["from"], 0) + 1
-    return dict(sorted(out.items()))
+    counts = Counter(goal["from"] for g in games for goal in g.get("goals", []) if goal["for"] == scored)
+    return dict(sorted(counts.items()))
 
 
 HEADER = f"{'game':>4} {'seed':>5} {'side':>6} {'score':>6} {'diff':>4} {'poss':>5} {'passes':>8} {'shots':>5} {'set plays':>9} {'wall s':>7} {'speed-up':>8}"

@@ -192,6 +192,14 @@ def exit_x(x0: float, y0: float, a: float) -> float:
     return x0 + c * t
 
 
+def towards_own_goal(x: float, y: float, ux: float, uy: float) -> bool:
+    """Whether a ball played from (x, y) along the unit direction (ux, uy) heads for the own
+    goal (its line within a metre of the posts)."""
+    if ux > -0.05:
+        return False
+    return abs(y + uy / ux * (-_HL - x)) < FIELD.goal_width / 2.0 + 1.0
+
+
 def clear_direction(s: PlaySituation, x0: float, y0: float, prefer: float, length: float = 3.0) -> float | None:
     """A direction to clear the ball from (x0, y0) hard, far up the field: up to 70 degrees off
     straight ahead, a clear way for `length`, and if the ball rolls out, out far in the opponent

@@ -35,7 +35,7 @@ from robot_agent.behavior.framework import FinishPlanArbitrator
 from robot_agent.behavior.skills import ApproachBall, ApproachParams, drive, turn_with_ball_command
 from robot_agent.behavior.skills.kicks import aim_heading_ok
 from robot_agent.behavior.skills.situation import Point, clip, wrap
-from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, dosed_kick, kick_command
+from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, dosed_kick, kick_command, towards_own_goal
 from robot_agent.behavior.strategy.formation import block_place, keeper_place, support_place
 from robot_agent.behavior.strategy.params import StrategyParams
 from robot_agent.behavior.strategy.perception import WatchSetPlay
@@ -197,14 +197,6 @@ class PlaySetPiece(Play):
             speed = clip(math.sqrt(arrive**2 + 2.0 * s.params.rolling_decel * d), 1.5, 5.0)
             return kick_command(s, "flat", speed)
         return turn_with_ball_command(s, heading)
-
-
-def towards_own_goal(x: float, y: float, ux: float, uy: float) -> bool:
-    """Whether a ball played from (x, y) along the unit direction (ux, uy) heads for the own
-    goal (its line within a metre of the posts)."""
-    if ux > -0.05:
-        return False
-    return abs(y + uy / ux * (-_HL - x)) < FIELD.goal_width / 2.0 + 1.0
 
 
 class ReleaseBall(Play):
