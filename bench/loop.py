@@ -8,6 +8,12 @@
    a page shared by k processes counts 1/k in each, so the sum is the memory they hold
    together) and `total_peak_rss_mib` (the plain sum of RSS, which counts every shared library
    page and the shared memory-mapped field maps once per process: an upper bound).
+   `cpu_ms_per_cycle_median`: the robots' CPU time while playing per cycle (the cycle and all
+   the process does besides: the network, the timers), the robots' median: what a cycle costs,
+   however busy the host. `misses_in_stalls_share`: the share of the misses that fell in a
+   tenth of a second in which at least half the robots missed; misses together are the host
+   stalling (all processes ran late at once), misses alone a robot overrunning its period.
+   `machine_reference_s` as in 2., taken before and after.
 2. The same game in lock-step mode, `--lockstep-runs` times: simulated seconds per wall second
    (the speed-up) of each run, their median and best, and CPU milliseconds per simulated step of
    each kind of process. On a shared machine the speed of a core varies from second to second;
@@ -21,6 +27,7 @@ lock-step.
 from __future__ import annotations
 
 import argparse
+import json
 import tempfile
 import time
 from pathlib import Path
@@ -107,7 +114,9 @@ def run_loop_bench(a: argparse.Namespace) -> dict[str, Any]:
         base = TribotsConfig.model_validate(b)
     d = base.model_dump()
     d["game"].update(team_size=a.team_size, seed=a.seed, mode="realtime", duration_s=a.duration)
+    ref0 = machine_reference()
     rt_report, rt_proc = _run(TribotsConfig.model_validate(d), headless=False, sample=True)
+    ref1 = machine_reference()
     robots = rt_report["robots"]
     cycles = sum(r["cycles"] for r in robots)
     misses = sum(r["deadline_misses"] for r in robots)
@@ -123,6 +132,9 @@ def run_loop_bench(a: argparse.Namespace) -> dict[str, Any]:
             "compute_ms_p99_max": round(float(max(r["compute_ms_p99"] or 0 for r in robots)), 4),
             "behavior_ms_p99_max": round(float(max(((r.get("components_ms") or {}).get("behavior") or {}).get("p99", 0) for r in robots)), 4),
             "behavior_cpu_ms_p99_max": round(float(max((r.get("behavior_cpu_ms") or {}).get("p99", 0) for r in robots)), 4),
+            "cpu_ms_per_cycle_median": _cpu_per_cycle(robots),
+            "misses_in_stalls_share": misses_in_stalls(_robot_stats(Path(rt_proc["run_dir"]))),
+            "machine_reference_s": [ref0, ref1],
             "robots": [
                 {k: r.get(k) for k in ("team", "number", "cycles", "deadline_misses", "compute_ms_p50", "compute_ms_p99", "components_ms", "behavior_cpu_ms")}
                 for r in robots
@@ -172,6 +184,35 @@ def machine_reference() -> float:
             acc += i * i % 7
         best = min(best, time.process_time() - t0)
     return round(best, 4)
+
+
+def _robot_stats(run_dir: Path) -> list[dict[str, Any]]:
+    """The robots' own statistics files of a run (with `miss_at`, which the report leaves out)."""
+    out = []
+    for f in sorted(run_dir.glob("robot-*.json")):
+        try:
+            out.append(json.loads(f.read_text()))
+        except (OSError, ValueError):
+            continue
+    return out
+
+
+def _cpu_per_cycle(robots: list[dict[str, Any]]) -> float | None:
+    v = [r["cpu_s_playing"] * 1000.0 / r["cycles"] for r in robots if r.get("cpu_s_playing") and r.get("cycles")]
+    return round(float(np.median(v)), 3) if v else None
+
+
+def misses_in_stalls(robots: list[dict[str, Any]], window_s: float = 0.1) -> float | None:
+    """The share of the robots' deadline misses (`miss_at`: when, on the host's monotonic clock)
+    that fell in a window of `window_s` in which at least half of the robots missed."""
+    at = [(t, i) for i, r in enumerate(robots) for t in r.get("miss_at") or ()]
+    if not at:
+        return None
+    who: dict[int, set[int]] = {}
+    for t, i in at:
+        who.setdefault(int(t // window_s), set()).add(i)
+    half = max(1, (len(robots) + 1) // 2)
+    return round(sum(len(who[int(t // window_s)]) >= half for t, _ in at) / len(at), 4)
 
 
 def _mean(xs: list[float | None]) -> float | None:

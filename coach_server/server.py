@@ -868,7 +868,7 @@ class CoachServer:
                 else:
                     self._take_messages()
                 self.link.tick()
-                if self.viser is not None and wall - last_viser >= 0.1:
+                if self.viser is not None and wall - last_viser >= 0.1 and self.viser.watched:
                     last_viser = wall
                     try:
                         self.viser.update(self.snapshot())

@@ -5,6 +5,12 @@ package, so no internet is needed). The coach calls `update(snapshot)` at about 
 asyncio loop; that only stores the snapshot and wakes a background thread, which applies the
 newest one to the scene (Viser's API is synchronous and sends a message per change).
 
+Nobody watching, nothing is applied: the newest snapshot waits, and a browser that connects
+wakes the thread, which applies it at once (the client gets the scene's state on connecting,
+then this). Applying costs the coach about as much as all else it does in a game, on a host
+whose robots need every cycle; `watched` tells the coach whether to make snapshots for the
+view at all.
+
 The scene is in the global field frame of `shared.geometry`, z up: a green carpet with the white
 lines, goals with posts, crossbar and nets, the safety wall, the team's robots at their believed
 poses as cylinders in the team colour (heading marker and number label), the opponents from the
@@ -148,6 +154,7 @@ class ViserView:
             server = viser.ViserServer(host=self.host, port=_free_port(self.host), label=f"tribots {self.team}", verbose=False)
         self._server = server
         self._build_static_scene(server)
+        server.on_client_connect(lambda _client: self._wake.set())  # apply the waiting snapshot now
         self._thread = threading.Thread(target=self._run, name=f"viser-view-{self.team}", daemon=True)
         self._thread.start()
         logger.info("viser 3D view of %s at %s", self.team, self.url)
@@ -165,6 +172,12 @@ class ViserView:
             self._server = None
         self._robots.clear()
 
+    @property
+    def watched(self) -> bool:
+        """Whether a browser is connected to the view."""
+        server = self._server
+        return server is not None and bool(server.get_clients())
+
     def update(self, snapshot: TeamSnapshot) -> None:
         """Show `snapshot` (soon, on the update thread). Cheap: only the newest one is kept."""
         with self._lock:
@@ -177,9 +190,13 @@ class ViserView:
         while not self._stopping.is_set():
             self._wake.wait(timeout=0.5)
             self._wake.clear()
+            if self._stopping.is_set():
+                return
+            if not self.watched:  # the snapshot waits for a client (see the module's text)
+                continue
             with self._lock:
                 snapshot, self._pending = self._pending, None
-            if snapshot is None or self._stopping.is_set():
+            if snapshot is None:
                 continue
             t0 = time.perf_counter()
             try:

@@ -107,10 +107,15 @@ class CycleStats:
         # processes the wall time of a step also holds the time others ran; the CPU time is the
         # decision's own cost (reading the CPU clock costs 2 us here: done for this one step)
         self.behavior_cpu_ms = array("d")
+        # when the misses happened (host's monotonic clock, s): misses of many robots at one
+        # moment are the host stalling, a robot's own misses are its cycles overrunning
+        self.miss_at = array("d")
 
-    def record(self, total_s: float, parts: tuple[float, ...], late_s: float = 0.0, behavior_cpu_s: float | None = None) -> None:
+    MISS_TIMES_KEPT = 5000
+
+    def record(self, total_s: float, parts: tuple[float, ...], late_s: float = 0.0, behavior_cpu_s: float | None = None, at: float | None = None) -> None:
         """`parts`: seconds spent in each of `COMPONENTS`, in that order; `behavior_cpu_s`: CPU
-        seconds of the behaviour's step."""
+        seconds of the behaviour's step; `at`: when the cycle started (monotonic clock)."""
         self.cycles += 1
         if behavior_cpu_s is not None:
             self.behavior_cpu_ms.append(behavior_cpu_s * 1000.0)
@@ -124,6 +129,8 @@ class CycleStats:
             series.append(v * 1000.0)
         if total_s > self.period or late_s + total_s > self.period:
             self.misses += 1
+            if at is not None and len(self.miss_at) < self.MISS_TIMES_KEPT:
+                self.miss_at.append(at)
 
     @staticmethod
     def pct(xs: Any, q: float) -> float:
@@ -139,6 +146,7 @@ class CycleStats:
                 k: {"p50": round(self.pct(v, 50), 4), "p99": round(self.pct(v, 99), 4)} for k, v in self.component_ms.items()
             },
             "behavior_cpu_ms": {"p50": round(self.pct(self.behavior_cpu_ms, 50), 4), "p99": round(self.pct(self.behavior_cpu_ms, 99), 4)},
+            "miss_at": [round(t, 4) for t in self.miss_at],
         }
 
     def message(self, link: dict[str, int]) -> LoopStatsMsg:
@@ -291,7 +299,7 @@ class RobotAgent:
         self.coach.tick()
         t7 = pc()
         # in the order of COMPONENTS
-        self.stats.record(t7 - t0, ((t2 - t1) + (t6 - t5), t3 - t2, t4 - t3, t5 - t4, (t1 - t0) + (t7 - t6)), late_s, c5 - c4)
+        self.stats.record(t7 - t0, ((t2 - t1) + (t6 - t5), t3 - t2, t4 - t3, t5 - t4, (t1 - t0) + (t7 - t6)), late_s, c5 - c4, t0 - late_s)
 
     def _tree_activity(self) -> BehaviorActivityMsg | None:
         """The behaviour tree's activity for the state message; first its structure to the

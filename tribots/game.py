@@ -187,6 +187,7 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
                 "compute_ms_p99": r.get("compute_ms_p99"),
                 "components_ms": r.get("components_ms"),
                 "behavior_cpu_ms": r.get("behavior_cpu_ms"),
+                "cpu_s_playing": r.get("cpu_s_playing"),
                 "pose_error_m_mean": c.get("pose_error_m_mean"),
                 "pose_error_m_p95": c.get("pose_error_m_p95"),
                 "ball_error_m_mean": c.get("ball_error_m_mean"),

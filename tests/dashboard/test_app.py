@@ -4,9 +4,11 @@ of the per-client WebSocket pump with stub sockets, and of the Viser view on 127
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import re
 import time
 from collections.abc import Iterator
+from typing import Any
 from urllib.parse import urlparse
 
 import httpx
@@ -194,6 +196,21 @@ async def test_failing_source_skips_frames_but_keeps_connection(fake_source_clas
     assert len(sock.sent) >= 3
 
 
+@contextlib.contextmanager
+def viser_client(port: int) -> Iterator[Any]:
+    """A bare Viser client: the websocket with Viser's subprotocol, and the camera message by
+    which a browser's client announces itself (Viser counts a client from then on)."""
+    import msgspec
+    import viser
+    from viser._messages import ViewerCameraMessage
+    from websockets.sync.client import connect
+
+    with connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"], open_timeout=5.0) as ws:
+        camera = ViewerCameraMessage((1.0, 0.0, 0.0, 0.0), (0.0, -10.0, 9.0), 1.0, 0.01, 100.0, 480, 640, (0.0, 0.0, 0.0), (0.0, 0.0, 1.0))
+        ws.send(msgspec.msgpack.encode(camera.as_serializable_dict()))
+        yield ws
+
+
 def test_viser_view_serves_its_client_and_updates_cheaply(fake_source: DashboardSource) -> None:
     view = ViserView(team="blue")
     try:
@@ -201,19 +218,39 @@ def test_viser_view_serves_its_client_and_updates_cheaply(fake_source: Dashboard
         assert port > 0
         page = httpx.get(view.url, timeout=5.0)
         assert page.status_code == 200 and "<html" in page.text[:200].lower()
-        snapshots = [fake_source.snapshot() for _ in range(20)]
-        t0 = time.perf_counter()
-        for snapshot in snapshots:
-            view.update(snapshot)
-        per_call_ms = (time.perf_counter() - t0) * 1000.0 / len(snapshots)
-        assert per_call_ms < 2.0
+        # nobody watching: the snapshots wait, nothing is applied
+        assert not view.watched
+        view.update(fake_source.snapshot())
+        time.sleep(0.3)
+        assert view.updates_applied == 0
+        # a client connects: the waiting snapshot is applied without another update
+        with viser_client(port):
+            deadline = time.monotonic() + 5.0
+            while view.updates_applied < 1 and time.monotonic() < deadline:
+                time.sleep(0.01)
+            assert view.watched
+            assert view.updates_applied == 1
+            snapshots = [fake_source.snapshot() for _ in range(20)]
+            t0 = time.perf_counter()
+            for snapshot in snapshots:
+                view.update(snapshot)
+            per_call_ms = (time.perf_counter() - t0) * 1000.0 / len(snapshots)
+            assert per_call_ms < 2.0
+            deadline = time.monotonic() + 5.0
+            while view.updates_applied < 2 and time.monotonic() < deadline:
+                time.sleep(0.01)
+            assert view.updates_applied >= 2
+            # only the newest snapshot is kept: far fewer applications than updates
+            time.sleep(0.2)
+            assert view.updates_applied < 1 + len(snapshots)
         deadline = time.monotonic() + 5.0
-        while view.updates_applied < 1 and time.monotonic() < deadline:
+        while view.watched and time.monotonic() < deadline:
             time.sleep(0.01)
-        assert view.updates_applied >= 1
-        # only the newest snapshot is kept: far fewer applications than updates
-        time.sleep(0.2)
-        assert view.updates_applied < len(snapshots)
+        assert not view.watched
+        applied = view.updates_applied
+        view.update(fake_source.snapshot())
+        time.sleep(0.3)
+        assert view.updates_applied == applied
     finally:
         view.stop()
     view.stop()  # idempotent

@@ -233,13 +233,15 @@ def test_viser_view_loads(fake_source: DashboardSource, page: tuple[Any, list[st
         port = view.start()
         assert port > 0 and view.url == f"http://127.0.0.1:{port}/"
         view.update(fake_source.snapshot())
-        deadline = time.monotonic() + 5.0
-        while view.updates_applied < 1 and time.monotonic() < deadline:
-            time.sleep(0.02)
-        assert view.updates_applied >= 1
+        time.sleep(0.2)
+        assert view.updates_applied == 0  # nobody watches yet: the snapshot waits
 
         pg.goto(view.url)
         pg.wait_for_selector("canvas", timeout=20_000)
+        deadline = time.monotonic() + 10.0
+        while view.updates_applied < 1 and time.monotonic() < deadline:  # the browser's client came
+            time.sleep(0.02)
+        assert view.updates_applied >= 1 and view.watched
         assert pg.evaluate(
             "(() => { const c = document.querySelector('canvas');"
             " return !!(c && (c.getContext('webgl2') || c.getContext('webgl'))); })()"

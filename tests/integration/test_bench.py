@@ -22,12 +22,24 @@ def test_bench_loop_prints_its_figures():
     assert rt["cycles"] > 60 and 0.0 <= rt["deadline_miss_share"] <= 1.0
     assert 0.0 < rt["behavior_cpu_ms_p99_max"] and all(r["behavior_cpu_ms"]["p99"] > 0 for r in rt["robots"])
     assert rt["processes"]["kinds"]["robot"]["processes"] == 2 and rt["processes"]["total_peak_rss_mib"] > 0
+    assert rt["cpu_ms_per_cycle_median"] > 0 and all(v > 0 for v in rt["machine_reference_s"])
+    assert rt["misses_in_stalls_share"] is None if rt["deadline_misses"] == 0 else 0.0 <= rt["misses_in_stalls_share"] <= 1.0
     ls = r["lockstep"]
     assert len(ls["runs"]) == 2 and ls["speedup_best"] >= ls["speedup_median"] > 1.0
     for run in ls["runs"]:
         assert run["simulated_s"] == pytest.approx(4.0, abs=0.1)
         assert all(v > 0 for v in run["machine_reference_s"])
         assert run["cpu_ms_per_step"]["robots"] > 0
+
+
+def test_misses_in_stalls_tells_host_stalls_from_a_robot_overrunning():
+    from bench.loop import misses_in_stalls
+
+    # four robots: at t = 10.0x all four missed (a stall), robot 3 missed alone twice more
+    robots = [{"miss_at": [10.01]}, {"miss_at": [10.02]}, {"miss_at": [10.05, 12.0, 14.0]}, {"miss_at": [10.07]}]
+    assert misses_in_stalls(robots) == round(4 / 6, 4)
+    assert misses_in_stalls([{"miss_at": [1.0]}, {"miss_at": [3.0]}]) == 1.0  # one of two is half
+    assert misses_in_stalls([{"miss_at": []}, {}]) is None
 
 
 def test_bench_loop_refuses_an_unknown_behaviour():

@@ -110,9 +110,11 @@ def test_stats_percentiles_match_numpy():
     assert _percentile([], 50) == 0.0 and _percentile([2.0], 99) == 2.0
     st = CycleStats(1 / 30)
     for i, x in enumerate(xs):
-        st.record(x / 1000.0, tuple(x / 1000.0 / len(COMPONENTS) for _ in COMPONENTS), late_s=0.05 if i == 0 else 0.0)
+        st.record(x / 1000.0, tuple(x / 1000.0 / len(COMPONENTS) for _ in COMPONENTS), late_s=0.05 if i == 0 else 0.0, at=100.0 + i / 30)
     s = st.summary()
     assert s["cycles"] == 257 and s["deadline_misses"] == 1 + sum(x > 1000 / 30 for x in xs)
+    # when the misses were: the late first cycle, then those that overran
+    assert s["miss_at"] == [round(100.0 + i / 30, 4) for i, x in enumerate(xs) if i == 0 or x > 1000 / 30]
     assert abs(s["compute_ms_p99"] - float(np.percentile(xs, 99))) < 1e-3
     assert abs(s["components_ms"]["vision"]["p50"] - float(np.percentile(xs, 50)) / len(COMPONENTS)) < 1e-3
     m = st.message({"up_sent": 1, "up_dropped": 0, "up_retransmitted": 0, "down_delivered": 2, "down_rejected": 0})
