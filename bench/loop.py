@@ -118,6 +118,7 @@ def run_loop_bench(a: argparse.Namespace) -> dict[str, Any]:
     rt_report, rt_proc = _run(TribotsConfig.model_validate(d), headless=False, sample=True)
     ref1 = machine_reference()
     robots = rt_report["robots"]
+    own = _robot_stats(Path(rt_proc["run_dir"]))
     cycles = sum(r["cycles"] for r in robots)
     misses = sum(r["deadline_misses"] for r in robots)
     result: dict[str, Any] = {
@@ -133,7 +134,8 @@ def run_loop_bench(a: argparse.Namespace) -> dict[str, Any]:
             "behavior_ms_p99_max": round(float(max(((r.get("components_ms") or {}).get("behavior") or {}).get("p99", 0) for r in robots)), 4),
             "behavior_cpu_ms_p99_max": round(float(max((r.get("behavior_cpu_ms") or {}).get("p99", 0) for r in robots)), 4),
             "cpu_ms_per_cycle_median": _cpu_per_cycle(robots),
-            "misses_in_stalls_share": misses_in_stalls(_robot_stats(Path(rt_proc["run_dir"]))),
+            "misses_in_stalls_share": misses_in_stalls(own),
+            "scheduling": _scheduling(own, Path(rt_proc["run_dir"])),
             "machine_reference_s": [ref0, ref1],
             "robots": [
                 {k: r.get(k) for k in ("team", "number", "cycles", "deadline_misses", "compute_ms_p50", "compute_ms_p99", "components_ms", "behavior_cpu_ms")}
@@ -195,6 +197,23 @@ def _robot_stats(run_dir: Path) -> list[dict[str, Any]]:
         except (OSError, ValueError):
             continue
     return out
+
+
+def _scheduling(own: list[dict[str, Any]], run_dir: Path) -> dict[str, Any]:
+    """How the loops were scheduled: robots at real-time priority (and those that dropped it),
+    the simulator's priority, and why not where not."""
+    sched = [r.get("scheduling") or {} for r in own]
+    try:
+        sim = json.loads((run_dir / "sim.json").read_text()).get("scheduling") or {}
+    except (OSError, ValueError):
+        sim = {}
+    return {
+        "robots_realtime": sum(s.get("priority") is not None for s in sched),
+        "robots_dropped": sum(bool(s.get("dropped")) for s in sched),
+        "robot_priority": next((s["priority"] for s in sched if s.get("priority") is not None), None),
+        "sim_priority": sim.get("priority"),
+        "reasons": sorted({s.get("reason") for s in [*sched, sim] if s.get("reason")}),
+    }
 
 
 def _cpu_per_cycle(robots: list[dict[str, Any]]) -> float | None:

@@ -39,7 +39,7 @@ from robot_agent.referee_state import RefereeState
 from robot_agent.role_fallback import fallback_role
 from shared.clock import make_clock
 from shared.config import TribotsConfig
-from shared.process import on_stop_signal
+from shared.process import RealtimeScheduling, on_stop_signal
 from shared.formation import start_pose
 from shared.geometry import own_goal_colour, wrap_angle
 from shared.messages import BehaviorActivityMsg, LoopStatsMsg, RobotStateMsg, dump
@@ -218,6 +218,9 @@ class RobotAgent:
         self.cycle_errors = 0
         self.tree_reporter = TreeReporter()
         self._tree_errors = 0
+        self.scheduling = RealtimeScheduling(rc.realtime_priority if self.mode == "realtime" else 0, f"robot {team} {number}")
+        if self.mode != "realtime":
+            self.scheduling.reason = "lock-step: no deadlines"
         self.reset_pose()
         self.world_model.note_own_goal(own_goal_colour(team, second_half=False))
         _release_free_memory()
@@ -405,6 +408,7 @@ class RobotAgent:
         return slot / slots * self.period
 
     async def _run_realtime(self) -> None:
+        self.scheduling.start()  # the cycles run to their end once started (see RealtimeScheduling)
         now = time.monotonic()
         first = math.floor(now / self.period) * self.period + self.cycle_phase()
         next_t = (first if first >= now else first + self.period) - self.period
@@ -421,6 +425,7 @@ class RobotAgent:
                 self.coach.tick()
                 continue
             self._first_frame()
+            misses = self.stats.misses
             try:
                 self.cycle(frame, late)
             except Exception:  # a bug in a component must not kill the robot: stop, log, go on
@@ -428,6 +433,7 @@ class RobotAgent:
                 if self.cycle_errors <= 5:
                     log.exception("cycle %d failed", frame.step)
                 self.drivers.write(STOP, frame.step)
+            self.scheduling.note_cycle(self.stats.misses > misses)
 
     def _link_counts(self) -> dict[str, Any]:
         return self.coach.link_counts()
@@ -450,6 +456,7 @@ class RobotAgent:
             "assumed_starts": self.referee.assumed_starts,
             **self.coach.link_summary(),
             "sim_link_rejected": self.drivers.endpoint.rejected.total,
+            "scheduling": self.scheduling.summary(),
         }
 
     def request_stop(self) -> None:

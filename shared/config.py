@@ -56,6 +56,11 @@ class SimConfig(_Section):
         2.0, ge=0.0, le=900.0, description="referee: HALF_TIME to SECOND_HALF; the robots are carried half way (not part of the duration)"
     )
     auto_referee: bool = True
+    realtime_priority: int = Field(
+        20, ge=0, le=99,
+        description="real time: the simulator's SCHED_FIFO priority where the host permits it, above the robots' (the world "
+        "does not wait for them); 0: normal scheduling",
+    )
 
 
 class TeamConfig(_Section):
@@ -82,6 +87,11 @@ class RobotConfig(_Section):
     period_s: float = Field(1.0 / 30.0, gt=0.0, description="perception-action loop: 30 Hz")
     exchange_hz: float = Field(6.0, gt=0.0, le=30.0, description="state messages to the coach: 5-7 Hz")
     prediction_s: float = Field(0.1, ge=0.0, le=1.0, description="predict the world this far ahead (4.3)")
+    realtime_priority: int = Field(
+        10, ge=0, le=99,
+        description="real time: the loop's SCHED_FIFO priority where the host permits it (root, CAP_SYS_NICE, RLIMIT_RTPRIO); "
+        "0: normal scheduling. Dropped for good if the loop misses half its deadlines in a second",
+    )
     coach_silence_s: float = Field(1.0, gt=0.0)
     role_fallback_s: float = Field(
         3.0, gt=0.0, description="after the coach is silent this long, robots play roles by the rule they all compute alike"

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from shared.config import TribotsConfig
-from shared.process import on_stop_signal
+from shared.process import RealtimeScheduling, on_stop_signal
 from shared.formation import start_pose
 from shared.geometry import BALL, TEAMS, team_sign, to_team_frame
 from shared.simlink import MonitorFrame, MotorCommand, RobotTruth
@@ -103,6 +103,10 @@ class SimServer:
         # when (wall) it said so; the sim does not run more than `lockstep_coach_slack_s` ahead
         self.coach_handled: dict[Address, tuple[float, float]] = {}
         self.coach_waits = 0  # steps on which the sim waited for a coach
+        self.scheduling = RealtimeScheduling(cfg.sim.realtime_priority if self.mode == "realtime" else 0, "simulator")
+        if self.mode != "realtime":
+            self.scheduling.reason = "lock-step: no deadlines"
+        self.late_steps = 0  # real time: steps that began more than a step late
         self.monitor_sent_t = -math.inf  # time of the newest truth frame sent
         self.step = 0
         self.t = 0.0
@@ -391,6 +395,8 @@ class SimServer:
         log.info("simulator on udp %s:%d, mode %s", addr[0], addr[1], self.mode)
         self.history.append(self._snapshot())
         await self._wait_for_players()
+        if self.mode == "realtime":
+            self.scheduling.start()  # the world does not wait for the robots (see RealtimeScheduling)
         self.started = True
         self.wall_start = time.monotonic()
         self.cpu_start = time.process_time()
@@ -424,6 +430,8 @@ class SimServer:
                 else:
                     next_wall += self.dt
                     delay = next_wall - time.monotonic()
+                    self.late_steps += delay < -self.dt
+                    self.scheduling.note_cycle(delay < -self.dt)
                     if delay > 0:
                         await asyncio.sleep(delay)
                     elif delay < -1.0:
@@ -450,6 +458,8 @@ class SimServer:
             "steps": self.step,
             "step_timeouts": self.timeouts,
             "coach_waits": self.coach_waits,
+            "late_steps": self.late_steps,
+            "scheduling": self.scheduling.summary(),
             "referee_commands": [c.as_dict() for c in self.referee.log],
             "ball_path_m": round(self.ball_path, 3),
             "robot_path_m": {f"{s.team}.{s.number}": round(float(self.robot_path[s.index]), 3) for s in self.slots},

@@ -247,6 +247,9 @@ class OmniCamera:
         self._last_gains = (1.0, 1.0, 1.0)
         self.frames = 0
         self.perspective = None
+        # the per-pixel tables of the sparse renders, now rather than in the first frame (some 40
+        # ms: a robot's first cycle would miss its deadline)
+        self._window_tables()
         if number is not None and number in p.stereo_numbers:
             from robot_agent.drivers.perspective_camera import PerspectiveCamera
 
@@ -553,7 +556,7 @@ class OmniCamera:
         return out
 
     def _tables(self) -> dict:
-        """The whole-image tables of per-pixel constants, built on first use."""
+        """The whole-image tables of per-pixel constants (built with the camera)."""
         if self._pix_all is None:
             self._pix_all = self._pixel_tables()
         return self._pix_all
@@ -624,7 +627,7 @@ class OmniCamera:
 
     def _window_tables(self) -> dict:
         """The whole-image tables as images for `_window`: the floor points as one (H, W, 2)
-        map, and 8-bit masks (near floor, strut, outside the mirror); built on first use."""
+        map, and 8-bit masks (near floor, strut, outside the mirror); built with the camera."""
         W = self._win_tables
         if W is None:
             T = self._tables()

@@ -23,6 +23,11 @@ def test_bench_loop_prints_its_figures():
     assert 0.0 < rt["behavior_cpu_ms_p99_max"] and all(r["behavior_cpu_ms"]["p99"] > 0 for r in rt["robots"])
     assert rt["processes"]["kinds"]["robot"]["processes"] == 2 and rt["processes"]["total_peak_rss_mib"] > 0
     assert rt["cpu_ms_per_cycle_median"] > 0 and all(v > 0 for v in rt["machine_reference_s"])
+    sched = rt["scheduling"]  # real-time priority where the host permits it, the simulator above the robots
+    if sched["robots_realtime"]:
+        assert sched == {"robots_realtime": 2, "robots_dropped": 0, "robot_priority": 10, "sim_priority": 20, "reasons": []}
+    else:
+        assert sched["sim_priority"] is None and any("not permitted" in r for r in sched["reasons"])
     assert rt["misses_in_stalls_share"] is None if rt["deadline_misses"] == 0 else 0.0 <= rt["misses_in_stalls_share"] <= 1.0
     ls = r["lockstep"]
     assert len(ls["runs"]) == 2 and ls["speedup_best"] >= ls["speedup_median"] > 1.0
