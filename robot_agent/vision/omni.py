@@ -93,6 +93,23 @@ class OmniVisionParams:
     mirror_file: str | None = None  # a calibration file; default: the shipped calibration
 
 
+_CELL = (np.arange(32) * 8 + 4).astype(np.float64)  # the centres of the colour cells of a channel
+_CELL_B, _CELL_G, _CELL_R = (a.ravel() for a in np.meshgrid(_CELL, _CELL, _CELL, indexing="ij"))
+
+
+def _hue_within(cos_h: np.ndarray, flip: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """Whether the HSI hue lies in [lo, hi] degrees, from its cosine: the hue is arccos(cos_h),
+    or 360 degrees less that where `flip` (blue above green)."""
+    out = np.zeros(cos_h.shape, bool)
+    a0, a1 = max(lo, 0.0), min(hi, 180.0)
+    if a0 <= a1:
+        out |= (cos_h >= math.cos(math.radians(a1))) & (cos_h <= math.cos(math.radians(a0))) & ~flip
+    b0, b1 = max(lo, 180.0), min(hi, 360.0)
+    if b0 <= b1:  # 360 - arccos in [b0, b1]: arccos in [360 - b1, 360 - b0]
+        out |= (cos_h >= math.cos(math.radians(360.0 - b0))) & (cos_h <= math.cos(math.radians(360.0 - b1))) & flip
+    return out
+
+
 class OmniVision(Vision):
     """Vision component "omni": accepts `OmniImage` (the omnidirectional camera driver)."""
 
@@ -153,27 +170,45 @@ class OmniVision(Vision):
     # -- colour classes --------------------------------------------------------------------------
     def _build_lut(self) -> None:
         """Class of every 32 x 32 x 32 colour cell (index b >> 3 << 10 | g >> 3 << 5 | r >> 3)
-        after the current white balance, from its HSI coordinates."""
+        after the current white balance, from its HSI coordinates.
+
+        Rebuilt whenever the white balance moves by `lut_rebuild` (a robot crossing the sunlit
+        patch: every thirty frames or so), so it is made cheaply: the hue's ranges are compared
+        as ranges of its cosine (no arc cosine of 32768 cells), the classes chosen in one pass
+        in order of precedence. The table is the same as from the hue in degrees."""
         p = self.params
-        q = (np.arange(32) * 8 + 4).astype(np.float64)
-        b, g, r = np.meshgrid(q, q, q, indexing="ij")
-        b, g, r = b * self._gain[0], g * self._gain[1], r * self._gain[2]
-        i = (r + g + b) / 3.0
-        mn = np.minimum(np.minimum(r, g), b)
-        s = np.where(i > 0, 1.0 - mn / np.maximum(i, 1e-9), 0.0)
-        num = 0.5 * ((r - g) + (r - b))
-        den = np.sqrt((r - g) ** 2 + (r - b) * (g - b)) + 1e-9
-        h = np.degrees(np.arccos(np.clip(num / den, -1.0, 1.0)))
-        h = np.where(b > g, 360.0 - h, h)
-        cls = np.full(b.shape, OTHER, np.uint8)
-        cls[(h >= p.green_hue[0]) & (h <= p.green_hue[1]) & (s >= p.green_min_saturation) & (i > p.black_max_intensity)] = GREEN
-        cls[(h >= p.orange_hue[0]) & (h <= p.orange_hue[1]) & (s >= p.orange_min_saturation) & (i >= p.orange_min_intensity)] = ORANGE
+        b, g, r = _CELL_B * self._gain[0], _CELL_G * self._gain[1], _CELL_R * self._gain[2]
+        i = r + g
+        i += b
+        i /= 3.0
+        s = np.minimum(r, g)
+        np.minimum(s, b, out=s)
+        s /= i  # i > 0: every cell's centre is at least 4 and the gains at least gain_limits[0] > 0
+        np.subtract(1.0, s, out=s)
+        rg, rb = r - g, r - b
+        cos_h = rg + rb
+        cos_h *= 0.5
+        den = rg * rg
+        den += rb * (g - b)
+        np.sqrt(den, out=den)
+        den += 1e-9
+        cos_h /= den
+        np.clip(cos_h, -1.0, 1.0, out=cos_h)
+        flip = b > g  # the hue is 360 degrees less the arc cosine there
+
+        def hue(lo: float, hi: float) -> np.ndarray:
+            return _hue_within(cos_h, flip, lo, hi)
+
         goal = (s >= p.goal_min_saturation) & (i >= p.goal_min_intensity)
-        cls[goal & (h >= p.blue_hue[0]) & (h <= p.blue_hue[1])] = BLUE
-        cls[goal & (h >= p.yellow_hue[0]) & (h <= p.yellow_hue[1])] = YELLOW
-        cls[(s <= p.white_max_saturation) & (i >= p.white_min_intensity)] = WHITE
-        cls[i <= p.black_max_intensity] = BLACK
-        self._lut = cls.ravel()
+        conditions = [  # the first that holds decides
+            i <= p.black_max_intensity,
+            (s <= p.white_max_saturation) & (i >= p.white_min_intensity),
+            goal & hue(*p.yellow_hue),
+            goal & hue(*p.blue_hue),
+            hue(*p.orange_hue) & (s >= p.orange_min_saturation) & (i >= p.orange_min_intensity),
+            hue(*p.green_hue) & (s >= p.green_min_saturation) & (i > p.black_max_intensity),
+        ]
+        self._lut = np.select(conditions, [BLACK, WHITE, YELLOW, BLUE, ORANGE, GREEN], OTHER).astype(np.uint8)
         self._lut_gain = self._gain.copy()
 
     def classify(self, samples: np.ndarray) -> np.ndarray:

@@ -76,6 +76,36 @@ def scene(ball=(-1.5, 1.6, BALL.radius), pose=POSE, robots=ROBOTS):
     return CameraTruth(0.0, pose, ball, robots)
 
 
+def test_the_colour_table_is_the_hsi_classes_of_the_white_balanced_cells():
+    """The table is built from the hue's cosine (cheaply, for the rebuilds as the light drifts);
+    the classes are those of the paper's HSI definition with the hue in degrees, for any white
+    balance."""
+    from robot_agent.vision.omni import BLUE, OTHER, YELLOW
+
+    vis = OmniVision()
+    p = vis.params
+    q = np.arange(32) * 8.0 + 4.0
+    for gain in [np.ones(3), *np.random.default_rng(5).uniform(0.5, 2.0, (40, 3))]:
+        vis._gain = gain.copy()
+        vis._build_lut()
+        b, g, r = (a * k for a, k in zip(np.meshgrid(q, q, q, indexing="ij"), gain))
+        i = (r + g + b) / 3.0
+        s = 1.0 - np.minimum(np.minimum(r, g), b) / i
+        h = np.degrees(np.arccos(np.clip(0.5 * ((r - g) + (r - b)) / (np.sqrt((r - g) ** 2 + (r - b) * (g - b)) + 1e-9), -1.0, 1.0)))
+        h = np.where(b > g, 360.0 - h, h)
+        want = np.full(b.shape, OTHER, np.uint8)
+        within = lambda hue: (h >= hue[0]) & (h <= hue[1])  # noqa: E731
+        want[within(p.green_hue) & (s >= p.green_min_saturation) & (i > p.black_max_intensity)] = GREEN
+        want[within(p.orange_hue) & (s >= p.orange_min_saturation) & (i >= p.orange_min_intensity)] = ORANGE
+        goal = (s >= p.goal_min_saturation) & (i >= p.goal_min_intensity)
+        want[goal & within(p.blue_hue)] = BLUE
+        want[goal & within(p.yellow_hue)] = YELLOW
+        want[(s <= p.white_max_saturation) & (i >= p.white_min_intensity)] = WHITE
+        want[i <= p.black_max_intensity] = BLACK
+        assert np.array_equal(vis._lut, want.ravel()), gain
+    assert {GREEN, ORANGE, BLUE, YELLOW, WHITE, BLACK, OTHER} <= set(np.unique(vis._lut).tolist())
+
+
 def test_render_draws_what_is_there():
     cam = OmniCamera(np.random.default_rng(1))
     img = cam.render(scene())
