@@ -682,6 +682,7 @@ class CoachServer:
                 line_points=[(px, py) if sign > 0 else (-px, -py) for px, py in s.line_points],
                 cycles=st.cycles if st else 0, deadline_misses=st.deadline_misses if st else 0,
                 compute_ms_p50=st.compute_ms_p50 if st else 0.0, compute_ms_p99=st.compute_ms_p99 if st else 0.0,
+                realtime_priority=st.realtime_priority if st else None,
                 tree=self._activity_view(r),
             ))
         ball = None

@@ -106,6 +106,7 @@ class RobotView(_Model):
     deadline_misses: int = Field(description="cycles that overran their deadline")
     compute_ms_p50: float = Field(description="median compute time of a cycle, ms")
     compute_ms_p99: float = Field(description="99th percentile compute time of a cycle, ms")
+    realtime_priority: int | None = Field(default=None, description="the loop's real-time (SCHED_FIFO) priority; None: normal scheduling")
     tree: BehaviorActivityView | None = Field(
         default=None, description="the behaviour tree's activity; None for a behaviour without a tree"
     )

@@ -149,13 +149,14 @@ class CycleStats:
             "miss_at": [round(t, 4) for t in self.miss_at],
         }
 
-    def message(self, link: dict[str, int]) -> LoopStatsMsg:
+    def message(self, link: dict[str, int], realtime_priority: int | None = None) -> LoopStatsMsg:
         recent = self._recent_sorted
         return LoopStatsMsg(
             cycles=self.cycles,
             deadline_misses=self.misses,
             compute_ms_p50=round(_percentile(recent, 50), 3),
             compute_ms_p99=round(_percentile(recent, 99), 3),
+            realtime_priority=realtime_priority,
             **link,
         )
 
@@ -348,7 +349,7 @@ class RobotAgent:
             behavior="/".join(self.behavior.intention_path())[:160],
             stuck=b.stuck,
             referee_received=len(self.coach.referee),
-            stats=self.stats.message(self._link_counts()),
+            stats=self.stats.message(self._link_counts(), self.scheduling.priority),
             line_points=pts,
             tree=self._tree_activity(),
             strategy_version=self.coach.strategy_version,

@@ -78,6 +78,7 @@ class LoopStatsMsg(_Strict):
     up_rate_limited: int = Field(0, ge=0)  # dropped by the up impairment's rate limit
     up_impairment_version: int = Field(0, ge=0)  # of the last `LinkImpairmentMsg` applied (0: the configuration's)
     down_latency_ms_p50: float | None = Field(None, ge=0.0, allow_inf_nan=False)  # coach -> robot, one way
+    realtime_priority: int | None = Field(None, ge=1, le=99)  # the loop's SCHED_FIFO priority; None: normal scheduling
     down_latency_ms_p99: float | None = Field(None, ge=0.0, allow_inf_nan=False)
 
 

@@ -518,7 +518,10 @@
     c[2].title = r.behavior;
     setCell(c[3], fmtAge(r.age_s), "age");
     setCell(c[4], r.pose_quality.toFixed(2), r.pose_quality < 0.5 ? "bad" : "");
-    setCell(c[5], r.cycles + " / " + r.deadline_misses, r.deadline_misses > 0 ? "bad" : "");
+    setCell(c[5], r.cycles + " / " + r.deadline_misses + (r.realtime_priority ? " RT" : ""), r.deadline_misses > 0 ? "bad" : "");
+    c[5].title = r.realtime_priority
+      ? "the loop runs at real-time priority " + r.realtime_priority + " (SCHED_FIFO)"
+      : "the loop runs at normal priority (see the robot's log)";
     setCell(c[6], r.compute_ms_p50.toFixed(1) + " / " + r.compute_ms_p99.toFixed(1), "");
   }
 

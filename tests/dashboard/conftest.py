@@ -65,6 +65,7 @@ class FakeSource:
                     deadline_misses=i - 1,
                     compute_ms_p50=2.0 + 0.1 * i,
                     compute_ms_p99=6.0 + i,
+                    realtime_priority=10 if i != 5 else None,  # robot 5 was not permitted one
                 )
             )
             truth_robots.append(PoseRobot(team=self.team, number=i, x=x + 0.08, y=y - 0.05, phi=phi + 0.05))

@@ -182,6 +182,10 @@ def test_dashboard_page_live(dashboard_server: ServerThread, page: tuple[Any, li
     assert pg.locator("#robot-rows tr").count() == 5
     assert pg.locator("#link-rows tr").count() == 10
     assert "attacker/approach_ball" in pg.locator("#robot-blue-4").inner_text()
+    # how each robot's loop is scheduled: at real-time priority (RT) or not
+    assert pg.locator("#robot-blue-4 td").nth(5).inner_text().endswith(" / 3 RT")
+    assert "real-time priority 10" in pg.locator("#robot-blue-4 td").nth(5).get_attribute("title")
+    assert pg.locator("#robot-blue-5 td").nth(5).inner_text().endswith(" / 4")
     assert pg.locator("#score-blue").inner_text() == "1"
     assert pg.locator("#referee-last").inner_text() == "START"
     assert pg.locator("#referee-phase").inner_text() == "first_half"
