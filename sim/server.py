@@ -92,7 +92,8 @@ class SimServer:
             half = min(half, g.duration_s / 2.0)
         self.referee = Referee(half_length=half, duration=g.duration_s, delay=cfg.sim.set_piece_delay_s, break_s=cfg.sim.half_time_break_s)
         self.refbox = RefBoxServer(cfg.sim.host, cfg.sim.refbox_port)
-        self.stats = GameStats([s.team for s in self.slots], in_play=not cfg.sim.auto_referee, numbers=[s.number for s in self.slots])
+        self.stats = GameStats([s.team for s in self.slots], in_play=not cfg.sim.auto_referee, numbers=[s.number for s in self.slots],
+                               referee_awards_goals=cfg.sim.auto_referee)
         self._still_s = np.zeros(len(self.slots))  # how long each robot has stood still
         # per robot (slot index): intervals [from, to] of simulated time in which it stood still
         # (after its first second) while the ball was in play

@@ -43,7 +43,10 @@ Definitions (the parameters are attributes of `GameStats`, defaults in brackets)
 - **Goals** (`goals`, in the order scored): each goal's time, the scoring `team`, the robot that
   touched the ball last (`by_team`, `by_number`; `own_goal` when it is of the conceding team), the last
   kick before it (where and when, and by whom), and the restart it came from: the set piece whose
-  START put the ball in play and the seconds from that START to the goal.
+  START put the ball in play and the seconds from that START to the goal. With a referee
+  (`referee_awards_goals`) a goal counts when the referee's GOAL command comes in the same step
+  as the ball's crossing, so that the log always agrees with the score: a ball that crosses in the
+  step at which the half or the game ends is no goal.
 """
 
 from __future__ import annotations
@@ -124,10 +127,12 @@ class GameStats:
         rolling_decel_mps2: float = PhysicsParams().ball_rolling_decel,
         in_play: bool = False,
         numbers: Sequence[int] | None = None,
+        referee_awards_goals: bool = False,
     ) -> None:
         """`teams[i]`: the team of robot index i, `numbers[i]` its shirt number (default: its
         place in its team, from 1). `in_play`: whether the ball is in play before any referee
-        command (True for a game without a referee)."""
+        command (True for a game without a referee). `referee_awards_goals`: a crossing of the
+        goal line is logged as a goal only with the referee's GOAL command of the same step."""
         self.teams = list(teams)
         self.numbers = list(numbers) if numbers is not None else [self.teams[:i + 1].count(t) for i, t in enumerate(self.teams)]
         self.field = field
@@ -144,6 +149,8 @@ class GameStats:
         self._awarded: str | None = None  # team of the set piece waiting for its START
         self._set_play: _SetPlay | None = None
         self.goals: list[dict[str, Any]] = []
+        self.referee_awards_goals = referee_awards_goals
+        self._crossing: dict[str, Any] | None = None  # this step's goal, waiting for the referee's GOAL
         self._last_kick: _Kick | None = None
         self._restart: tuple[str | None, str | None, float | None] = (None, None, None)  # (command, team, START time)
         self._pending: tuple[str | None, str | None] = (None, None)  # the set piece awaiting START
@@ -174,6 +181,7 @@ class GameStats:
                 self._territory(dt, float(ball_position[0]), second_half)
         for c in commands:
             self._command(c, t)
+        self._crossing = None  # a crossing the referee did not award (the half or the game ended)
 
     def _event(self, e: Event, ball_velocity: Sequence[float], second_half: bool) -> None:
         if e.kind in ("goal", "out"):
@@ -227,7 +235,10 @@ class GameStats:
             g["kick"] = None
         command, team, start = self._restart
         g["restart"] = {"command": command, "team": team, "before_s": None if start is None else round(e.time - start, 3)}
-        self.goals.append(g)
+        if self.referee_awards_goals:
+            self._crossing = g
+        else:
+            self.goals.append(g)
 
     def _territory(self, dt: float, bx: float, second_half: bool) -> None:
         third = self.field.half_length / 3.0
@@ -263,6 +274,9 @@ class GameStats:
             self.team[self.teams[self.last_touch]].possession_s += dt
 
     def _command(self, c: Command, t: float) -> None:
+        if c.command == "GOAL" and self._crossing is not None:
+            self.goals.append(self._crossing)
+            self._crossing = None
         if c.command == "START":
             self.in_play = True
             self._restart = (*self._pending, t)

@@ -195,6 +195,24 @@ def test_goals_logged_with_scorer_last_kick_and_restart():
     assert second["kick"]["before_s"] == 0.5 and second["restart"] == {"command": "KICKOFF", "team": "blue", "before_s": 4.5}
 
 
+def test_with_a_referee_a_goal_is_logged_only_as_the_referee_awards_it():
+    """The log agrees with the referee's score: a ball that crosses the goal line in the step at
+    which the game ends (the referee stops it instead of awarding a goal) is no goal."""
+    g = Game(referee_awards_goals=True).start(0.0, "blue", "KICKOFF")
+    g.at(3.0, [Ev("kick", 3.0, B2, x=6.0, y=0.0)], vel=(7.0, 0.0))
+    g.at(3.5, [Ev("goal", 3.5, B2, x=9.0, y=0.1)], commands=[("STOP", None), ("GOAL", "blue"), ("KICKOFF", "yellow")])
+    g.at(5.0, commands=[("START", None)])
+    g.at(8.0, [Ev("kick", 8.0, B2, x=6.0, y=0.0)], vel=(7.0, 0.0))
+    g.at(8.5, [Ev("goal", 8.5, B2, x=9.0, y=0.1)], commands=[("STOP", None), ("END_GAME", None)])
+    g.at(9.0, commands=[("GOAL", "blue")])  # a GOAL without a crossing in its step logs nothing
+    (goal,) = g.stats.as_dict()["goals"]
+    assert (goal["time"], goal["team"], goal["kick"]["before_s"]) == (3.5, "blue", 0.5)
+    # without a referee, the crossing is the goal
+    free = Game(in_play=True)
+    free.at(1.0, [Ev("goal", 1.0, Y1, x=-9.0, y=0.0)])
+    assert [x["team"] for x in free.stats.as_dict()["goals"]] == ["yellow"]
+
+
 def test_goals_after_half_time_go_to_the_team_attacking_that_goal():
     g = Game().start(0.0, "blue", "KICKOFF")
     g.at(2.0, [Ev("goal", 2.0, Y1, x=9.0, y=0.0)], second_half=True)  # blue defends +x after half time
