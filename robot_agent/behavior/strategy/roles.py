@@ -42,7 +42,7 @@ from robot_agent.behavior.strategy.formation import block_place, keeper_place, o
 from robot_agent.behavior.strategy.perception import FaceBallForStereo, ScanForBall, SpreadOut
 from robot_agent.behavior.strategy.situation import PlaySituation
 from robot_agent.behavior.strategy.params import StrategyParams
-from shared.geometry import FIELD
+from shared.geometry import FIELD, ROBOT
 
 __all__ = ["make_normal_play"]
 
@@ -74,35 +74,47 @@ class SaveShot(Position):
     """A ball rolling towards the own goal mouth: to where it crosses the keeper's line, facing
     it. invocation: the ball, slowing down on the carpet (`rolling_decel`), still reaches the
     keeper's line and crosses it in front of the goal (a slow ball from far away too: on the
-    line to the ball the keeper would cover the goal centre, not the post it rolls to)."""
+    line to the ball the keeper would cover the goal centre, not the post it rolls to). Any ball
+    heading for the goal line counts, however slowly it comes nearer in x: one rolling across
+    the goal from the side near the goal line (little x velocity) goes in at the far post while
+    the keeper stands at the near one. A ball already between the keeper's line and the goal
+    line is met where it crosses the line `SaveShot.LAST_LINE` in front of the goal line."""
 
     keeper = True
     avoid_ball = False
+    MIN_SPEED = 0.25  # m/s: slower, the belief's velocity is noise
+    MIN_VX = -0.05  # m/s: the ball must come nearer to the goal line
+    LAST_LINE = ROBOT.radius + 0.05  # m in front of the goal line
 
-    def _crossing(self, s: PlaySituation) -> float | None:
+    def _crossing(self, s: PlaySituation) -> Point | None:
         key = "_save_crossing"
         if key in s.__dict__:
             return s.__dict__[key]
         s.__dict__[key] = out = self._compute(s)
         return out
 
-    @staticmethod
-    def _compute(s: PlaySituation) -> float | None:
+    @classmethod
+    def _compute(cls, s: PlaySituation) -> Point | None:
+        """(x, y) where the ball crosses the keeper's line (or the last line), or None."""
         if not s.ball_known:
             return None
         ball = s.belief.ball
-        if ball.vx > -0.3:
+        if ball.vx > cls.MIN_VX:
+            return None
+        v = math.hypot(ball.vx, ball.vy)
+        if v < cls.MIN_SPEED:
             return None
         line_x = -_HL + s.params.keeper_radius
+        if ball.x < line_x:
+            line_x = -_HL + cls.LAST_LINE
         dx = line_x - ball.x
         if dx > 0.0:
-            return None  # behind the keeper's line already
-        v = math.hypot(ball.vx, ball.vy)
+            return None  # behind the last line already
         way = dx * v / ball.vx  # along the ball's path to the line
         if v * v < 2.0 * s.params.rolling_decel * way:
             return None  # stops short of the line
         y = ball.y + ball.vy / ball.vx * dx
-        return y if abs(y) < FIELD.goal_width / 2.0 + 0.5 else None
+        return (line_x, y) if abs(y) < FIELD.goal_width / 2.0 + 0.5 else None
 
     def applies(self, s: PlaySituation) -> bool:
         return self._crossing(s) is not None
@@ -111,10 +123,11 @@ class SaveShot(Position):
         return s.params.save_motion
 
     def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
-        y = self._crossing(s)
+        c = self._crossing(s)
+        x, y = c if c is not None else (-_HL + s.params.keeper_radius, 0.0)
         bx, by = s.ball
         half = FIELD.goal_width / 2.0
-        return (-_HL + s.params.keeper_radius, clip(y if y is not None else 0.0, -half, half), s.face(bx, by))
+        return (x, clip(y, -half, half), s.face(bx, by))
 
 
 class KeeperClearsBall(GetBall):

@@ -282,3 +282,27 @@ def test_goalkeeper_saving_brakes_late():
     cmd, path, _ = decide(bel, context("goalkeeper", number=1))
     assert path[-1] == "SaveShot"
     assert cmd.vy > 1.35
+
+
+def test_goalkeeper_goes_to_where_a_ball_rolling_across_the_goal_crosses_its_line():
+    """A slow ball from beside the goal near the goal line (as in a tournament goal, from
+    (-7.2, 3.5)), rolling across the goal mouth with little x velocity (0.28 m/s, under the
+    0.3 m/s a save once needed): the keeper, at the near post on the line to the ball, moves to
+    where the ball crosses its line; a ball rolling away from the goal line leaves it keeping
+    the goal."""
+    across = belief(-8.73, 0.53, b=ball(-8.0, 2.0, -0.28, -1.5))  # crosses x = -8.4 at y = -0.14
+    cmd, path, _ = decide(across, context("goalkeeper", number=1))
+    assert path[-1] == "SaveShot"
+    assert towards(across, cmd, -8.4, -0.14)
+    away = belief(-8.73, 0.53, b=ball(-8.0, 2.0, 0.2, -1.5))
+    _, path, _ = decide(away, context("goalkeeper", number=1))
+    assert path[-1] != "SaveShot"
+
+
+def test_goalkeeper_meets_a_ball_already_inside_its_line_on_the_last_line():
+    """A ball between the keeper's line and the goal line rolling into the goal: the keeper goes
+    to where it crosses the line just in front of the goal line."""
+    bel = belief(-8.4, 0.8, b=ball(-8.5, 2.0, -0.3, -1.5))  # crosses x = -8.7 at y = +1.0
+    cmd, path, _ = decide(bel, context("goalkeeper", number=1))
+    assert path[-1] == "SaveShot"
+    assert towards(bel, cmd, -8.7, 1.0)
