@@ -86,6 +86,7 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |-- ReceivePass (highest priority first, when a pass announced to it)
      |   |   |-- InterceptPass
      |   |   `-- WaitForPass
+     |   |-- LeaveBallToKeeper
      |   |-- Attacker (highest priority first, when role attacker)
      |   |   |-- OfferForPass
      |   |   |-- GoForBall (highest priority first)
@@ -131,7 +132,8 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
 
 Priorities in words: the referee first (stopped, ended, own set play, opponent set play, drop
 ball), then normal play; in normal play the goalkeeper, then whoever has the ball (the captain),
-then the receiver of an announced pass, then the role the coach assigned. A role change is
+then the receiver of an announced pass, then a field player behind a ball rolling into
+the own goal leaves it to the keeper, then the role the coach assigned. A role change is
 followed in the cycle it arrives (the role is the guard of its subtree).
 """
 

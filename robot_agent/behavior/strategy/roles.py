@@ -459,12 +459,45 @@ def make_defender(p: StrategyParams) -> Play:
     ], "Defender", when="role defender, defender_left or defender_right")
 
 
+class LeaveBallToKeeper(Position):
+    """A ball rolling into the own goal mouth (`PlaySituation.ball_into_own_goal`) within
+    `keeper_ball_distance` of the own goal, this field player up the field of it: the keeper
+    saves it (``SaveShot``). A field player coming from behind catches the ball up only in front
+    of the goal and pushes it in: in a traced game the attacker chased a slow kick-in from the
+    halfway line 6 m, got it in its mouth by the goal area facing the own goal and lost it into
+    the goal past the keeper standing in its way; a tournament goal came the same way. It runs
+    beside the ball's way, level with the ball, on its own side of it and out of its reach,
+    facing it, for the rebound. invocation: pose and ball known, a goalkeeper in the team (as
+    the coach last told), the ball rolling into the goal that close, this robot up the field of
+    it by `BEHIND`."""
+
+    BEHIND = 0.2  # m
+    ASIDE = 1.1  # m from the ball's way
+
+    def applies(self, s: PlaySituation) -> bool:
+        if not s.ball_into_own_goal or s.belief.x < s.ball[0] + self.BEHIND:
+            return False
+        bx, by = s.ball
+        if math.hypot(bx + _HL, by) > s.params.keeper_ball_distance:
+            return False
+        return any(m.role == "goalkeeper" for m in s.mates)
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        ball = s.belief.ball
+        v = s.ball_speed or 1.0
+        ux, uy = ball.vx / v, ball.vy / v
+        side = 1.0 if (s.belief.y - ball.y) * ux - (s.belief.x - ball.x) * uy >= 0.0 else -1.0
+        return (ball.x - uy * side * self.ASIDE, ball.y + ux * side * self.ASIDE, s.face(ball.x, ball.y))
+
+
 def make_normal_play(p: StrategyParams) -> Play:
-    """The game runs: the goalkeeper, the captain, the receiver of a pass, then the roles."""
+    """The game runs: the goalkeeper, the captain, the receiver of a pass, a field player behind a
+    ball rolling into the own goal leaving it to the keeper, then the roles."""
     return Guarded(lambda s: s.phase == "running", [
         make_goalkeeper(p),
         make_captain(),
         make_receiver(p),
+        LeaveBallToKeeper("LeaveBallToKeeper"),
         make_attacker(p),
         make_supporter(p),
         make_defender(p),

@@ -33,6 +33,7 @@ _HL, _HW = FIELD.half_length, FIELD.half_width
 _GOAL_AIMS = (0.6, -0.6, 0.3, -0.3, 0.0)
 
 
+BALL_INTO_GOAL_MARGIN = 0.3  # m beyond the posts
 DEEP_SET_PIECE_X = -4.0  # m (team frame): an own free kick or kick-in short of this is a defender's
 
 
@@ -210,6 +211,23 @@ class PlaySituation(Situation):
         if along <= 0.0 or along > sp * sp / (2.0 * self.params.rolling_decel) + 0.3:
             return False
         return abs(rx * ball.vy - ry * ball.vx) / sp < 0.9
+
+    @cached_property
+    def ball_into_own_goal(self) -> bool:
+        """The ball rolls into the own goal mouth (its line within `BALL_INTO_GOAL_MARGIN` of the
+        posts), slowing down on the carpet (`rolling_decel`) and still reaching the goal line."""
+        if not self.ball_known:
+            return False
+        ball = self.belief.ball
+        if ball.vx > -0.05 or ball.x < -_HL:
+            return False
+        v = self.ball_speed
+        if v < 0.25:
+            return False
+        dx = -_HL - ball.x
+        if v * v < 2.0 * self.params.rolling_decel * dx * v / ball.vx:
+            return False  # stops short of the line
+        return abs(ball.y + ball.vy / ball.vx * dx) < FIELD.goal_width / 2.0 + BALL_INTO_GOAL_MARGIN
 
     @cached_property
     def first_at_ball(self) -> bool:

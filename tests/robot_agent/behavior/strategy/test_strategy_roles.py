@@ -8,6 +8,7 @@ from strategy_helpers import NO_BALL, ball, belief, context, decide, holding, ma
 
 from robot_agent.behavior.strategy import TribotsStrategy
 from robot_agent.behavior.strategy.formation import block_place
+from robot_agent.behavior.strategy.roles import LeaveBallToKeeper
 from shared.geometry import FIELD
 
 
@@ -306,3 +307,28 @@ def test_goalkeeper_meets_a_ball_already_inside_its_line_on_the_last_line():
     cmd, path, _ = decide(bel, context("goalkeeper", number=1))
     assert path[-1] == "SaveShot"
     assert towards(bel, cmd, -8.7, 1.0)
+
+
+def test_a_field_player_behind_a_ball_rolling_into_the_own_goal_leaves_it_to_the_keeper():
+    """A traced game: a slow kick-in from the halfway line rolls into the own goal; the attacker
+    chasing it from up the field would catch it up in front of the goal and push it in. It runs
+    beside the ball's way instead, level with it and out of its reach; without a keeper in the
+    team, or goal side of the ball, it plays the ball."""
+    b = ball(-6.96, 1.84, -1.79, -1.5)  # crosses the goal line at y = +0.13
+    keeper = mate(1, -8.4, 0.5, "goalkeeper")
+    bel = belief(-5.33, 1.32, phi=-2.66, b=b, mates=[keeper, mate(4, -6.6, 3.0, "defender_left")])
+    cmd, path, strat = decide(bel, context("attacker", number=2))
+    assert path[-1] == "LeaveBallToKeeper"
+    assert cmd.kick == "none"
+    x, y, _ = LeaveBallToKeeper().place(strat.last_situation)
+    rx, ry = x - b.x, y - b.y  # beside the ball's way, on the robot's side (above it)
+    assert abs(rx * b.vy - ry * b.vx) / math.hypot(b.vx, b.vy) > 1.0 and y > 0.8
+    alone = belief(-5.33, 1.32, phi=-2.66, b=b, mates=[mate(4, -6.6, 3.0, "defender_left")])
+    _, path, _ = decide(alone, context("attacker", number=2))
+    assert "LeaveBallToKeeper" not in path
+    goal_side = belief(-7.6, 1.6, phi=0.5, b=b, mates=[keeper])
+    _, path, _ = decide(goal_side, context("defender_left", number=4))
+    assert "LeaveBallToKeeper" not in path
+    wide = belief(-5.33, 1.32, phi=-2.66, b=ball(-6.96, 1.84, -1.79, 1.5), mates=[keeper])  # rolls past the post
+    _, path, _ = decide(wide, context("attacker", number=2))
+    assert "LeaveBallToKeeper" not in path
