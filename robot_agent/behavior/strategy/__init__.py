@@ -54,6 +54,7 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |   `-- KeepGoalAtOpponentSetPlay
      |   |-- WatchSetPlay
      |   |-- KickoffDefence
+     |   |-- MarkSetPlayReceiver
      |   `-- KeepDistance
      |-- DropBall (highest priority first, when a drop ball is prepared)
      |   |-- LeaveDropBall

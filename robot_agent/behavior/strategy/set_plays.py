@@ -15,7 +15,9 @@ it stays, even if the keeper moves. The others take positions out of the taker's
 
 Opponent set plays: everyone keeps the distance the rules ask (`PlaySituation.keep_off`: 2 m plus
 a margin, 3 m at a penalty, out of the centre circle and in the own half at a kick-off)
-(``KeepDistance``, ``KickoffDefence``), the goalkeeper keeps the goal (on the line at a penalty),
+(``KeepDistance``, ``KickoffDefence``; in the own half the supporter stands in the way of the
+pass to the opponent most dangerous to receive it, ``MarkSetPlayReceiver``), the goalkeeper
+keeps the goal (on the line at a penalty),
 and the watcher (5.3, `perception.WatchSetPlay`) sees the ball and tells the team when the set
 play has been taken. A robot deep inside the circle gets out first, straight away from the ball,
 trying the ways out further round when robots block it (``LeaveKeepOff``; with the pose lost,
@@ -434,6 +436,52 @@ class KickoffDefence(Position):
         return (min(x, -0.5), y, s.face(0.0, 0.0))
 
 
+class MarkSetPlayReceiver(Position):
+    """Opponent free kick, kick-in or corner in the own half: the supporter stands in the way of
+    the pass to the opponent most dangerous to receive it (`receiver`: the one nearest to the
+    own goal within `RANGE` of the ball, not the taker at it), `AHEAD` from it on the line to
+    the ball, out of the keep-off circle, facing the ball. Every other place of the team lies
+    on the way from the ball to the own goal; in the tournaments the taker passed past them to a
+    team-mate waiting in front of the goal, or the ball ran there, and four goals of eleven came
+    within 7 s of such kick-ins. invocation: the supporter, such a set play, the ball short of
+    `MAX_X`, a receiver."""
+
+    RANGE = 7.5  # m from the ball (the simple play passes up to 6 m at set plays)
+    AT_BALL = 1.5  # m: an opponent this close to the ball takes it
+    AHEAD = 1.0  # m from the receiver towards the ball
+    MAX_X = 1.0  # m (team frame)
+
+    @staticmethod
+    def receiver(s: PlaySituation) -> Point | None:
+        key = "_set_play_receiver"
+        if key in s.__dict__:
+            return s.__dict__[key]
+        bx, by = s.set_piece_ball
+        best = None
+        for ox, oy, _ in s.opponents:
+            d2 = (ox - bx) ** 2 + (oy - by) ** 2
+            if d2 < MarkSetPlayReceiver.AT_BALL**2 or d2 > MarkSetPlayReceiver.RANGE**2:
+                continue
+            g = (ox + _HL) ** 2 + oy**2
+            if best is None or g < best[0]:
+                best = (g, (ox, oy))
+        out = None if best is None else best[1]
+        s.__dict__[key] = out
+        return out
+
+    def applies(self, s: PlaySituation) -> bool:
+        return (s.role == "supporter" and s.set_piece in ("freekick", "throwin", "corner")
+                and s.set_piece_ball[0] < self.MAX_X and self.receiver(s) is not None)
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        ox, oy = self.receiver(s) or s.position
+        bx, by = s.set_piece_ball
+        dx, dy = bx - ox, by - oy
+        d = math.hypot(dx, dy) or 1.0
+        k = min(self.AHEAD, 0.5 * d)
+        return (ox + dx / d * k, oy + dy / d * k, s.face(bx, by))
+
+
 class KeepDistance(Position):
     """Opponent set play: the positions of play (defenders block the way to the goal, the
     supporter covers, the attacker stands in the way to the goal), out of the keep-off circle."""
@@ -590,6 +638,7 @@ def make_opponent_set_play(p: StrategyParams) -> Play:
         keeper,
         WatchSetPlay("WatchSetPlay"),
         KickoffDefence("KickoffDefence"),
+        MarkSetPlayReceiver("MarkSetPlayReceiver"),
         KeepDistance("KeepDistance"),
     ], "OpponentSetPlay", when="an opponent set play")
 

@@ -402,3 +402,27 @@ def test_release_never_plays_the_ball_towards_the_own_goal():
     goal_side = belief(-6.8, -1.5, phi=0.0, b=ball(-6.0, -1.5), t=5.0)
     cmd, path, _ = decide(goal_side, context("defender_right", number=5, ref=ref))
     assert path[-1] == "ReleaseBall" and cmd.kick == "flat"
+
+
+def test_opponent_kick_in_in_the_own_half_the_supporter_stands_in_the_way_of_the_pass():
+    """An opponent kick-in at (-2.6, 5.7) with an opponent waiting in front of the own goal at
+    (-6.4, 1.8), another farther off: the supporter goes between the ball and the one nearest
+    to the own goal, a metre from it; up the field, or with nobody to pass to, it keeps the
+    distance as before."""
+    from robot_agent.behavior.strategy.set_plays import MarkSetPlayReceiver
+
+    ref = referee(("THROWIN", "opponent"))
+    mates = [mate(1, -8.5, 0.4, "goalkeeper"), mate(2, -0.2, 5.0, "attacker")]
+    bel = belief(-3.5, 2.5, b=ball(-2.6, 5.7), obstacles=[(-6.4, 1.8), (-2.5, 6.2), (1.5, 3.0)], mates=mates)
+    cmd, path, strat = decide(bel, context("supporter", number=3, ref=ref))
+    assert path[-2:] == ["OpponentSetPlay", "MarkSetPlayReceiver"]
+    x, y, _ = MarkSetPlayReceiver().place(strat.last_situation)
+    assert math.hypot(x + 6.4, y - 1.8) == pytest.approx(1.0)
+    assert towards(bel, cmd, x, y)
+    up = belief(3.5, 2.5, b=ball(4.6, 5.7), obstacles=[(1.0, 1.8), (4.7, 6.2)], mates=mates)
+    _, path, _ = decide(up, context("supporter", number=3, ref=ref))
+    assert path[-1] == "KeepDistance"
+    alone = belief(-3.5, 2.5, b=ball(-2.6, 5.7), obstacles=[(-2.5, 6.2)], mates=mates)
+    _, path, _ = decide(alone, context("supporter", number=3, ref=ref))
+    assert path[-1] == "KeepDistance"
+
