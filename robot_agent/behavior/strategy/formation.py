@@ -1,7 +1,8 @@
 """Where each role stands: the places of the formation as pure functions of the situation, used
 by the positioning behaviours of normal play and of set plays alike.
 
-- `keeper_place`: on an arc in front of the own goal centre, on the line to the ball;
+- `keeper_place`: on an arc in front of the own goal centre, on the line to the ball (a ball
+  beside the goal near the goal line: at the near post);
 - `block_place`: a defender on the line ball -> own goal, offset to its side, never up the
   field beyond the team's ``defensive_line``; with the ball well over on the other side it
   covers its side of the goal;
@@ -17,20 +18,32 @@ import math
 from robot_agent.behavior.skills.situation import OWN_GOAL, Point, clip
 from robot_agent.behavior.strategy.common import keep_outside
 from robot_agent.behavior.strategy.situation import PlaySituation
-from shared.geometry import FIELD
+from shared.geometry import FIELD, ROBOT
 
 __all__ = ["block_place", "keeper_place", "offer_place", "support_place", "support_side"]
 
 _HL, _HW = FIELD.half_length, FIELD.half_width
+NEAR_POST_X = ROBOT.radius + 0.05  # m in front of the goal line ...
+NEAR_POST_Y = FIELD.goal_width / 2.0 - ROBOT.radius + 0.05  # ... and from the goal centre: the body covers the post
 
 
 def keeper_place(s: PlaySituation, bx: float, by: float) -> Point:
     """On the arc of `keeper_radius` about the own goal centre, on the way to the ball (at most
-    `keeper_max_angle` to the side)."""
+    `keeper_max_angle` to the side). A ball wider than that, beside the goal near the goal line,
+    draws the keeper along to the near post (`NEAR_POST_X`, `NEAR_POST_Y`), reached with the
+    ball level with the goal line: at the arc's end a ball played along the line squeezed past
+    the keeper's side at the post (an opponent corner, in a tournament game)."""
     p = s.params
     gx, gy = OWN_GOAL
-    a = clip(math.atan2(by - gy, max(bx - gx, 1e-3)), -p.keeper_max_angle, p.keeper_max_angle)
-    return (gx + p.keeper_radius * math.cos(a), gy + p.keeper_radius * math.sin(a))
+    raw = math.atan2(by - gy, max(bx - gx, 1e-3))
+    a = clip(raw, -p.keeper_max_angle, p.keeper_max_angle)
+    x, y = gx + p.keeper_radius * math.cos(a), gy + p.keeper_radius * math.sin(a)
+    wide = abs(raw) - p.keeper_max_angle
+    if wide > 0.0:
+        k = min(wide / (0.5 * math.pi - p.keeper_max_angle), 1.0)
+        px, py = gx + NEAR_POST_X, math.copysign(NEAR_POST_Y, raw)
+        x, y = x + (px - x) * k, y + (py - y) * k
+    return (x, y)
 
 
 def block_place(s: PlaySituation, bx: float, by: float, side: float) -> Point:

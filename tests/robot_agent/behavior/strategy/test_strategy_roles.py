@@ -9,7 +9,7 @@ from strategy_helpers import NO_BALL, ball, belief, context, decide, holding, ma
 from robot_agent.behavior.strategy import TribotsStrategy
 from robot_agent.behavior.strategy.formation import block_place
 from robot_agent.behavior.strategy.roles import LeaveBallToKeeper
-from shared.geometry import FIELD
+from shared.geometry import FIELD, ROBOT
 
 
 def test_goalkeeper_keeps_the_goal_on_the_way_to_the_ball():
@@ -332,3 +332,19 @@ def test_a_field_player_behind_a_ball_rolling_into_the_own_goal_leaves_it_to_the
     wide = belief(-5.33, 1.32, phi=-2.66, b=ball(-6.96, 1.84, -1.79, 1.5), mates=[keeper])  # rolls past the post
     _, path, _ = decide(wide, context("attacker", number=2))
     assert "LeaveBallToKeeper" not in path
+
+
+def test_goalkeeper_covers_the_near_post_from_a_ball_beside_the_goal_on_the_goal_line():
+    """A ball beside the goal near the goal line (an opponent corner played along the line): the
+    keeper stands at the near post, its body covering it, not at the end of its arc 0.25 m
+    short of it; a ball in front of the goal keeps it on the arc."""
+    from robot_agent.behavior.strategy.formation import NEAR_POST_Y, keeper_place
+
+    bel = belief(-8.75, 0.54, phi=math.pi / 2, b=ball(-8.7, 3.5))
+    cmd, path, strat = decide(bel, context("goalkeeper", number=1))
+    assert path[-1] in ("KeepGoal", "FaceBallForStereo")
+    x, y = keeper_place(strat.last_situation, -8.7, 3.5)
+    assert y + ROBOT.radius >= FIELD.goal_width / 2.0 - 0.05 and y == pytest.approx(NEAR_POST_Y, abs=0.1)
+    assert x > -FIELD.half_length + ROBOT.radius
+    x, y = keeper_place(strat.last_situation, -5.0, 1.0)
+    assert math.hypot(x + FIELD.half_length, y) == pytest.approx(strat.params.keeper_radius)
