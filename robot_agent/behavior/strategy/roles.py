@@ -460,27 +460,40 @@ def make_defender(p: StrategyParams) -> Play:
 
 
 class LeaveBallToKeeper(Position):
-    """A ball rolling into the own goal mouth (`PlaySituation.ball_into_own_goal`) within
+    """A free ball rolling into the own goal mouth (`PlaySituation.ball_into_own_goal`) within
     `keeper_ball_distance` of the own goal, this field player up the field of it: the keeper
     saves it (``SaveShot``). A field player coming from behind catches the ball up only in front
     of the goal and pushes it in: in a traced game the attacker chased a slow kick-in from the
     halfway line 6 m, got it in its mouth by the goal area facing the own goal and lost it into
     the goal past the keeper standing in its way; a tournament goal came the same way. It runs
     beside the ball's way, level with the ball, on its own side of it and out of its reach,
-    facing it, for the rebound. invocation: pose and ball known, a goalkeeper in the team (as
-    the coach last told), the ball rolling into the goal that close, this robot up the field of
-    it by `BEHIND`."""
+    facing it, for the rebound. Not while an opponent is at the ball or near its way to the goal
+    (`OPPONENT_NEAR`): a ball an opponent dribbles or will reach first is contested as before
+    (in a first version the defenders let dribblers through, and the team conceded 12 goals in
+    7 games). invocation: pose and ball known, a goalkeeper in the team (as the coach last
+    told), such a ball, this robot up the field of it by `BEHIND`."""
 
-    BEHIND = 0.2  # m
+    BEHIND = 0.5  # m
     ASIDE = 1.1  # m from the ball's way
+    OPPONENT_NEAR = 1.2  # m from the ball or its way to the goal line (plus the robot's radius)
 
     def applies(self, s: PlaySituation) -> bool:
-        if not s.ball_into_own_goal or s.belief.x < s.ball[0] + self.BEHIND:
+        if not s.ball_into_own_goal or s.belief.x < s.ball[0] + self.BEHIND or s.opponent_at_ball:
             return False
         bx, by = s.ball
         if math.hypot(bx + _HL, by) > s.params.keeper_ball_distance:
             return False
-        return any(m.role == "goalkeeper" for m in s.mates)
+        if not any(m.role == "goalkeeper" for m in s.mates):
+            return False
+        ball = s.belief.ball
+        ex, ey = -_HL, by + ball.vy / ball.vx * (-_HL - bx)  # where it crosses the goal line
+        dx, dy = ex - bx, ey - by
+        ln2 = dx * dx + dy * dy or 1.0
+        for ox, oy, r in s.opponents:
+            u = clip(((ox - bx) * dx + (oy - by) * dy) / ln2, 0.0, 1.0)
+            if (bx + u * dx - ox) ** 2 + (by + u * dy - oy) ** 2 < (self.OPPONENT_NEAR + r) ** 2:
+                return False
+        return True
 
     def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
         ball = s.belief.ball

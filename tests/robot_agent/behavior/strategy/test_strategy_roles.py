@@ -334,6 +334,17 @@ def test_a_field_player_behind_a_ball_rolling_into_the_own_goal_leaves_it_to_the
     assert "LeaveBallToKeeper" not in path
 
 
+@pytest.mark.parametrize("opponent", [(-7.3, 1.6), (-8.0, 0.9)])
+def test_a_ball_an_opponent_dribbles_or_will_reach_is_contested_not_left_to_the_keeper(opponent):
+    """The same ball with an opponent at it (dribbling towards the goal) or on its way to the
+    goal: the field players behind it go on contesting it."""
+    b = ball(-6.96, 1.84, -1.79, -1.5)
+    keeper = mate(1, -8.4, 0.5, "goalkeeper")
+    bel = belief(-5.33, 1.32, phi=-2.66, b=b, obstacles=[opponent], mates=[keeper])
+    _, path, _ = decide(bel, context("attacker", number=2))
+    assert "LeaveBallToKeeper" not in path
+
+
 def test_goalkeeper_covers_the_near_post_from_a_ball_beside_the_goal_on_the_goal_line():
     """A ball beside the goal near the goal line (an opponent corner played along the line): the
     keeper stands at the near post, its body covering it, not at the end of its arc 0.25 m
