@@ -37,7 +37,7 @@ from robot_agent.behavior.framework import FinishPlanArbitrator
 from robot_agent.behavior.skills import ApproachBall, ApproachParams, drive, turn_with_ball_command
 from robot_agent.behavior.skills.kicks import aim_heading_ok
 from robot_agent.behavior.skills.situation import Point, clip, wrap
-from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, clear_direction, clear_kick, dosed_kick, kick_command, towards_own_goal
+from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, dosed_kick, kick_command, towards_own_goal
 from robot_agent.behavior.strategy.formation import block_place, keeper_place, support_place
 from robot_agent.behavior.strategy.params import StrategyParams
 from robot_agent.behavior.strategy.perception import WatchSetPlay
@@ -45,12 +45,10 @@ from robot_agent.behavior.strategy.situation import PlaySituation
 from robot_agent.interfaces import DriveCommand
 from shared.geometry import FIELD
 
-__all__ = ["make_drop_ball", "make_game_over", "make_opponent_set_play", "make_own_set_play", "make_stopped", "set_piece_plan", "set_piece_target"]
+__all__ = ["make_drop_ball", "make_game_over", "make_opponent_set_play", "make_own_set_play", "make_stopped", "set_piece_target"]
 
 _HL, _HW = FIELD.half_length, FIELD.half_width
 DEEP_RECEIVE_AHEAD = 5.0  # m ahead of a deep set piece's ball the attacker waits for it
-DEEP_PASS_AHEAD = 2.5  # m up the field of a deep set piece's ball a team-mate passed to stands at least
-CLEARANCE_LENGTH = 8.0  # m: the target of a deep set piece's clearance lies this far along it
 
 
 # ----------------------------------------------------------------------------------------------
@@ -88,54 +86,32 @@ def make_game_over() -> Play:
 
 
 def set_piece_target(s: PlaySituation) -> Point:
-    """Where the taker plays the ball (`set_piece_plan`)."""
-    return set_piece_plan(s)[0]
-
-
-def set_piece_plan(s: PlaySituation) -> tuple[Point, str]:
-    """Where and how the taker plays the ball ("shot", "pass", "space", "clearance"), the first
-    with a free way: the goal from close (a penalty always), a team-mate 1.5-6 m away (ahead
-    preferred), open space forward; else the goal. Deep in the own half (`PlaySituation.deep_taker_role`: goal kicks, free kicks and
-    kick-ins short of `DEEP_SET_PIECE_X`) only a team-mate `DEEP_PASS_AHEAD` up the field of
-    the ball, else a clearance far up the field (`deep_clearance`) instead of a ball into the
-    space 4 m away: in the tournaments such balls, and short passes across the own half, were
-    won by the opponent in front of the own goal (two goals against within 4 s of an own goal
-    kick)."""
+    """Where the taker plays the ball, the first with a free way: the goal from close (a
+    penalty always), a team-mate 1.5-6 m away (ahead preferred), open space forward; else the
+    goal."""
     bx, by = s.set_piece_ball
     aim = s.goal_aim
     if s.set_piece == "penalty":
-        return aim, "shot"
+        return aim
     p = s.params
     if s.set_piece != "kickoff" and math.hypot(_HL - bx, by) < p.set_piece_shot_distance and s.clear_line((bx, by), aim):
-        return aim, "shot"
-    deep = s.deep_taker_role is not None
+        return aim
     mates = []
     for m in s.field_mates:
         d = math.hypot(m.x - bx, m.y - by)
-        if 1.5 <= d <= p.set_piece_pass_max and (not deep or m.x > bx + DEEP_PASS_AHEAD):
+        if 1.5 <= d <= p.set_piece_pass_max:
             mates.append((m.x - bx - 0.5 * d, m.x, m.y))
     for _, mx, my in sorted(mates, reverse=True):
         if s.clear_line((bx, by), (mx, my), end_margin=0.6):
-            return (mx, my), "pass"
-    if deep:
-        a = deep_clearance(s)
-        if a is not None:
-            return (bx + CLEARANCE_LENGTH * math.cos(a), by + CLEARANCE_LENGTH * math.sin(a)), "clearance"
+            return (mx, my)
     forward = math.atan2(-by, _HL - bx)
     for k in (0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5):
         a = forward + k
         tx = clip(bx + 4.0 * math.cos(a), -_HL + 0.5, _HL - 0.5)
         ty = clip(by + 4.0 * math.sin(a), -_HW + 0.5, _HW - 0.5)
         if math.hypot(tx - bx, ty - by) > 2.0 and s.clear_line((bx, by), (tx, ty)):
-            return (tx, ty), "space"
-    return s.opponent_goal, "shot"
-
-
-def deep_clearance(s: PlaySituation) -> float | None:
-    """The direction of a deep set piece's clearance: hard and far up the field past the
-    opponents (`clear_direction`), or None."""
-    bx, by = s.set_piece_ball
-    return clear_direction(s, bx, by, 0.0)
+            return (tx, ty)
+    return s.opponent_goal
 
 
 class SetPieceMemory:
@@ -144,7 +120,6 @@ class SetPieceMemory:
 
     def __init__(self) -> None:
         self.target: Point | None = None
-        self.kind = "shot"  # how the target is played (`set_piece_plan`)
         self.target_for: float | None = None  # START time of the set piece the target is for
         self.played_at: float | None = None
 
@@ -153,7 +128,7 @@ class SetPieceMemory:
         ref = s.context.referee
         start = None if ref is None else ref.set_piece_start_time
         if self.target is None or self.target_for != start:
-            self.target, self.kind = set_piece_plan(s)
+            self.target = set_piece_target(s)
             self.target_for = start
 
     def played(self, s: PlaySituation) -> bool:
@@ -202,8 +177,7 @@ class GetSetPieceBall(ApproachBall):
 
 class PlaySetPiece(Play):
     """With the ball after START: turn with it to the target and kick, a shot at full speed, a
-    pass arriving at ~1.5 m/s, a ball into space stopping soon after (dosed), a deep set
-    piece's clearance hard (`clear_kick`)."""
+    pass arriving at ~1.5 m/s, a ball into space stopping soon after (dosed)."""
 
     def __init__(self, memory: SetPieceMemory, name: str | None = None) -> None:
         super().__init__(name)
@@ -220,8 +194,6 @@ class PlaySetPiece(Play):
             if tx >= _HL - 1e-6:
                 return kick_command(s, "flat", s.team.kick_speed)
             d = s.distance_to(tx, ty)
-            if self.memory.kind == "clearance":
-                return kick_command(s, "flat", clear_kick(s, s.heading, s.params.clear_kick_speed))
             to_mate = any(math.hypot(m.x - tx, m.y - ty) < 0.3 for m in s.mates)
             arrive = 1.5 if to_mate else 0.5
             speed = clip(math.sqrt(arrive**2 + 2.0 * s.params.rolling_decel * d), 1.5, 5.0)

@@ -426,28 +426,3 @@ def test_opponent_kick_in_in_the_own_half_the_supporter_stands_in_the_way_of_the
     _, path, _ = decide(alone, context("supporter", number=3, ref=ref))
     assert path[-1] == "KeepDistance"
 
-
-def test_deep_set_piece_without_a_mate_up_the_field_is_cleared_hard():
-    """An own goal kick: with the attacker 5 m up the field on a clear line the defender passes
-    to it; with only team-mates beside or behind the ball, it does not play the ball 4 m into
-    the space in front of its goal (the opponent wins it there) but clears it far up the field,
-    hard."""
-    from robot_agent.behavior.strategy.set_plays import set_piece_plan
-
-    ball_at = (-FIELD.half_length + 1.0, 1.0)
-    ref = referee(("GOALKICK", "own"), "START")
-    mates = _team(("attacker", -3.0, 0.5), ("defender_right", -6.0, -2.0), ("supporter", 0.0, 2.0))
-    bel = belief(-8.5, 1.0, b=ball(*ball_at), mates=mates)
-    _, _, strat = decide(bel, context("defender_left", number=6, ref=ref))
-    target, kind = set_piece_plan(strat.last_situation)
-    assert kind == "pass" and target == pytest.approx((-3.0, 0.5))
-    mates = _team(("attacker", -7.0, 3.0), ("defender_right", -6.0, -2.0), ("supporter", 2.0, 2.0))
-    bel = belief(-8.5, 1.0, b=ball(*ball_at), mates=mates)
-    _, _, strat = decide(bel, context("defender_left", number=6, ref=ref))
-    target, kind = set_piece_plan(strat.last_situation)
-    assert kind == "clearance" and target[0] > -2.0
-    # with the ball, aimed along the clearance: kicked hard
-    a = math.atan2(target[1] - 1.0, target[0] + 8.0)
-    held = holding(-8.0 - 0.3 * math.cos(a), 1.0 - 0.3 * math.sin(a), a, mates=mates)
-    cmd, path, _ = decide(held, context("defender_left", number=6, ref=ref), strat)
-    assert path[-1] == "PlaySetPiece" and cmd.kick == "flat" and cmd.kick_speed >= 4.5
