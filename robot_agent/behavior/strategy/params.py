@@ -115,8 +115,8 @@ class StrategyParams:
     clear_half_width: float = FIELD.penalty_area_width / 2.0 + 1.2
     tackle_x: float = 0.0  # m: a defender attacks an opponent's ball up to this x ...
     tackle_distance: float = 3.0  # m ... this close to it, from the goal side (`roles.TackleCondition`)
-    press_threshold: float = 0.55
-    keeper_ball_distance: float = 5.0  # m from the own goal centre: a ball rolling into the goal this close is the keeper's  # aggressiveness from which the supporter presses
+    press_threshold: float = 0.55  # aggressiveness from which the supporter presses
+    keeper_ball_distance: float = 5.0  # m from the own goal centre: a ball rolling into the goal this close is the keeper's
     # goalkeeper (paper 5.3)
     keeper_radius: float = 0.6  # m arc in front of the goal centre
     keeper_max_angle: float = math.radians(65.0)
