@@ -185,6 +185,7 @@ class RobotRecord:
     role: str = ""
     malformed: int = 0
     pose_errors: list[float] = field(default_factory=list)
+    pose_episodes: list[PoseEpisode] = field(default_factory=list)  # times the belief was far off
     ball_errors: list[float] = field(default_factory=list)
     texts_from: int = 0
     trees: TreeAssembler = field(default_factory=TreeAssembler)
@@ -206,6 +207,43 @@ class RobotRecord:
     @property
     def tree_activity(self) -> BehaviorActivityMsg | None:
         return self.state.tree if self.state is not None else None
+
+
+POSE_EPISODE_M = 0.5  # m: a belief this far off the truth is an episode of the game's report ...
+POSE_EPISODE_GAP_S = 0.5  # s: ... that ends when it is this long within it
+POSE_EPISODES_KEPT = 50
+
+
+@dataclass
+class PoseEpisode:
+    """A time in which a robot's believed pose was over POSE_EPISODE_M off the truth: when, how
+    far at most, where it believed itself and was at the start, and what the robot said of its
+    pose meanwhile (quality, lost) and was doing at the start."""
+
+    start: float
+    end: float
+    max_m: float
+    belief: tuple[float, float, float]
+    truth: tuple[float, float, float]
+    behavior: str
+    quality_min: float
+    states: int = 1
+    lost_states: int = 0
+
+    def note(self, t: float, err: float, quality: float, lost: bool) -> None:
+        self.end = t
+        self.max_m = max(self.max_m, err)
+        self.quality_min = min(self.quality_min, quality)
+        self.states += 1
+        self.lost_states += int(lost)
+
+    def view(self) -> dict[str, Any]:
+        return {
+            "t": round(self.start, 2), "duration_s": round(self.end - self.start, 2), "max_m": round(self.max_m, 2),
+            "belief": [round(v, 2) for v in self.belief], "truth": [round(v, 2) for v in self.truth],
+            "behavior": self.behavior, "quality_min": round(self.quality_min, 2),
+            "lost_share": round(self.lost_states / self.states, 2),
+        }
 
 
 def _resolve(fut: asyncio.Future) -> None:
@@ -639,7 +677,16 @@ class CoachServer:
         rb = next((r for r in b.robots if r.team == self.team and r.number == s.number), None)
         if ra is not None and rb is not None:
             gx, gy = ra.x + w * (rb.x - ra.x), ra.y + w * (rb.y - ra.y)
-            rec.pose_errors.append(math.hypot(sign * gx - s.x, sign * gy - s.y))
+            err = math.hypot(sign * gx - s.x, sign * gy - s.y)
+            rec.pose_errors.append(err)
+            if err > POSE_EPISODE_M:
+                eps = rec.pose_episodes
+                if eps and s.time - eps[-1].end <= POSE_EPISODE_GAP_S:
+                    eps[-1].note(s.time, err, s.pose_quality, s.lost)
+                elif len(eps) < POSE_EPISODES_KEPT:
+                    tphi = ra.phi + (0.0 if sign > 0 else math.pi)
+                    eps.append(PoseEpisode(s.time, s.time, err, (s.x, s.y, s.phi), (sign * gx, sign * gy, math.remainder(tphi, math.tau)),
+                                           s.behavior, s.pose_quality, lost_states=int(s.lost)))
         if s.ball is not None and s.ball_seen:
             bx, by = a.ball[0] + w * (b.ball[0] - a.ball[0]), a.ball[1] + w * (b.ball[1] - a.ball[1])
             rec.ball_errors.append(math.hypot(sign * bx - s.ball.x, sign * by - s.ball.y))
@@ -916,6 +963,7 @@ class CoachServer:
                 "pose_error_m_mean": round(float(pe.mean()), 4) if pe.size else None,
                 "pose_error_m_p95": round(float(np.percentile(pe, 95)), 4) if pe.size else None,
                 "pose_error_samples": int(pe.size),
+                "pose_error_episodes": [e.view() for e in r.pose_episodes],
                 "ball_error_m_mean": round(float(be.mean()), 4) if be.size else None,
                 "ball_error_m_p95": round(float(np.percentile(be, 95)), 4) if be.size else None,
                 "role": r.role,

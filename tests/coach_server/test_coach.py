@@ -149,6 +149,32 @@ def test_pose_error_interpolates_the_truth_between_frames():
     assert rec.pose_errors[-1] < 1e-6 and rec.ball_errors[-1] < 1e-6
 
 
+def test_the_times_a_belief_is_far_off_are_reported_as_episodes():
+    """Over 0.5 m off the truth starts an episode; it lasts while the states stay off (gaps of at
+    most 0.5 s within it) and says how far off at most, what the robot said of its pose and what
+    it was doing: what a user needs to find the moment in the logs."""
+    from shared.simlink import MonitorFrame, RobotTruth
+
+    c = coach(team_size=1)
+    for k in range(0, 91):
+        t = 1.0 + k / 15
+        c.on_monitor(MonitorFrame(int(t * 30), t, (0, 0, 0.11, 0, 0, 0), (RobotTruth("blue", 1, 0.0, 1.0, 0.5, 0, 0, 0),),
+                                  {"blue": 0, "yellow": 0}, False, "START", "running"))
+    rec = c.robots[1]
+    offs = [0.1] * 5 + [0.8, 1.5, 2.0, 0.9] + [0.1] * 10 + [0.7] * 3  # m along x, at 5 states a second
+    for k, dx in enumerate(offs):
+        c._measure(rec, RobotStateMsg(number=1, time=1.2 + k * 0.2, x=dx, y=1.0, phi=0.5, pose_quality=0.8 - 0.1 * (dx > 1.0),
+                                      lost=dx > 1.8, behavior="TribotsStrategy/NormalPlay/Attacker"))
+    eps = c.summary()["robots"][1]["pose_error_episodes"]
+    assert len(eps) == 2
+    first = eps[0]
+    assert first["t"] == 2.2 and first["duration_s"] == 0.6 and first["max_m"] == 2.0
+    assert first["belief"] == [0.8, 1.0, 0.5] and first["truth"] == [0.0, 1.0, 0.5]
+    assert first["quality_min"] == 0.7 and first["lost_share"] == 0.25
+    assert first["behavior"] == "TribotsStrategy/NormalPlay/Attacker"
+    assert eps[1]["duration_s"] == 0.4
+
+
 def test_a_robot_on_a_lossy_uplink_is_given_longer_before_it_counts_as_gone():
     from shared.messages import LinkQualityMsg
 
