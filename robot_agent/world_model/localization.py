@@ -57,6 +57,15 @@ keep appearing where its twin would see them flips to the twin (`_check_mirror`)
 from a known pose never jumps to the twin, so the goals are not asked then: at a change of
 ends the field turns before the robot hears of it, and a check then would flip it wrongly.
 
+It can slide into another wrong pose, though: near the centre circle a turn about the centre
+spot changes little of what the camera sees (the circle maps onto itself; only the few points of
+the halfway line disagree), and wheels that spin against an opponent turn the prediction that
+way. Such a pose fits well enough to be tracked. The goals tell: seen beside where both the
+estimate and its twin expect them (beyond the goal's angular half-width, for `goals_lost_frames`
+frames in a row), the robot is lost and only the global search ends that (`_check_goals`); the
+search then weighs the goals' bearings in its coarse score too (`_goal_penalty`), for the
+candidates that fit the white points alike differ there.
+
 Latency: `correct(t, points)` takes points seen at the time of the latest `predict`; the caller
 handles the camera's latency (e.g. by a pose history, as the simple world model does).
 """
@@ -310,11 +319,17 @@ class LocalizationParams:
     refine_kernel_start: float = 1.0
     refine_iterations: int = 12
     twin_tolerance: float = 0.03  # relative difference of E under which candidates tie
+    search_goal_kernel: float = 0.3  # rad, of the goals' bearings in the coarse score ...
+    search_goal_weight: float = 0.3  # ... a goal seen far off weighs this share of the points
     # the coloured goals against the twin ambiguity
     mirror_error: float = 1.2  # rad: the goals are this far off where the estimate expects them ...
     mirror_match: float = 0.5  # ... and within this of where its twin does ...
     mirror_frames: int = 10  # ... for this many frames in a row: flip
     mirror_window: float = 10.0  # s after a relocalization in which the check runs (tracking never jumps to the twin)
+    # the goals this far (rad) beside where the estimate and its twin expect them, beyond the
+    # goal's angular half-width, for this many frames in a row: lost (`_check_goals`)
+    goals_lost_error: float = 0.5
+    goals_lost_frames: int = 10
     relocalized_sigma_xy: float = 0.1
     relocalized_sigma_phi: float = 0.05
 
@@ -463,6 +478,23 @@ def inv3(A: np.ndarray) -> np.ndarray | None:
     ])
 
 
+def goal_bearing_error(field: FieldGeometry, x: float, y: float, phi: float, goals: list[tuple[bool, float]],
+                       beyond_width: bool = False) -> float:
+    """Mean angular error (rad) between the seen bearings of the coloured goals and where they
+    would be from pose (x, y, phi) (the own goal's centre at -x, the other's at +x); `goals`:
+    (is the own goal, robot-frame bearing). `beyond_width`: only what lies beyond the goal's
+    angular half-width from there (a goal partly hidden is seen off its centre)."""
+    gx = field.half_length + field.goal_depth / 2.0
+    err = 0.0
+    for own, bearing in goals:
+        px = -gx if own else gx
+        e = abs(wrap(bearing - (math.atan2(-y, px - x) - phi)))
+        if beyond_width:
+            e = max(0.0, e - math.atan2(field.goal_width / 2.0, max(math.hypot(px - x, y), 0.1)))
+        err += e
+    return err / len(goals)
+
+
 def twin(x: float, y: float, phi: float) -> tuple[float, float, float]:
     """The pose that the point-symmetric field cannot tell from (x, y, phi)."""
     return -x, -y, wrap(phi + math.pi)
@@ -494,6 +526,7 @@ class _GlobalSearch:
         self.scores = np.empty(len(grid))
         self.done = 0
         self.motion = (0.0, 0.0, 0.0)
+        self.goals: list[tuple[bool, float]] | None = None  # the coloured goals of the start frame
         self.chosen: list[np.ndarray] | None = None  # the best distinct candidates, once scored
         self.refined: list = []  # their local fits (and twins), a few per cycle
 
@@ -522,6 +555,7 @@ class LineLocalizer:
         self.relocalizations = 0
         self.flips = 0  # mirrored estimates turned to their twin by the goals
         self._mirror_votes = 0
+        self._goal_votes = 0
         self._goals: list[tuple[bool, float]] | None = None
         self.iterations = 0  # minimiser iterations, summed
         self.last_fit: Fit | None = None
@@ -547,6 +581,8 @@ class LineLocalizer:
         self._lost = False
         self._search: _GlobalSearch | None = None
         self._mirror_votes = 0
+        self._goal_votes = 0
+        self._search_held = False  # lost by the goals: the search, not the local fit, finds the pose
         self._relocalized_at = -math.inf  # a pose from tracking is never the twin: the goals are asked only after a search
         self._prior = (self._x, self._y, self._phi)  # last reliable pose + odometry since
         self.last_error = 0.0
@@ -578,10 +614,12 @@ class LineLocalizer:
     def searching(self) -> bool:
         return self._search is not None
 
-    def start_search(self) -> None:
+    def start_search(self, hold: bool = False) -> None:
         """Take the pose for lost now (another estimator knows it is): the global search starts
-        with the next `correct`."""
+        with the next `correct`. `hold`: only the search ends the lost state, not the local fit
+        finding its way back (it may fit a wrong pose well)."""
         self._lost, self._quality, self._search = True, 0.0, None
+        self._search_held = hold
 
     # ------------------------------------------------------------------------------------------
     def predict(self, t: float, vx: float, vy: float, omega: float) -> None:
@@ -629,13 +667,24 @@ class LineLocalizer:
     def goal_error(self, x: float, y: float, phi: float, goals: list[tuple[bool, float]]) -> float:
         """Mean angular error (rad) between the seen bearings of the coloured goals and where
         they would be from pose (x, y, phi); `goals`: (is the own goal, robot-frame bearing)."""
-        gx = self.field.half_length + self.field.goal_depth / 2.0
-        err = 0.0
-        for own, bearing in goals:
-            px = -gx if own else gx
-            pred = math.atan2(-y, px - x) - phi
-            err += abs(wrap(bearing - pred))
-        return err / len(goals)
+        return goal_bearing_error(self.field, x, y, phi, goals)
+
+    def _check_goals(self, goals: list[tuple[bool, float]]) -> None:
+        """The goals seen beside where both the estimate and its twin expect them (beyond the
+        goal's angular half-width) for a few frames in a row: the white points fit a wrong pose
+        (near the centre circle a turn about the field's centre changes little of what the
+        camera sees), so it is lost and the global search starts."""
+        p = self.params
+        x, y, phi = self._x, self._y, self._phi
+        if (goal_bearing_error(self.field, x, y, phi, goals, True) > p.goals_lost_error
+                and goal_bearing_error(self.field, *twin(x, y, phi), goals, True) > p.goals_lost_error):
+            self._goal_votes += 1
+        else:
+            self._goal_votes = 0
+        if self._goal_votes >= p.goals_lost_frames:
+            self._goal_votes = 0
+            log.info("lost: the goals are not where (%.2f, %.2f, %.2f) expects them", x, y, phi)
+            self.start_search(hold=True)  # the local fit fits the wrong pose well: only the search decides
 
     def _check_mirror(self, goals: list[tuple[bool, float]]) -> None:
         """White points cannot tell a pose from its twin (the field is point-symmetric); the
@@ -667,6 +716,8 @@ class LineLocalizer:
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         if self._goals and not self._lost and self._search is None and t - self._relocalized_at <= p.mirror_window:
             self._check_mirror(self._goals)
+        if self._goals and not self._lost and self._search is None:
+            self._check_goals(self._goals)
         if len(pts) < p.min_points:
             return
         # a prediction the filter is sure of needs no wide kernel to pull it in from afar
@@ -683,7 +734,7 @@ class LineLocalizer:
         if not self._lost and self._quality < p.lost_below:
             self._lost = True
             log.info("lost: quality %.2f at (%.2f, %.2f, %.2f)", self._quality, self._x, self._y, self._phi)
-        elif self._lost and self._quality >= p.found_above:
+        elif self._lost and self._quality >= p.found_above and not self._search_held:
             self._lost = False  # the local filter found its way back by itself
             self._search = None
         if not self._lost and self._quality >= p.reliable_above:
@@ -726,6 +777,7 @@ class LineLocalizer:
         if s is None:
             s = self._search = _GlobalSearch(self._grid, self._subsample(pts), p.search_kernel)
             s.full_points = pts
+            s.goals = self._goals
             return  # the scoring starts next cycle (this one spent its time on the local fit)
         g = s.grid
         i0, i1 = s.done, min(len(g), s.done + p.search_poses_per_cycle)
@@ -737,9 +789,30 @@ class LineLocalizer:
             wy = cand[:, 1:2] + sn * sx + c * sy
             d = self.map.distance_coarse(wx.ravel(), wy.ravel()).reshape(wx.shape)
             s.scores[i0:i1] = robust_error(d, s.kernel).sum(axis=1)  # eq. (1), coarse
+            if s.goals:
+                s.scores[i0:i1] += self._goal_penalty(cand, s.goals, len(s.points))
             s.done = i1
             return  # the refinement of the best candidates gets a cycle of its own
         self._finish_search(s, pts)
+
+    def _goal_penalty(self, cand: np.ndarray, goals: list[tuple[bool, float]], n: int) -> np.ndarray:
+        """A candidate's share of the coarse score from the coloured goals: the robust error of
+        their bearings beyond the goal's angular half-width, of the candidate or of its twin,
+        whichever fits (the twin is decided after the refinement), weighted against the n points.
+        Near the centre circle many poses turned about the field's centre fit the white points
+        alike; the goals tell them apart."""
+        p, f = self.params, self.field
+        gx = f.half_length + f.goal_depth / 2.0
+        here = np.zeros(len(cand))
+        there = np.zeros(len(cand))
+        x, y, phi = cand[:, 0], cand[:, 1], cand[:, 2]
+        for own, bearing in goals:
+            px = -gx if own else gx
+            for acc, X, Y, ph in ((here, x, y, phi), (there, -x, -y, phi + math.pi)):
+                e = np.abs((bearing - (np.arctan2(-Y, px - X) - ph) + math.pi) % _TWO_PI - math.pi)
+                e -= np.arctan2(f.goal_width / 2.0, np.maximum(np.hypot(px - X, Y), 0.1))
+                acc += robust_error(np.maximum(e, 0.0), p.search_goal_kernel)
+        return (p.search_goal_weight * n / len(goals)) * np.minimum(here, there)
 
     def _finish_search(self, s: _GlobalSearch, pts: np.ndarray) -> None:
         p = self.params
@@ -767,6 +840,7 @@ class LineLocalizer:
             return  # more candidates to refine in the next cycle
         refined = s.refined
         self._search = None
+        self._search_held = False
         if not refined:
             return
         best = min(f.error for f in refined)

@@ -23,7 +23,11 @@ correction forward as a rigid transform to every later pose. The residuals give 
 quality (the smoothed share of points within `inlier_distance` of a marking) and the "lost"
 flag. When far fewer points than usual fit the prediction, the robot was pushed or slipped more
 than the odometry model allows: that frame's prior and robust kernel are widened, so that a
-collision is recovered within a few frames instead of seconds.
+collision is recovered within a few frames instead of seconds. Wheels that spin against an
+opponent report motion that did not happen: the rate of the camera's corrections beyond their
+usual noise is added to the motion noise while it lasts. The coloured goals check the pose:
+seen where its twin expects them, the estimate flips to the twin; seen beside where both expect
+them, the pose is lost at once, and only the global search ends that.
 
 Ball (4.2.2). A Kalman filter with the linear motion model of eq. (2) in the team frame (the
 recursive counterpart of the paper's windowed regression) over the own observations,
@@ -62,7 +66,7 @@ from robot_agent.interfaces import (
     WorldBelief,
     WorldModel,
 )
-from robot_agent.world_model.localization import LineLocalizer
+from robot_agent.world_model.localization import LineLocalizer, goal_bearing_error
 from robot_agent.world_model.prediction import own_motion, roll
 from shared.geometry import BALL, FIELD, ROBOT, FieldGeometry
 
@@ -137,6 +141,15 @@ class SimpleWorldModelParams:
     odo_rot_noise: float = 0.1  # relative to |omega|
     odo_rot_noise_trans: float = 0.05  # rad/s per m/s of speed
     odo_rot_noise_min: float = 0.01  # rad/s
+    # wheel slip: a robot pushing against another spins its wheels, and the encoders report
+    # motion that did not happen - a bias, not noise, which the noise model above cannot hold.
+    # The camera's corrections show it: their rate (smoothed over frames) beyond what the
+    # noise of a frame's fit makes is added to the motion noise, so that the lines, not the
+    # encoders, keep the pose while it lasts.
+    slip_smoothing: float = 0.3  # weight of the newest frame's correction rate
+    slip_deadband_xy: float = 0.3  # m/s of correction rate that noise and scale errors make
+    slip_deadband_phi: float = 0.15  # rad/s
+    slip_turn: float = 0.5  # rad/s of heading noise per m/s of slip: the same wheels turn the robot
     initial_sigma_xy: float = 0.1  # m, after reset_pose
     initial_sigma_phi: float = 0.05  # rad
     max_sigma_xy: float = 2.0  # m, the covariance is not grown beyond this
@@ -152,6 +165,13 @@ class SimpleWorldModelParams:
     mirror_error: float = 1.2  # rad ...
     mirror_match: float = 0.5  # ... and within this of where the twin expects them ...
     mirror_frames: int = 10  # ... in this many frames with goals in a row: flip to the twin
+    # the goals seen beside where both the estimate and its twin expect them (beyond the goal's
+    # own angular half-width) in this many frames with goals in a row: the lines fit a wrong pose
+    # (near the centre circle a turn about the field's centre changes little of what the camera
+    # sees), so the pose counts as lost and the global search looks for it at once
+    goals_lost_error: float = 0.5  # rad
+    goals_lost_frames: int = 10
+    goals_lost_hold: float = 3.0  # s the local fit cannot find such a pose again (the search can)
     # ball filter
     ball_accel_noise: float = 4.0  # m/s^2 (friction, bumps, dribbling)
     ball_range_noise_base: float = 0.02  # m; sigma_r = base + quad * d^2 (camera resolution)
@@ -328,6 +348,8 @@ class SimpleWorldModel(WorldModel):
         self._t: float | None = None
         self._x = self._y = self._phi = 0.0
         self._odo = (0.0, 0.0, 0.0)  # last robot-frame velocity from the encoders
+        self._slip = (0.0, 0.0, 0.0)  # the camera's correction rate (team frame, m/s and rad/s), smoothed
+        self._slip_t: float | None = None  # capture time of the last fit
         self._P: _S3 = (p.initial_sigma_xy**2, 0.0, 0.0, p.initial_sigma_xy**2, 0.0, p.initial_sigma_phi**2)  # pose covariance
         self._hist: deque[list[float]] = deque(maxlen=max(8, int(p.history_length * 60)))
         self._quality = 1.0
@@ -357,6 +379,8 @@ class SimpleWorldModel(WorldModel):
         self._reset_time = -math.inf
         self._own_goal: str | None = None  # colour of the goal this robot defends
         self._mirror_votes = 0
+        self._goal_votes = 0
+        self._hold_lost_since: float | None = None  # lost by the goals: since (capture time; -inf: from the next frame)
         self.flips = 0  # mirrored estimates turned to their twin by the goals
         self._lost_since: float | None = None  # capture time from which the pose was lost
         self._reloc: LineLocalizer | None = None  # the global search while lost (made on first need)
@@ -374,6 +398,8 @@ class SimpleWorldModel(WorldModel):
         if self._t is not None:
             self._hist.append([self._t, self._x, self._y, self._phi])
         self._quality, self._lost = 1.0, False
+        self._goal_votes, self._hold_lost_since = 0, None
+        self._slip, self._slip_t = (0.0, 0.0, 0.0), None
         self._tracks.clear()
         # images taken before the robot was carried here show the old place: not to be used
         self._reset_time = self._t if self._t is not None else -math.inf
@@ -398,10 +424,11 @@ class SimpleWorldModel(WorldModel):
             S[2] = 1.0
             if n >= self.params.min_points:
                 xf, yf, phif = self._fit(S, xc, yc, phic)
+                self._note_slip(tc, xf - xc, yf - yc, _wrap(phif - phic))
                 self._apply_correction(tc, xc, yc, phic, xf, yf, phif)
                 xc, yc, phic = xf, yf, phif
         if observation.goals and self._own_goal is not None:
-            twin = self._check_mirror(xc, yc, phic, observation.goals)
+            twin = self._check_goals(xc, yc, phic, observation.goals)
             if twin is not None:
                 self._apply_correction(tc, xc, yc, phic, *twin)
                 xc, yc, phic = twin
@@ -435,6 +462,11 @@ class SimpleWorldModel(WorldModel):
             return None
         if self._lost_since is None:
             self._lost_since = tc
+        if self._hold_lost_since is not None:
+            if self._hold_lost_since == -math.inf:
+                self._hold_lost_since = tc
+            elif tc - self._hold_lost_since > p.goals_lost_hold:  # the search did not find it: the fit may again
+                self._hold_lost_since = None
         if tc - self._lost_since < p.relocalize_after:
             return None
         loc = self._reloc
@@ -442,7 +474,7 @@ class SimpleWorldModel(WorldModel):
             loc = self._reloc = LineLocalizer(field=self.field)
         if not loc.searching and not loc.lost:  # a new search, from here
             loc.reset(x, y, phi)
-            loc.start_search()
+            loc.start_search(hold=self._hold_lost_since is not None)
         vx, vy, om = self._odo
         loc.predict(tc, vx, vy, om)
         goals = [(g.colour == self._own_goal, g.bearing) for g in obs.goals] if self._own_goal and obs.goals else None
@@ -450,36 +482,55 @@ class SimpleWorldModel(WorldModel):
         if loc.lost or loc.searching:
             return None
         self._P = (p.initial_sigma_xy**2, 0.0, 0.0, p.initial_sigma_xy**2, 0.0, p.initial_sigma_phi**2)
-        self._quality, self._lost, self._lost_since = loc.quality, False, None
+        self._quality, self._lost, self._lost_since, self._hold_lost_since = loc.quality, False, None, None
         self.relocalizations += 1
         log.info("pose found by the global search: (%.2f, %.2f, %.2f)", *loc.pose)
         return loc.pose
 
-    def _goal_error(self, x: float, y: float, phi: float, goals: tuple) -> float:
-        """Mean angular error (rad) between the seen bearings of the coloured goals and where they
-        would be from pose (x, y, phi) (the own goal's centre at -x, the other's at +x)."""
-        gx = self.field.half_length + self.field.goal_depth / 2.0
-        err = 0.0
-        for g in goals:
-            px = -gx if g.colour == self._own_goal else gx
-            err += abs(_wrap(g.bearing - (math.atan2(-y, px - x) - phi)))
-        return err / len(goals)
+    def _goal_error(self, x: float, y: float, phi: float, goals: tuple, beyond_width: bool = False) -> float:
+        """`goal_bearing_error` of the goals seen (own: of the colour this robot defends)."""
+        return goal_bearing_error(self.field, x, y, phi, [(g.colour == self._own_goal, g.bearing) for g in goals], beyond_width)
 
-    def _check_mirror(self, x: float, y: float, phi: float, goals: tuple) -> tuple[float, float, float] | None:
+    def _check_goals(self, x: float, y: float, phi: float, goals: tuple) -> tuple[float, float, float] | None:
         """The twin (-x, -y, phi + pi), if the goals have been seen where it, not the estimate,
-        expects them for `mirror_frames` frames in a row; else None."""
+        expects them for `mirror_frames` frames in a row; else None. Seen beside where both
+        expect them for `goals_lost_frames` frames: the pose is lost (and held so, see
+        `_relocalize`)."""
         p = self.params
         twin = (-x, -y, _wrap(phi + math.pi))
         if self._goal_error(x, y, phi, goals) > p.mirror_error and self._goal_error(*twin, goals) < p.mirror_match:
             self._mirror_votes += 1
         else:
             self._mirror_votes = 0
+        if (not self._lost and self._goal_error(x, y, phi, goals, True) > p.goals_lost_error
+                and self._goal_error(*twin, goals, True) > p.goals_lost_error):
+            self._goal_votes += 1
+            if self._goal_votes >= p.goals_lost_frames:
+                self._goal_votes = 0
+                self._lost = True
+                self._lost_since = self._hold_lost_since = -math.inf  # the search starts at once
+                log.warning("pose lost: the goals are not where it expects them (%.2f, %.2f, %.2f)", x, y, phi)
+        else:
+            self._goal_votes = 0
         if self._mirror_votes < p.mirror_frames:
             return None
         self._mirror_votes = 0
         self.flips += 1
         log.warning("mirrored pose: the goals say the twin (%.2f, %.2f, %.2f)", *twin)
         return twin
+
+    def _note_slip(self, tc: float, dx: float, dy: float, dphi: float) -> None:
+        """Smooth the rate of the camera's corrections (the fit's pose at the capture time less
+        the track's), the measure of wheel slip that `_integrate` turns into motion noise."""
+        last, self._slip_t = self._slip_t, tc
+        if last is None or self._lost:
+            return
+        dt = tc - last
+        if not 0.0 < dt <= 0.2:
+            return
+        a = self.params.slip_smoothing
+        sx, sy, sp = self._slip
+        self._slip = ((1.0 - a) * sx + a * dx / dt, (1.0 - a) * sy + a * dy / dt, (1.0 - a) * sp + a * dphi / dt)
 
     def _integrate(self, odo: Odometry) -> None:
         p = self.params
@@ -506,8 +557,11 @@ class SimpleWorldModel(WorldModel):
         self._hist.append([t, self._x, self._y, self._phi])
         # covariance: heading error moves the position; slippage noise grows with the motion
         speed = math.hypot(vx, vy)
-        st = (p.odo_trans_noise * speed + p.odo_trans_noise_min) * dt
-        sr = (p.odo_rot_noise * abs(om) + p.odo_rot_noise_trans * speed + p.odo_rot_noise_min) * dt
+        sx, sy, sp = self._slip
+        slip_xy = max(0.0, math.hypot(sx, sy) - p.slip_deadband_xy)
+        slip_phi = max(0.0, abs(sp) - p.slip_deadband_phi) + p.slip_turn * slip_xy
+        st = (p.odo_trans_noise * speed + p.odo_trans_noise_min + slip_xy) * dt
+        sr = (p.odo_rot_noise * abs(om) + p.odo_rot_noise_trans * speed + p.odo_rot_noise_min + slip_phi) * dt
         # P <- J P J^T + Q with J = d(pose')/d(pose) = [[1, 0, -dy], [0, 1, dx], [0, 0, 1]]
         a, b, c0, e, f, i = self._P
         p02, p12 = c0 - dy * i, f + dx * i
@@ -633,7 +687,7 @@ class SimpleWorldModel(WorldModel):
         self.last_fit_points, self.last_fit_inliers = n, inl
         a = p.quality_smoothing
         self._quality = (1.0 - a) * self._quality + a * inl
-        if self._lost and self._quality > p.found_above:
+        if self._lost and self._quality > p.found_above and self._hold_lost_since is None:
             self._lost = False
             log.info("pose found again (quality %.2f)", self._quality)
         elif not self._lost and self._quality < p.lost_below:

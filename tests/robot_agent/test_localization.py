@@ -344,6 +344,32 @@ def test_a_mirrored_estimate_flips_to_its_twin_when_the_goals_disagree():
     assert loc2.flips == 0 and pose_err(loc2.pose, true)[0] < 0.1
 
 
+@pytest.mark.parametrize("true, turn", [((0.07, -1.2, -0.68), 1.1), ((0.62, 1.38, 0.71), -1.52), ((-1.54, 0.18, -0.31), -1.3)])
+def test_a_pose_turned_about_the_centre_is_lost_by_the_goals_and_found_by_the_search(true, turn):
+    """Near the centre circle a turn about the field's centre changes little of what the camera
+    sees: the white points fit such a pose well enough to track it. The goals are not where it,
+    nor its twin, expects them: lost, and the global search, which weighs the goals' bearings
+    too, finds the pose (before, the search found the same wrong pose, or the local fit ended it
+    first)."""
+    c, s = math.cos(turn), math.sin(turn)
+    loc = LineLocalizer(rng=np.random.default_rng(5))
+    loc.reset(c * true[0] - s * true[1], s * true[0] + c * true[1], true[2] + turn)
+    goal_frames(loc, true, 90, 70)
+    assert loc.relocalizations >= 1
+    e, h = pose_err(loc.pose, true)
+    assert e < 0.1 and h < math.radians(3.0) and not loc.lost, (loc.pose, true)
+
+
+def test_a_tracked_pose_is_not_lost_by_the_goals_seen_beside_their_centre():
+    """A goal close by, or partly hidden, is seen off its centre: only what lies beyond its
+    angular half-width counts, so a keeper in front of its goal stays found."""
+    for true in ((-8.4, 0.3, 0.2), (-7.0, -1.5, 2.5), (0.0, 0.5, 1.0)):
+        loc = LineLocalizer(rng=np.random.default_rng(6))
+        loc.reset(*true)
+        goal_frames(loc, true, 60, 71)
+        assert not loc.lost and loc.relocalizations == 0 and pose_err(loc.pose, true)[0] < 0.1
+
+
 def test_distance_map_is_cached_on_disk_and_shared(tmp_path, monkeypatch):
     import robot_agent.world_model.localization as L
 

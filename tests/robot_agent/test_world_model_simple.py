@@ -400,3 +400,51 @@ def test_a_robot_carried_far_away_finds_its_pose_by_the_global_search():
     assert lost_seen and wm.relocalizations == 1
     assert found_at is not None and found_at < 4.0
     assert math.hypot(b.x - true[0], b.y - true[1]) < 0.1 and abs(wrap_angle(b.phi - true[2])) < 0.05 and not b.lost
+
+
+def test_a_pose_turned_about_the_centre_is_found_again_by_the_goals():
+    # near the centre circle a turn about the field's centre changes little of what the camera
+    # sees: the lines fit a pose 1.9 m and 87 degrees off well enough not to be lost. The goals
+    # are not where that pose, nor its twin, expects them: lost, and the global search finds
+    # the pose
+    cam = DetectionCamera(np.random.default_rng(4))
+    vis = DetectionVision()
+    wm = SimpleWorldModel(latency=0.05)
+    wm.note_own_goal("blue")
+    true = (0.62, 1.38, 0.71)
+    a = -1.52
+    wm.reset_pose(math.cos(a) * true[0] - math.sin(a) * true[1], math.sin(a) * true[0] + math.cos(a) * true[1], true[2] + a)
+    lost_seen = False
+    for i in range(150):
+        t = (i + 1) * DT
+        truth = CameraTruth(t - 0.05, true, (30.0, 0.0, BALL.radius), (), own_goal_blue=True)
+        wm.update(odo(t), vis.process(cam.capture(truth)), NO_TEAM)
+        lost_seen |= wm.belief(t).lost
+    b = wm.belief(t)
+    assert lost_seen and wm.relocalizations >= 1
+    assert math.hypot(b.x - true[0], b.y - true[1]) < 0.1 and abs(wrap_angle(b.phi - true[2])) < 0.05 and not b.lost
+
+
+def test_wheels_spinning_against_a_robot_do_not_carry_the_pose_away():
+    # the robot pushes against another for 3 s: it stands, its wheels spin and the encoders
+    # report 1.8 m/s and a slow turn. The camera's corrections show the slip and the lines keep
+    # the pose (before, it drifted 1.4 m and 70 degrees, the quality still 0.76)
+    cam = DetectionCamera(np.random.default_rng(3))
+    vis = DetectionVision()
+    wm = SimpleWorldModel(latency=0.05)
+    wm.note_own_goal("blue")
+    x, y, phi = 0.15, -1.14, -0.09
+    wm.reset_pose(x, y, phi)
+    ov, oa, om = 1.83, 2.73, -0.28
+    worst = 0.0
+    for i in range(150):
+        t = (i + 1) * DT
+        spinning = 15 <= i < 105
+        o = Odometry(t, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), *((ov * math.cos(oa), ov * math.sin(oa), om) if spinning else (0.0, 0.0, 0.0)))
+        truth = CameraTruth(t - 0.05, (x, y, phi), (30.0, 0.0, BALL.radius), ((x - 0.5, y + 0.2, 0.0),), own_goal_blue=True)
+        wm.update(o, vis.process(cam.capture(truth)), NO_TEAM)
+        b = wm.belief(t)
+        worst = max(worst, math.hypot(b.x - x, b.y - y))
+        assert not b.lost
+    assert worst < 0.4  # the encoders' motion of the last frame and the camera's latency, carried forward
+    assert math.hypot(b.x - x, b.y - y) < 0.05 and abs(wrap_angle(b.phi - phi)) < 0.03
