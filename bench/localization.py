@@ -23,6 +23,10 @@ side by side, all seeded:
    found). White points alone cannot tell the twins apart and a kidnapped robot's prior says
    nothing, so the strict figures are expected near one half of the modulo-symmetry ones.
 
+3. ``wrong_pose`` (`bench.wrong_pose`, `--wrong-pose-trials` each, 0: skipped): the two ways a
+   pose went wrong in games unnoticed, for both whole world models: started turned about the
+   centre spot, and wheels spinning against another robot.
+
 Goals (the brief): update_ms_p50 <= 1, error_m_mean <= 0.08, relocalization_success >= 0.95.
 """
 
@@ -42,6 +46,7 @@ from robot_agent.world_model.particle_filter import ParticleFilterLocalizer, Par
 from shared.geometry import BALL, FIELD
 from shared.kinematics import KINEMATICS
 from shared.simlink import CameraTruth
+from bench.wrong_pose import run_wrong_pose
 from sim.physics import Physics, RobotCommand
 
 DT = 1.0 / 30.0
@@ -67,7 +72,7 @@ class Localizer(Protocol):
 
 
 DEFAULTS = {"seed": 0, "duration": 60.0, "kidnaps": 20, "settle": 1.5, "kidnap_window": 2.0, "pf_particles": ParticleFilterParams().particles,
-            "no_goals": False}
+            "no_goals": False, "wrong_pose_trials": 20}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -79,6 +84,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--settle", type=float, default=DEFAULTS["settle"], help="s of driving before each kidnapping")
     parser.add_argument("--kidnap-window", type=float, default=DEFAULTS["kidnap_window"], help="s watched after each kidnapping")
     parser.add_argument("--pf-particles", type=int, default=DEFAULTS["pf_particles"], help="particle count of the particle filter")
+    parser.add_argument("--wrong-pose-trials", type=int, default=DEFAULTS["wrong_pose_trials"],
+                        help="trials of each wrong-pose scenario per world model (0: none)")
     parser.add_argument("--no-goals", action="store_true", help="white points only: do not tell the minimiser where the coloured goals are seen")
 
 
@@ -225,6 +232,7 @@ def run_localization_bench(args: argparse.Namespace | None = None) -> dict[str, 
     seed, duration, kidnaps = int(opt["seed"]), float(opt["duration"]), int(opt["kidnaps"])
     settle, window = float(opt["settle"]), float(opt["kidnap_window"])
     use_goals = not bool(opt["no_goals"])
+    wrong_trials = int(opt["wrong_pose_trials"])
     world = _World(seed)
     ll = LineLocalizer(rng=np.random.default_rng(seed + 3))
     pf = ParticleFilterLocalizer({"particles": int(opt["pf_particles"])}, rng=np.random.default_rng(seed + 4))
@@ -346,6 +354,7 @@ def run_localization_bench(args: argparse.Namespace | None = None) -> dict[str, 
         "line": res["line"],
         "particle": res["particle"],
         "relocalizations": {"line": ll.relocalizations, "particle": pf.relocalizations},
+        "wrong_pose": run_wrong_pose(seed, wrong_trials) if wrong_trials > 0 else None,
         "goals": {
             "update_ms_p50": goal("update_ms_p50", "<=", 1.0),
             "error_m_mean": goal("error_m_mean", "<=", 0.08),

@@ -14,7 +14,7 @@ from bench.plot_localization import plot_localization_error
 def test_localization_bench_runs_with_tiny_sizes():
     ap = argparse.ArgumentParser()
     add_arguments(ap)
-    args = ap.parse_args(["--seed", "1", "--duration", "2", "--kidnaps", "2", "--settle", "0.5", "--kidnap-window", "1", "--pf-particles", "100"])
+    args = ap.parse_args(["--seed", "1", "--duration", "2", "--kidnaps", "2", "--settle", "0.5", "--kidnap-window", "1", "--pf-particles", "100", "--wrong-pose-trials", "2"])
     t0 = time.perf_counter()
     rep = run_localization_bench(args)
     assert time.perf_counter() - t0 < 20.0
@@ -29,6 +29,10 @@ def test_localization_bench_runs_with_tiny_sizes():
     assert set(rep["goals"]) >= {"update_ms_p50", "error_m_mean", "relocalization_success"}
     assert rep["goals"]["error_m_mean"]["goal"] == "<= 0.08"
     assert rep["dense_frames"]["points_p50"] >= 80
+    wp = rep["wrong_pose"]
+    assert wp["trials"] == 2
+    for model in ("tribots", "simple"):
+        assert 0.0 <= wp[model]["centre_turn_found_share"] <= 1.0 and 0.0 <= wp[model]["wheel_spin_kept_share"] <= 1.0
 
 
 def test_add_arguments_leaves_an_existing_seed_option():
