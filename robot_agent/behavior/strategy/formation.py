@@ -7,7 +7,10 @@ by the positioning behaviours of normal play and of set plays alike.
   field beyond the team's ``defensive_line``; with the ball well over on the other side it
   covers its side of the goal;
 - `support_place`: the supporter ahead of and across from the ball, waiting for rebounds in
-  front of the opponent goal once the ball is in the opponent half;
+  front of the opponent goal once the ball is in the opponent half; a second supporter (the
+  offensive formation) takes the ball's side and the second ball: some 5 m out from the goal line
+  when the first waits by the goal, farther up the field as an outlet when the ball is in the
+  own half;
 - `offer_place`: a field player offering itself for a pass when a team-mate has the ball.
 """
 
@@ -20,7 +23,7 @@ from robot_agent.behavior.strategy.common import keep_outside
 from robot_agent.behavior.strategy.situation import PlaySituation
 from shared.geometry import FIELD, ROBOT
 
-__all__ = ["block_place", "keeper_place", "offer_place", "support_place", "support_side"]
+__all__ = ["block_place", "keeper_place", "offer_place", "second_supporter", "support_place", "support_side"]
 
 _HL, _HW = FIELD.half_length, FIELD.half_width
 NEAR_POST_X = ROBOT.radius + 0.05  # m in front of the goal line ...
@@ -68,11 +71,22 @@ def block_place(s: PlaySituation, bx: float, by: float, side: float) -> Point:
     return (x, y)
 
 
+def second_supporter(s: PlaySituation) -> bool:
+    """Of two supporters, the one with the higher shirt number plays the second's places."""
+    if s.role != "supporter":
+        return False
+    me = s.context.number
+    return any(m.role == "supporter" and m.number < me for m in s.field_mates)
+
+
 def support_side(s: PlaySituation, by: float) -> float:
-    """The side of the field the supporter offers itself on: across from the ball."""
+    """The side of the field the supporter offers itself on: across from the ball (a second
+    supporter: the ball's side)."""
     if abs(by) < 0.5:
-        return 1.0 if s.context.number % 2 else -1.0
-    return -1.0 if by > 0.0 else 1.0
+        side = 1.0 if s.context.number % 2 else -1.0
+    else:
+        side = -1.0 if by > 0.0 else 1.0
+    return -side if second_supporter(s) else side
 
 
 def support_place(s: PlaySituation) -> Point:
@@ -82,6 +96,14 @@ def support_place(s: PlaySituation) -> Point:
     p = s.params
     bx, by = s.ball
     side = support_side(s, by)
+    if second_supporter(s):
+        if bx > 0.0:  # the second ball: behind the ball, some 5 m out from the goal line at most, on its side
+            tx = min(p.rebound_x - 2.6, bx - 1.0)
+            ty = clip(side * (p.rebound_y + 1.2), -_HW + 0.8, _HW - 0.8)
+        else:  # an outlet up the field
+            tx = clip(bx + p.support_ahead + 3.0, -_HL + 3.0, p.rebound_x - 2.6)
+            ty = clip(by + side * p.support_side, -_HW + 0.8, _HW - 0.8)
+        return keep_outside(tx, ty, (bx, by, p.support_distance))
     if bx > _HL - 5.5:
         gx, gy = _HL - bx, -by
         a = math.atan2(gy, gx) + side * math.radians(55.0)

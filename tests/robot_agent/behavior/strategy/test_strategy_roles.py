@@ -132,6 +132,29 @@ def test_supporter_waits_for_rebounds_in_the_opponent_half():
     assert path[-1] == "WaitForRebound"
 
 
+def test_two_supporters_take_different_places():
+    """The offensive formation has two supporters: the first across from the ball (for rebounds
+    by the goal once the ball is in the opponent half), the second (the higher number) on the
+    ball's side, behind the ball for the second ball (5 m out from the goal line at most), or farther up the field
+    as an outlet while the ball is in the own half."""
+    from robot_agent.behavior.strategy.formation import second_supporter, support_place
+
+    for b in (ball(6.5, 1.0), ball(3.0, 2.0), ball(-3.0, 2.0)):
+        places = {}
+        for me, other in ((3, 5), (5, 3)):
+            bel = belief(0.0, 0.0, b=b, mates=[mate(2, b.x - 0.5, b.y, "attacker"), mate(other, 1.0, -1.0, "supporter")])
+            s = TribotsStrategy("blue", me).situation(bel, context("supporter", number=me))
+            assert second_supporter(s) == (me == 5)
+            places[me] = support_place(s)
+        (x1, y1), (x2, y2) = places[3], places[5]
+        assert y1 * b.y < 0.0 < y2 * b.y, places  # across from the ball, and on its side
+        assert math.hypot(x1 - x2, y1 - y2) > 3.0, places
+        if b.x > 0.0:  # behind the ball for the second ball, outside the penalty area
+            assert x2 < b.x and x2 <= FIELD.half_length - FIELD.penalty_area_depth, places
+        else:  # an outlet ahead of the ball
+            assert x2 > b.x + 3.0, places
+
+
 def test_defender_blocks_the_line_to_the_goal():
     bel = belief(-6.0, 0.0, b=ball(-1.0, 1.0), mates=[mate(3, -1.5, 1.0, "attacker")])
     _, path, _ = decide(bel, context("defender_left", number=4))
