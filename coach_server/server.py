@@ -276,7 +276,7 @@ class CoachServer:
             self.link.add_peer(n, None, cfg.link_impairment(team, n, "down"))
         self.robots: dict[int, RobotRecord] = {n: RobotRecord(n) for n in self.numbers}
         self.link_control = LinkControl(self)
-        self.strategy = StrategyControl(self)
+        self.strategy = StrategyControl(self, StrategyParameters.model_validate(self.tc.strategy), source="configuration")
         self.referee_by_hand_log: list[dict[str, Any]] = []
         plugged = []
         for name in cfg.coach.message_filters:
@@ -287,6 +287,7 @@ class CoachServer:
         self.filters = FilterChain([SenderRate(), CoachCommands(), *plugged])
         self.api_token, self.api_token_generated = api_token_for(self.tc, team)
         self.roles = OptimalRoleAssigner()
+        self.on_strategy(self.strategy.params)
         cam = (cfg.robot.components.get("camera") or {}).get("params") or {}
         # robots that carry the goalkeeper's stereo pair (the omni camera's stereo_numbers)
         self.keeper_handovers_waited = 0

@@ -30,13 +30,17 @@ class StrategyChange:
 
 
 class StrategyControl:
-    def __init__(self, coach: "CoachServer", initial: StrategyParameters | None = None) -> None:
+    def __init__(self, coach: "CoachServer", initial: StrategyParameters | None = None, source: str = "configuration") -> None:
         self.coach = coach
-        self.params = initial or StrategyParameters()
+        self.params = StrategyParameters()
         self.version = 0  # 0: the defaults every robot starts with; nothing to push
         self.changes: list[StrategyChange] = []
         self.pushes = 0
         self._pushed_at: dict[int, float] = {}
+        if initial is not None and initial != self.params:  # the team starts with other parameters: version 1
+            diff = {k: [getattr(self.params, k), v] for k, v in initial.model_dump().items() if getattr(self.params, k) != v}
+            self.params, self.version = initial, 1
+            self.changes.append(StrategyChange(coach.clock(), source, 1, diff))
 
     def view(self) -> dict[str, Any]:
         return {"version": self.version, "parameters": self.params.model_dump(), "changes": [c.__dict__ for c in self.changes]}

@@ -65,6 +65,14 @@ class SimConfig(_Section):
 
 class TeamConfig(_Section):
     key: str
+
+    @model_validator(mode="after")
+    def _strategy_valid(self) -> "TeamConfig":
+        from shared.strategy import StrategyParameters  # a leaf module; imported here to keep config first
+
+        StrategyParameters.model_validate(self.strategy)  # a wrong name or value fails the configuration
+        return self
+
     coach_host: str = "127.0.0.1"
     coach_port: int = Field(0, ge=0, le=65535, description="UDP port of the coach for its robots")
     http_host: str = "127.0.0.1"
@@ -72,6 +80,11 @@ class TeamConfig(_Section):
     viser_port: int = Field(0, ge=0, le=65535)
     refbox: str | None = Field(None, description="HOST:PORT of the RefBox; default: the simulator's")
     behavior: str | None = Field(None, description="this team's robots play this behaviour instead of robot.behavior")
+    strategy: dict[str, Any] = Field(
+        default_factory=dict,
+        description="the team's strategy parameters at the start (shared.strategy.StrategyParameters: pass_readiness, "
+        "aggressiveness, defensive_line, set_piece_distance, kick_speed, formation); the coach's API changes them live",
+    )
     api_token: str | None = Field(
         None, min_length=8, max_length=200,
         description="bearer token for REST calls that change anything; default: $TRIBOTS_API_TOKEN_<TEAM>, "

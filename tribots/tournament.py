@@ -43,6 +43,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object (progress still goes to stderr)")
     p.add_argument("--report", help="also write the JSON, with every game's full report, here")
     p.add_argument("--run-dir", help="where each game's processes' logs go (default: a new temporary directory)")
+    p.add_argument("--strategy-params", nargs="+", metavar="NAME=VALUE", default=[],
+                   help="the strategy team's live strategy parameters at the start, e.g. formation=offensive "
+                   "pass_readiness=0.3 (shared.strategy.StrategyParameters; the opponent plays the defaults)")
 
 
 def _progress(msg: str) -> None:
@@ -63,15 +66,39 @@ def check(a: argparse.Namespace, known: list[str]) -> str | None:
     return None
 
 
+def strategy_params(pairs: list[str]) -> dict[str, Any]:
+    """NAME=VALUE pairs as strategy parameters (numbers where they parse as numbers), validated
+    whole; raises ValueError naming what is wrong."""
+    from pydantic import ValidationError
+
+    from shared.strategy import StrategyParameters
+
+    out: dict[str, Any] = {}
+    for pair in pairs:
+        name, eq, value = pair.partition("=")
+        if not eq or not name:
+            raise ValueError(f"--strategy-params: {pair!r} is not NAME=VALUE")
+        try:
+            out[name] = float(value)
+        except ValueError:
+            out[name] = value
+    try:
+        StrategyParameters.model_validate(out)
+    except ValidationError as e:
+        raise ValueError("--strategy-params: " + "; ".join(f"{'.'.join(map(str, err['loc']))}: {err['msg']}" for err in e.errors())) from None
+    return out
+
+
 def opponent_name(vs: str) -> str:
     return BASELINE if vs == "baseline" else vs
 
 
-def game_config(base: TribotsConfig, seed: int, strategy_team: str, strategy: str, opponent: str) -> TribotsConfig:
+def game_config(base: TribotsConfig, seed: int, strategy_team: str, strategy: str, opponent: str,
+                params: dict[str, Any] | None = None) -> TribotsConfig:
     d = base.model_dump()
     d["game"].update(seed=seed, mode="lockstep")
-    d["teams"][strategy_team]["behavior"] = strategy
-    d["teams"][other_team(strategy_team)]["behavior"] = opponent
+    d["teams"][strategy_team].update(behavior=strategy, strategy=dict(params or {}))
+    d["teams"][other_team(strategy_team)].update(behavior=opponent, strategy={})
     return prepare(TribotsConfig.model_validate(d), http_port=0, headless=True)
 
 
@@ -193,6 +220,12 @@ def run_tournament(base: TribotsConfig, a: argparse.Namespace) -> int:
     from robot_agent import components
 
     problem = check(a, components.names("behavior"))
+    params: dict[str, Any] = {}
+    if problem is None:
+        try:
+            params = strategy_params(a.strategy_params)
+        except ValueError as e:
+            problem = str(e)
     if problem:
         print(f"tribots tournament: {problem}", file=sys.stderr)
         return 2
@@ -220,7 +253,7 @@ def run_tournament(base: TribotsConfig, a: argparse.Namespace) -> int:
                 break
             seed, side = a.seed + i, TEAMS[i % 2]
             _progress(f"game {i + 1}/{a.games}: seed {seed}, {strategy} plays {side}")
-            cfg = game_config(base, seed, side, strategy, opponent)
+            cfg = game_config(base, seed, side, strategy, opponent, params)
             report, error = play(cfg, root / f"game-{i:02d}", lambda: interrupted)
             if interrupted:
                 _progress(f"game {i + 1} interrupted; it does not count")
@@ -240,6 +273,7 @@ def run_tournament(base: TribotsConfig, a: argparse.Namespace) -> int:
     tot = totals(ok)
     result = {
         "strategy": strategy,
+        "strategy_params": params,
         "opponent": opponent,
         "games_requested": a.games,
         "seed": a.seed,

@@ -185,3 +185,31 @@ def test_the_dashboard_can_act_as_the_referee_by_hand():
         assert [(m.command, m.target) for m in got] == [("CORNER", "own"), ("START", "both")]
     assert c.phase == "running" and [e["command"] for e in c.summary()["referee_by_hand"]] == ["CORNER", "START"]
     assert api.post("/api/referee", json={"command": "DANCE"}).status_code == 422
+
+
+def test_a_team_starts_with_the_strategy_of_its_configuration():
+    """`teams.<team>.strategy`: the coach starts with these parameters (version 1, pushed to every
+    robot like a change, the formation applied to its roles); a wrong name or value fails the
+    configuration with the field named."""
+    import pytest
+    from pydantic import ValidationError
+
+    d = TribotsConfig().model_dump()
+    d["game"]["team_size"] = 5
+    d["teams"]["blue"]["strategy"] = {"formation": "offensive", "pass_readiness": 0.3}
+    c = CoachServer(TribotsConfig.model_validate(d), "blue", use_sim=False, dashboard=False)
+    got = TestClient(create_app(c)).get("/api/strategy").json()
+    assert got["version"] == 1 and got["parameters"]["formation"] == "offensive" and got["parameters"]["pass_readiness"] == 0.3
+    assert got["changes"][0]["source"] == "configuration"
+    assert c.roles.formation_style == "offensive"
+    heard(c, 1, -8.0)
+    c.exchange()
+    (msg,) = pushed(c, 1)
+    assert msg.version == 1 and msg.params["formation"] == "offensive"
+    # the other team keeps the defaults
+    y = CoachServer(TribotsConfig.model_validate(d), "yellow", use_sim=False, dashboard=False)
+    assert y.strategy.version == 0 and y.roles.formation_style == "balanced"
+    for bad, field in (({"formation": "wedge"}, "formation"), ({"readiness": 0.3}, "readiness")):
+        d["teams"]["blue"]["strategy"] = bad
+        with pytest.raises(ValidationError, match=field):
+            TribotsConfig.model_validate(d)

@@ -18,7 +18,8 @@ def run(tmp_path_factory):
     report = d / "tournament.json"
     proc = subprocess.run(
         [sys.executable, "-m", "tribots.cli", "tournament", "--games", "2", "--duration", "20", "--team-size", "2",
-         "--seed", "3", "--strategy", "simple_play", "--json", "--report", str(report), "--run-dir", str(d / "run")],
+         "--seed", "3", "--strategy", "simple_play", "--json", "--report", str(report), "--run-dir", str(d / "run"),
+         "--strategy-params", "pass_readiness=0.3", "aggressiveness=0.6"],
         capture_output=True, text=True, timeout=120,
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -38,6 +39,22 @@ def test_games_alternate_sides_and_seeds(run):
     assert [g["seed"] for g in games] == [3, 4]
     assert [g["strategy_team"] for g in games] == ["blue", "yellow"]
     assert [g["opponent_team"] for g in games] == ["yellow", "blue"]
+
+
+def test_the_strategy_team_starts_with_its_strategy_parameters(run):
+    """Whichever side the strategy plays, its coach starts with --strategy-params; the opponent's
+    with the defaults."""
+    import tomllib
+    from pathlib import Path
+
+    result, _, _ = run
+    assert result["strategy_params"] == {"pass_readiness": 0.3, "aggressiveness": 0.6}
+    for g in result["games"]:
+        cfg = tomllib.loads((Path(g["run_dir"]) / "config.toml").read_text())
+        assert cfg["teams"][g["strategy_team"]]["strategy"] == {"pass_readiness": 0.3, "aggressiveness": 0.6}
+        assert cfg["teams"][g["opponent_team"]].get("strategy", {}) == {}
+        coach = json.loads((Path(g["run_dir"]) / f"coach-{g['strategy_team']}.json").read_text())
+        assert coach["strategy"]["version"] == 1
 
 
 def test_goals_add_up_and_the_mean_goal_difference_is_their_mean(run):
@@ -123,6 +140,9 @@ def test_goal_origins_from_the_strategys_view():
         (["--games", "0"], "--games must be at least 1"),
         (["--strategy", "no_such_strategy"], "no behaviour named 'no_such_strategy'"),
         (["--strategy", "simple_play", "--vs", "nobody"], "no behaviour named 'nobody'"),
+        (["--strategy-params", "formation=wedge"], "--strategy-params: formation"),
+        (["--strategy-params", "readiness=0.3"], "--strategy-params: readiness"),
+        (["--strategy-params", "pass_readiness"], "is not NAME=VALUE"),
     ],
 )
 def test_bad_arguments_exit_2_with_a_clear_error(args, message):
