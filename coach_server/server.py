@@ -177,38 +177,6 @@ def bearer_check(token: str) -> Callable[[Any], None]:
     return check
 
 
-@dataclass
-class RobotRecord:
-    number: int
-    state: RobotStateMsg | None = None
-    heard: float | None = None  # coach clock of the newest state
-    role: str = ""
-    malformed: int = 0
-    pose_errors: list[float] = field(default_factory=list)
-    pose_episodes: list[PoseEpisode] = field(default_factory=list)  # times the belief was far off
-    ball_errors: list[float] = field(default_factory=list)
-    texts_from: int = 0
-    trees: TreeAssembler = field(default_factory=TreeAssembler)
-    tree_missing_since: float | None = None  # coach clock since the running version is missing
-    tree_asked: float = -math.inf  # coach clock of the last request for the structure
-    tree_requests: int = 0
-    # the uplink as the coach measures it (shared.link_quality): loss, and the silence after
-    # which the robot counts as gone; what was last told to the robot, and when
-    up_loss: float | None = None
-    quiet_limit_s: float | None = None
-    quality_told: tuple[float, float] | None = None
-    quality_told_at: float = -math.inf
-    was_active: bool = False
-    role_msg: Any = None  # the reliable record of the last role sent (shared.transport: .acked)
-    role_was: str = ""  # the role before that one
-    keeper_waiting: bool = False  # assigned the goal, waiting for the old goalkeeper to leave it
-    dropouts: int = 0  # times the coach took the robot for gone (it was active at the exchange before)
-
-    @property
-    def tree_activity(self) -> BehaviorActivityMsg | None:
-        return self.state.tree if self.state is not None else None
-
-
 POSE_EPISODE_M = 0.5  # m: a belief this far off the truth is an episode of the game's report ...
 POSE_EPISODE_GAP_S = 0.5  # s: ... that ends when it is this long within it
 POSE_EPISODES_KEPT = 50
@@ -244,6 +212,39 @@ class PoseEpisode:
             "behavior": self.behavior, "quality_min": round(self.quality_min, 2),
             "lost_share": round(self.lost_states / self.states, 2),
         }
+
+
+@dataclass
+class RobotRecord:
+    number: int
+    state: RobotStateMsg | None = None
+    heard: float | None = None  # coach clock of the newest state
+    role: str = ""
+    malformed: int = 0
+    pose_errors: list[float] = field(default_factory=list)
+    pose_episodes: list[PoseEpisode] = field(default_factory=list)  # times the belief was far off
+    pose_episodes_not_kept: int = 0  # beyond POSE_EPISODES_KEPT: counted only
+    ball_errors: list[float] = field(default_factory=list)
+    texts_from: int = 0
+    trees: TreeAssembler = field(default_factory=TreeAssembler)
+    tree_missing_since: float | None = None  # coach clock since the running version is missing
+    tree_asked: float = -math.inf  # coach clock of the last request for the structure
+    tree_requests: int = 0
+    # the uplink as the coach measures it (shared.link_quality): loss, and the silence after
+    # which the robot counts as gone; what was last told to the robot, and when
+    up_loss: float | None = None
+    quiet_limit_s: float | None = None
+    quality_told: tuple[float, float] | None = None
+    quality_told_at: float = -math.inf
+    was_active: bool = False
+    role_msg: Any = None  # the reliable record of the last role sent (shared.transport: .acked)
+    role_was: str = ""  # the role before that one
+    keeper_waiting: bool = False  # assigned the goal, waiting for the old goalkeeper to leave it
+    dropouts: int = 0  # times the coach took the robot for gone (it was active at the exchange before)
+
+    @property
+    def tree_activity(self) -> BehaviorActivityMsg | None:
+        return self.state.tree if self.state is not None else None
 
 
 def _resolve(fut: asyncio.Future) -> None:
@@ -684,7 +685,9 @@ class CoachServer:
                 eps = rec.pose_episodes
                 if eps and s.time - eps[-1].end <= POSE_EPISODE_GAP_S:
                     eps[-1].note(s.time, err, s.pose_quality, s.lost)
-                elif len(eps) < POSE_EPISODES_KEPT:
+                elif len(eps) >= POSE_EPISODES_KEPT:
+                    rec.pose_episodes_not_kept += 1
+                else:
                     tphi = ra.phi + (0.0 if sign > 0 else math.pi)
                     eps.append(PoseEpisode(s.time, s.time, err, (s.x, s.y, s.phi), (sign * gx, sign * gy, math.remainder(tphi, math.tau)),
                                            s.behavior, s.pose_quality, lost_states=int(s.lost)))
@@ -965,6 +968,7 @@ class CoachServer:
                 "pose_error_m_p95": round(float(np.percentile(pe, 95)), 4) if pe.size else None,
                 "pose_error_samples": int(pe.size),
                 "pose_error_episodes": [e.view() for e in r.pose_episodes],
+                "pose_error_episodes_not_kept": r.pose_episodes_not_kept,
                 "ball_error_m_mean": round(float(be.mean()), 4) if be.size else None,
                 "ball_error_m_p95": round(float(np.percentile(be, 95)), 4) if be.size else None,
                 "role": r.role,

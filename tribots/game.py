@@ -191,6 +191,7 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
                 "pose_error_m_mean": c.get("pose_error_m_mean"),
                 "pose_error_m_p95": c.get("pose_error_m_p95"),
                 "pose_error_episodes": c.get("pose_error_episodes", []),  # times the belief was over 0.5 m off
+                "pose_error_episodes_not_kept": c.get("pose_error_episodes_not_kept", 0),
                 "ball_error_m_mean": c.get("ball_error_m_mean"),
                 "ball_error_m_p95": c.get("ball_error_m_p95"),
                 "path_m": sim.get("robot_path_m", {}).get(f"{team}.{n}"),
