@@ -34,7 +34,7 @@ class StrategyParameters(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
 
     pass_readiness: float = Field(0.5, ge=0.0, le=1.0)
-    aggressiveness: float = Field(0.8, ge=0.0, le=1.0)
+    aggressiveness: float = Field(1.0, ge=0.0, le=1.0)
     defensive_line: float = Field(-2.0, ge=-7.0, le=5.0)
     set_piece_distance: float = Field(2.0, ge=2.0, le=5.0)
     kick_speed: float = Field(7.0, ge=1.0, le=7.0)

@@ -34,7 +34,7 @@ def test_read_change_and_log():
     r = api.put("/api/strategy", json={"pass_readiness": 0.9, "formation": "offensive"}, headers={"X-Tribots-Source": "test"})
     assert r.status_code == 200, r.text
     body = r.json()
-    assert body["version"] == 1 and body["parameters"]["pass_readiness"] == 0.9 and body["parameters"]["aggressiveness"] == 0.8
+    assert body["version"] == 1 and body["parameters"]["pass_readiness"] == 0.9 and body["parameters"]["aggressiveness"] == 1.0
     (change,) = body["changes"]
     assert change["source"].startswith("test") and change["changes"] == {"pass_readiness": [0.5, 0.9], "formation": ["balanced", "offensive"]}
     assert c.summary()["strategy"]["version"] == 1

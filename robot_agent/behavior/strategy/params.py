@@ -32,7 +32,7 @@ class TeamStrategy:
     """
 
     pass_readiness: float = 0.5
-    aggressiveness: float = 0.8
+    aggressiveness: float = 1.0
     defensive_line: float = -2.0
     set_piece_distance: float = 2.0
     kick_speed: float = 7.0
