@@ -29,6 +29,11 @@ class StrategyChange:
     changes: dict[str, Any]  # name -> [old, new]
 
 
+def _diff(old: StrategyParameters, new: StrategyParameters) -> dict[str, list[Any]]:
+    """name -> [old, new] of the parameters that differ."""
+    return {k: [getattr(old, k), v] for k, v in new.model_dump().items() if getattr(old, k) != v}
+
+
 class StrategyControl:
     def __init__(self, coach: "CoachServer", initial: StrategyParameters | None = None, source: str = "configuration") -> None:
         self.coach = coach
@@ -38,7 +43,7 @@ class StrategyControl:
         self.pushes = 0
         self._pushed_at: dict[int, float] = {}
         if initial is not None and initial != self.params:  # the team starts with other parameters: version 1
-            diff = {k: [getattr(self.params, k), v] for k, v in initial.model_dump().items() if getattr(self.params, k) != v}
+            diff = _diff(self.params, initial)
             self.params, self.version = initial, 1
             self.changes.append(StrategyChange(coach.clock(), source, 1, diff))
 
@@ -48,7 +53,7 @@ class StrategyControl:
     def change(self, values: dict[str, Any], source: str) -> dict[str, Any]:
         """Apply `values` (validated whole: raises pydantic.ValidationError and changes nothing)."""
         new = self.params.changed(**values)
-        diff = {k: [getattr(self.params, k), v] for k, v in new.model_dump().items() if getattr(self.params, k) != v}
+        diff = _diff(self.params, new)
         if diff:
             self.params = new
             self.version += 1

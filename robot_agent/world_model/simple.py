@@ -487,10 +487,6 @@ class SimpleWorldModel(WorldModel):
         log.info("pose found by the global search: (%.2f, %.2f, %.2f)", *loc.pose)
         return loc.pose
 
-    def _goal_error(self, x: float, y: float, phi: float, goals: tuple, beyond_width: bool = False) -> float:
-        """`goal_bearing_error` of the goals seen (own: of the colour this robot defends)."""
-        return goal_bearing_error(self.field, x, y, phi, [(g.colour == self._own_goal, g.bearing) for g in goals], beyond_width)
-
     def _check_goals(self, x: float, y: float, phi: float, goals: tuple) -> tuple[float, float, float] | None:
         """The twin (-x, -y, phi + pi), if the goals have been seen where it, not the estimate,
         expects them for `mirror_frames` frames in a row; else None. Seen beside where both
@@ -498,12 +494,14 @@ class SimpleWorldModel(WorldModel):
         `_relocalize`)."""
         p = self.params
         twin = (-x, -y, _wrap(phi + math.pi))
-        if self._goal_error(x, y, phi, goals) > p.mirror_error and self._goal_error(*twin, goals) < p.mirror_match:
+        seen = [(g.colour == self._own_goal, g.bearing) for g in goals]  # (own goal, bearing)
+        f = self.field
+        if goal_bearing_error(f, x, y, phi, seen) > p.mirror_error and goal_bearing_error(f, *twin, seen) < p.mirror_match:
             self._mirror_votes += 1
         else:
             self._mirror_votes = 0
-        if (not self._lost and self._goal_error(x, y, phi, goals, True) > p.goals_lost_error
-                and self._goal_error(*twin, goals, True) > p.goals_lost_error):
+        if (not self._lost and goal_bearing_error(f, x, y, phi, seen, True) > p.goals_lost_error
+                and goal_bearing_error(f, *twin, seen, True) > p.goals_lost_error):
             self._goal_votes += 1
             if self._goal_votes >= p.goals_lost_frames:
                 self._goal_votes = 0

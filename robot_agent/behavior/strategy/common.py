@@ -76,6 +76,22 @@ class StandStill(Play):
         return DriveCommand(0.0, 0.0, 0.0, "none", 0.0, False)
 
 
+def opponent_nearest_own_goal(s: PlaySituation, key: str, keep: Callable[[float, float], bool]) -> Point | None:
+    """The opponent nearest to the own goal centre among those `keep(x, y)` accepts, once a cycle
+    (cached in the situation under `key`); None if none."""
+    if key in s.__dict__:
+        return s.__dict__[key]
+    best = None
+    for ox, oy, _ in s.opponents:
+        if keep(ox, oy):
+            g = (ox + FIELD.half_length) ** 2 + oy**2
+            if best is None or g < best[0]:
+                best = (g, (ox, oy))
+    out = None if best is None else best[1]
+    s.__dict__[key] = out
+    return out
+
+
 def legal_target(s: PlaySituation, x: float, y: float, keeper: bool = False) -> Point:
     """A target on the field (within the margin), for field players out of the own goal area."""
     m = s.params.motion.field_margin

@@ -37,7 +37,7 @@ from robot_agent.behavior.strategy.ball_play import (
     ShootAtOpenCorner,
     TurnToGoalWithBall,
 )
-from robot_agent.behavior.strategy.common import Guarded, Play, Position, keep_outside
+from robot_agent.behavior.strategy.common import Guarded, Play, Position, keep_outside, opponent_nearest_own_goal
 from robot_agent.behavior.strategy.formation import block_place, keeper_place, offer_place, support_place
 from robot_agent.behavior.strategy.perception import FaceBallForStereo, ScanForBall, SpreadOut
 from robot_agent.behavior.strategy.situation import PlaySituation
@@ -382,23 +382,11 @@ class MarkOpponent(Position):
             self.ball_side = -self.ball_side
 
     def _opponent(self, s: PlaySituation) -> Point | None:
-        key = "_mark_opponent"
-        if key in s.__dict__:
-            return s.__dict__[key]
-        gx, gy = -_HL, 0.0
-        best = None
+        if not s.ball_known:
+            return None
         line = max(s.team.defensive_line + 2.0, 0.0)
-        if s.ball_known:
-            bx, by = s.ball
-            for ox, oy, _ in s.opponents:
-                if ox > line or (ox - bx) ** 2 + (oy - by) ** 2 < 1.44:
-                    continue
-                d = math.hypot(ox - gx, oy - gy)
-                if best is None or d < best[0]:
-                    best = (d, (ox, oy))
-        out = None if best is None else best[1]
-        s.__dict__[key] = out
-        return out
+        bx, by = s.ball
+        return opponent_nearest_own_goal(s, "_mark_opponent", lambda ox, oy: ox <= line and (ox - bx) ** 2 + (oy - by) ** 2 >= 1.44)
 
     def applies(self, s: PlaySituation) -> bool:
         return s.ball_known and s.side != 0.0 and s.side != self.ball_side and self._opponent(s) is not None

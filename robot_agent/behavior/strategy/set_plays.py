@@ -37,7 +37,7 @@ from robot_agent.behavior.framework import FinishPlanArbitrator
 from robot_agent.behavior.skills import ApproachBall, ApproachParams, drive, turn_with_ball_command
 from robot_agent.behavior.skills.kicks import aim_heading_ok
 from robot_agent.behavior.skills.situation import Point, clip, wrap
-from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, dosed_kick, kick_command, towards_own_goal
+from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, dosed_kick, kick_command, opponent_nearest_own_goal, towards_own_goal
 from robot_agent.behavior.strategy.formation import block_place, keeper_place, support_place
 from robot_agent.behavior.strategy.params import StrategyParams
 from robot_agent.behavior.strategy.perception import WatchSetPlay
@@ -453,21 +453,9 @@ class MarkSetPlayReceiver(Position):
 
     @staticmethod
     def receiver(s: PlaySituation) -> Point | None:
-        key = "_set_play_receiver"
-        if key in s.__dict__:
-            return s.__dict__[key]
         bx, by = s.set_piece_ball
-        best = None
-        for ox, oy, _ in s.opponents:
-            d2 = (ox - bx) ** 2 + (oy - by) ** 2
-            if d2 < MarkSetPlayReceiver.AT_BALL**2 or d2 > MarkSetPlayReceiver.RANGE**2:
-                continue
-            g = (ox + _HL) ** 2 + oy**2
-            if best is None or g < best[0]:
-                best = (g, (ox, oy))
-        out = None if best is None else best[1]
-        s.__dict__[key] = out
-        return out
+        lo, hi = MarkSetPlayReceiver.AT_BALL**2, MarkSetPlayReceiver.RANGE**2
+        return opponent_nearest_own_goal(s, "_set_play_receiver", lambda ox, oy: lo <= (ox - bx) ** 2 + (oy - by) ** 2 <= hi)
 
     def applies(self, s: PlaySituation) -> bool:
         return (s.role == "supporter" and s.set_piece in ("freekick", "throwin", "corner")
