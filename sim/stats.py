@@ -40,6 +40,16 @@ Definitions (the parameters are attributes of `GameStats`, defaults in brackets)
 - **Territory** (`attacking_half_s`, `attacking_third_s`, `territory`): the time in play the ball
   lies in the half (the third) of the field the team attacks; `territory` is the team's share of
   the two teams' `attacking_half_s`, so the two add up to 1.
+- **Shot log** (`shots`, in the order taken): each shot's time, team, shooter, where it was kicked
+  (`x`, `y`, and `distance` to the centre of the goal it attacks), the ball's speed, and how it
+  ended (`outcome`), decided in its flight: from the kick to the next kick of any robot, the
+  ball leaving the field or going in, a stop of play, or `shot_flight_s` [3 s], whichever comes
+  first. "goal" if it goes in within the flight (deflected or not); else by the first touch:
+  "stopped" (an opponent, `by_number` says which), "mate" (a team-mate of the shooter),
+  "shooter" (the shooter itself, e.g. the ball bounced back to it); without a touch, "out" (it
+  left the field), "play stopped" (the referee stopped play first) or "missed" (the flight time
+  passed; also a flight ended by a kick without a touch before it). Per team, `shot_outcomes`
+  counts the outcomes of the finished flights.
 - **Goals** (`goals`, in the order scored): each goal's time, the scoring `team`, the robot that
   touched the ball last (`by_team`, `by_number`; `own_goal` when it is of the conceding team), the last
   kick before it (where and when, and by whom), and the restart it came from: the set piece whose
@@ -55,6 +65,7 @@ import logging
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass
+from dataclasses import field as _field
 from typing import Any, Protocol
 
 from shared.geometry import FIELD, TEAMS, FieldGeometry, team_sign
@@ -90,6 +101,7 @@ class TeamStats:
     set_plays_executed: int = 0
     attacking_half_s: float = 0.0
     attacking_third_s: float = 0.0
+    shot_outcomes: dict[str, int] = _field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -124,6 +136,7 @@ class GameStats:
         set_piece_time_s: float = 7.0,
         shot_margin_m: float = 0.25,
         shot_range_m: float = 12.0,
+        shot_flight_s: float = 3.0,
         rolling_decel_mps2: float = PhysicsParams().ball_rolling_decel,
         in_play: bool = False,
         numbers: Sequence[int] | None = None,
@@ -140,6 +153,7 @@ class GameStats:
         self.set_piece_time_s = set_piece_time_s
         self.shot_margin_m = shot_margin_m
         self.shot_range_m = shot_range_m
+        self.shot_flight_s = shot_flight_s
         self.rolling_decel_mps2 = rolling_decel_mps2
         self.in_play = in_play
         self.in_play_s = 0.0
@@ -154,6 +168,8 @@ class GameStats:
         self._last_kick: _Kick | None = None
         self._restart: tuple[str | None, str | None, float | None] = (None, None, None)  # (command, team, START time)
         self._pending: tuple[str | None, str | None] = (None, None)  # the set piece awaiting START
+        self.shots: list[dict[str, Any]] = []
+        self._shot: tuple[dict[str, Any], int, float] | None = None  # the shot in flight: (log entry, shooter, kick time)
 
     # -- feeding -----------------------------------------------------------------------------------
     def step(
@@ -181,12 +197,16 @@ class GameStats:
                 self._territory(dt, float(ball_position[0]), second_half)
         for c in commands:
             self._command(c, t)
-        self._crossing = None  # a crossing the referee did not award (the half or the game ended)
+        if self._crossing is not None:  # a crossing the referee did not award (the half or the game ended)
+            self._crossing = None
+            self._end_shot("play stopped")
 
     def _event(self, e: Event, ball_velocity: Sequence[float], second_half: bool) -> None:
         if e.kind in ("goal", "out"):
             if e.kind == "goal":
                 self._goal(e, second_half)
+            else:
+                self._end_shot("out")
             self._end_pass(completed=False)
             return
         if e.kind not in ("touch", "kick") or e.robot is None:
@@ -204,6 +224,7 @@ class GameStats:
                 self._end_pass(completed=False)
             else:
                 self._end_pass(completed=team == p.team, intercepted=team != p.team)
+        self._shot_touched(r, team, e.kind == "kick")
         self.last_touch = r
         if e.kind == "kick":
             self._last_kick = _Kick(r, e.time, e.x, e.y)
@@ -214,6 +235,7 @@ class GameStats:
                       team, r, e.x, e.y, ball_velocity[0], ball_velocity[1], "shot" if shot else "pass")
             if shot:
                 s.shots += 1
+                self._start_shot(r, team, e, ball_velocity, second_half)
             else:
                 s.passes_tried += 1
                 self._pass = _Pass(r, team, e.time)
@@ -239,6 +261,47 @@ class GameStats:
             self._crossing = g
         else:
             self.goals.append(g)
+            self._end_shot("goal")
+
+    def _start_shot(self, r: int, team: str, e: Event, velocity: Sequence[float], second_half: bool) -> None:
+        gx = (1.0 if team_sign(team, second_half) > 0 else -1.0) * self.field.half_length
+        shot = {"time": round(e.time, 3), "team": team, "number": self.numbers[r], "x": round(e.x, 3), "y": round(e.y, 3),
+                "distance": round(math.hypot(gx - e.x, e.y), 3), "speed": round(math.hypot(velocity[0], velocity[1]), 3),
+                "outcome": None}
+        self.shots.append(shot)
+        self._shot = (shot, r, e.time)
+
+    def _shot_touched(self, r: int, team: str, kick: bool) -> None:
+        """A robot touches the ball while a shot flies: the first touch says how the shot ended
+        ("stopped", "mate", "shooter") unless the ball still goes in; a kick ends the flight."""
+        if self._shot is None:
+            return
+        shot, shooter, _ = self._shot
+        if shot["outcome"] is None:
+            if r == shooter:
+                shot["outcome"] = "shooter"
+            elif team == shot["team"]:
+                shot["outcome"] = "mate"
+            else:
+                shot["outcome"] = "stopped"
+                shot["by_number"] = self.numbers[r]
+        if kick:
+            self._end_shot("missed")
+
+    def _end_shot(self, outcome: str) -> None:
+        """The shot's flight ends with `outcome`: a goal overrides the first touch (a deflection
+        in); else the first touch stands, and without one `outcome` does."""
+        if self._shot is None:
+            return
+        shot = self._shot[0]
+        self._shot = None
+        if outcome == "goal":
+            shot["outcome"] = "goal"
+            shot.pop("by_number", None)
+        elif shot["outcome"] is None:
+            shot["outcome"] = outcome
+        counts = self.team[shot["team"]].shot_outcomes
+        counts[shot["outcome"]] = counts.get(shot["outcome"], 0) + 1
 
     def _territory(self, dt: float, bx: float, second_half: bool) -> None:
         third = self.field.half_length / 3.0
@@ -262,6 +325,8 @@ class GameStats:
     def _expire(self, t: float) -> None:
         if self._pass is not None and t - self._pass.time > self.pass_window_s:
             self._end_pass(completed=False)
+        if self._shot is not None and t - self._shot[2] > self.shot_flight_s:
+            self._end_shot("missed")
         if self._set_play is not None and t - self._set_play.start > self.set_piece_time_s:
             self._set_play = None
 
@@ -277,6 +342,7 @@ class GameStats:
         if c.command == "GOAL" and self._crossing is not None:
             self.goals.append(self._crossing)
             self._crossing = None
+            self._end_shot("goal")
         if c.command == "START":
             self.in_play = True
             self._restart = (*self._pending, t)
@@ -289,6 +355,8 @@ class GameStats:
             return
         self.in_play = False
         self._end_pass(completed=False)
+        if self._crossing is None:  # else the shot waits for the referee's GOAL of this step
+            self._end_shot("play stopped")
         self._set_play = None
         if c.command in SET_PIECES or c.command == "DROP_BALL":
             self._pending = (c.command, c.team if c.command in SET_PIECES else None)
@@ -324,12 +392,14 @@ class GameStats:
         return {
             "teams": teams,
             "goals": list(self.goals),
+            "shots": [{k: v for k, v in shot.items() if not k.startswith("_")} for shot in self.shots],
             "in_play_s": round(self.in_play_s, 3),
             "params": {
                 "pass_window_s": self.pass_window_s,
                 "set_piece_time_s": self.set_piece_time_s,
                 "shot_margin_m": self.shot_margin_m,
                 "shot_range_m": self.shot_range_m,
+                "shot_flight_s": self.shot_flight_s,
                 "rolling_decel_mps2": self.rolling_decel_mps2,
             },
         }

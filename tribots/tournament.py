@@ -132,7 +132,10 @@ def summarize(i: int, seed: int, strategy_team: str, report: dict[str, Any], err
     for k in FIGURES:
         out[k] = mine.get(k, 0)
     out["opponent"] = {k: theirs.get(k, 0) for k in FIGURES}
+    out["shot_outcomes"] = dict(mine.get("shot_outcomes") or {})
+    out["opponent"]["shot_outcomes"] = dict(theirs.get("shot_outcomes") or {})
     out["goals"] = [goal_view(g, strategy_team) for g in (report.get("stats") or {}).get("goals", [])]
+    out["shot_log"] = [shot_view(x, strategy_team) for x in (report.get("stats") or {}).get("shots", [])]
     out.update(
         duration_s=report.get("duration_s"),
         wall_s=report.get("wall_s"),
@@ -168,6 +171,33 @@ def goal_view(g: dict[str, Any], strategy_team: str) -> dict[str, Any]:
             "kick_x": kick.get("x"), "kick_y": kick.get("y")}
 
 
+def shot_view(x: dict[str, Any], strategy_team: str) -> dict[str, Any]:
+    """A shot of the simulator's log (`sim.stats`) from the strategy's view: ``for`` (taken by
+    the strategy), its distance to the goal and its outcome."""
+    return {"time": x.get("time"), "for": x.get("team") == strategy_team, "distance": x.get("distance"), "outcome": x.get("outcome")}
+
+
+SHOT_BANDS = (3.0, 6.0, 9.0, 12.0)  # m from the goal centre: the distance bands of `shots_by_distance`
+
+
+def _shot_bands(games: list[dict[str, Any]], taken: bool) -> dict[str, dict[str, int]]:
+    """Shots and goals from them per distance band, e.g. {"3-6 m": {"shots": 9, "goals": 4}}."""
+    out = {}
+    lo = 0.0
+    for hi in SHOT_BANDS:
+        shots = [x for g in games for x in g.get("shot_log", []) if x["for"] == taken and x.get("distance") is not None and lo <= x["distance"] < hi]
+        out[f"{lo:g}-{hi:g} m"] = {"shots": len(shots), "goals": sum(x.get("outcome") == "goal" for x in shots)}
+        lo = hi
+    return out
+
+
+def _outcomes(games: list[dict[str, Any]], mine: bool) -> dict[str, int]:
+    counts: Counter[str] = Counter()
+    for g in games:
+        counts.update(g.get("shot_outcomes", {}) if mine else g.get("opponent", {}).get("shot_outcomes", {}))
+    return dict(sorted(counts.items()))
+
+
 def totals(games: list[dict[str, Any]]) -> dict[str, Any]:
     n = len(games)
 
@@ -195,6 +225,8 @@ def totals(games: list[dict[str, Any]]) -> dict[str, Any]:
         "opponent_shots": sum(int(g["opponent"]["shots"]) for g in games),
         "mean_territory": round(sum(g["territory"] for g in games) / n, 4) if n else None,
         "goals_from": {side: _origins(games, side == "for") for side in ("for", "against")},
+        "shot_outcomes": {"for": _outcomes(games, True), "against": _outcomes(games, False)},
+        "shots_by_distance": {"for": _shot_bands(games, True), "against": _shot_bands(games, False)},
     }
 
 
@@ -301,6 +333,9 @@ def run_tournament(base: TribotsConfig, a: argparse.Namespace) -> int:
               f"{result['wall_s']} s wall", flush=True)
         for side, origins in tot["goals_from"].items():
             print(f"  goals {side}: " + (", ".join(f"{k} {v}" for k, v in origins.items()) or "none"), flush=True)
+        for side, bands in tot["shots_by_distance"].items():
+            print(f"  shots {side} (goals/shots): " + ", ".join(f"{k} {v['goals']}/{v['shots']}" for k, v in bands.items())
+                  + "; " + (", ".join(f"{k} {v}" for k, v in tot["shot_outcomes"][side].items()) or "none"), flush=True)
     if interrupted:
         return 130
     return 1 if result["failed_games"] else 0

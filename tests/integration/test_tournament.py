@@ -88,6 +88,8 @@ def test_figures_are_consistent(run):
         if g["territory"] + g["opponent"]["territory"] > 0:
             assert g["territory"] + g["opponent"]["territory"] == pytest.approx(1.0, abs=1e-3)
         assert sum(goal["for"] for goal in g["goals"]) == g["goals_for"]
+        assert sum(x["for"] for x in g["shot_log"]) == g["shots"] and sum(not x["for"] for x in g["shot_log"]) == g["opponent"]["shots"]
+        assert sum(g["shot_outcomes"].values()) == g["shots"]  # every flight ended, the last one at the end of the game
         assert sum(not goal["for"] for goal in g["goals"]) == g["goals_against"]
         if g["possession"] + g["opponent"]["possession"] > 0:
             assert g["possession"] + g["opponent"]["possession"] == pytest.approx(1.0, abs=1e-3)
@@ -99,6 +101,8 @@ def test_figures_are_consistent(run):
     assert tot["passes_completed"] <= tot["passes_tried"]
     assert sum(tot["goals_from"]["for"].values()) == tot["goals_for"]
     assert sum(tot["goals_from"]["against"].values()) == tot["goals_against"]
+    assert sum(b["shots"] for b in tot["shots_by_distance"]["for"].values()) == tot["shots"]
+    assert sum(tot["shot_outcomes"]["for"].values()) == tot["shots"]
 
 
 def test_report_file_holds_every_game_report_with_its_stats(run):
@@ -132,6 +136,25 @@ def test_goal_origins_from_the_strategys_view():
     tot = totals([game])
     assert tot["goals_from"] == {"for": {"CORNER (own)": 1, "open play": 1}, "against": {"GOALKICK (opponent)": 1, "own goal": 1}}
     assert tot["mean_territory"] == 0.6
+
+
+def test_shots_by_distance_and_outcome_from_the_strategys_view():
+    from tribots.tournament import shot_view, totals
+
+    log = [{"time": 1.0, "team": "blue", "distance": 2.0, "outcome": "goal"}, {"time": 2.0, "team": "blue", "distance": 7.5, "outcome": "stopped"},
+           {"time": 3.0, "team": "blue", "distance": 8.9, "outcome": "goal"}, {"time": 4.0, "team": "yellow", "distance": 11.0, "outcome": "out"}]
+    views = [shot_view(x, "blue") for x in log]
+    assert [(v["for"], v["distance"], v["outcome"]) for v in views] == [(True, 2.0, "goal"), (True, 7.5, "stopped"), (True, 8.9, "goal"),
+                                                                          (False, 11.0, "out")]
+    game = {"goal_difference": 2, "result": "win", "goals_for": 2, "goals_against": 0, "possession": 0.5, "territory": 0.5,
+            "passes_tried": 0, "passes_completed": 0, "shots": 3, "set_plays": 0, "set_plays_executed": 0,
+            "shot_outcomes": {"goal": 2, "stopped": 1},
+            "opponent": {"passes_tried": 0, "passes_completed": 0, "shots": 1, "shot_outcomes": {"out": 1}}, "goals": [], "shot_log": views}
+    tot = totals([game])
+    assert tot["shots_by_distance"]["for"] == {"0-3 m": {"shots": 1, "goals": 1}, "3-6 m": {"shots": 0, "goals": 0},
+                                               "6-9 m": {"shots": 2, "goals": 1}, "9-12 m": {"shots": 0, "goals": 0}}
+    assert tot["shots_by_distance"]["against"]["9-12 m"] == {"shots": 1, "goals": 0}
+    assert tot["shot_outcomes"] == {"for": {"goal": 2, "stopped": 1}, "against": {"out": 1}}
 
 
 @pytest.mark.parametrize(

@@ -256,3 +256,38 @@ def test_the_simulator_feeds_its_statistics_into_the_result():
     blue = server.result()["stats"]["teams"]["blue"]
     assert (blue["kicks"], blue["passes_tried"], blue["shots"], blue["set_plays"]) == (1, 1, 0, 1)
     assert blue["possession"] == 1.0
+
+
+def test_shot_log_says_how_each_shot_ended():
+    """Each shot's flight ends in a goal (deflected or not), at the first touch (stopped by an
+    opponent, a team-mate, the shooter), out, with a stop of play or after the flight time."""
+    g = Game(referee_awards_goals=True).start(0.0, "blue", "KICKOFF")
+    shot = dict(vel=(7.0, 0.0))
+    g.at(2.0, [Ev("kick", 2.0, B1, x=5.0, y=0.0)], **shot)
+    g.at(2.3, [Ev("touch", 2.3, Y1)])  # the keeper stops it ...
+    g.at(2.6, [Ev("kick", 2.6, Y1, x=8.5, y=0.0)], vel=(-5.0, 0.0))  # ... and clears: the flight ends
+    g.at(3.0, [Ev("kick", 3.0, B2, x=6.0, y=1.0)], **shot)
+    g.at(3.2, [Ev("touch", 3.2, Y2)])  # deflected in: a goal all the same
+    g.at(3.4, [Ev("goal", 3.4, Y2, x=9.0, y=0.3)], commands=[("STOP", None), ("GOAL", "blue"), ("KICKOFF", "yellow")])
+    g.at(4.0, commands=[("START", None)])
+    g.at(5.0, [Ev("kick", 5.0, B2, x=3.0, y=0.0)], **shot)
+    g.at(5.5, [Ev("touch", 5.5, B1)])  # a team-mate touches it first (a goal now would still be the shot's)
+    g.at(8.0, [Ev("kick", 8.0, B1, x=4.0, y=0.0)], **shot)
+    g.at(9.0, [Ev("out", 9.0, None, x=9.0, y=0.8)], commands=[("STOP", None), ("GOALKICK", "yellow")])
+    g.at(10.0, commands=[("START", None)])
+    g.at(11.0, [Ev("kick", 11.0, B1, x=-2.0, y=0.0)], **shot)  # 11 m out: nothing happens in 3 s
+    g.at(15.0, [Ev("touch", 15.0, Y1)])
+    g.at(16.0, [Ev("kick", 16.0, B2, x=4.0, y=0.0)], **shot)
+    g.at(16.5, commands=[("STOP", None), ("FREEKICK", "yellow")])
+    g.at(17.0, commands=[("START", None)])
+    g.at(18.0, [Ev("kick", 18.0, B1, x=5.0, y=0.0)], **shot)
+    g.at(18.4, [Ev("touch", 18.4, B1)])  # the ball bounced back to the shooter
+    g.at(18.6, [Ev("goal", 18.6, B1, x=9.0, y=0.0)], commands=[("STOP", None), ("END_GAME", None)])  # not awarded
+    d = g.stats.as_dict()
+    log = [(x["time"], x["number"], x["distance"], x["outcome"]) for x in d["shots"]]
+    assert log == [(2.0, 1, 4.0, "stopped"), (3.0, 2, pytest.approx(3.162, abs=1e-3), "goal"), (5.0, 2, 6.0, "mate"),
+                   (8.0, 1, 5.0, "out"), (11.0, 1, 11.0, "missed"), (16.0, 2, 5.0, "play stopped"), (18.0, 1, 4.0, "shooter")]
+    assert d["shots"][0]["by_number"] == 1 and "by_number" not in d["shots"][1]
+    assert d["shots"][0]["speed"] == 7.0 and d["shots"][0]["team"] == "blue"
+    assert d["teams"]["blue"]["shot_outcomes"] == {"stopped": 1, "goal": 1, "mate": 1, "out": 1, "missed": 1, "play stopped": 1, "shooter": 1}
+    assert d["teams"]["blue"]["shots"] == len(d["shots"]) and d["teams"]["yellow"]["shot_outcomes"] == {}
