@@ -44,6 +44,8 @@ from sim.stats import GameStats
 log = logging.getLogger(__name__)
 
 GRACE_S = 1.5  # simulated seconds after the end for the last messages to arrive
+REPLAY_S = 8.0  # s of the field kept for a goal's replay ...
+REPLAY_HZ = 10.0  # ... at this rate
 
 
 @dataclass
@@ -114,6 +116,10 @@ class SimServer:
         self.result_path = result_path
         self.stop_requested = False
         self.history: deque = deque(maxlen=64)  # per step: snapshot of truth for latencies
+        # the last `REPLAY_S` of the field at `REPLAY_HZ` (ball, robots), attached to each goal
+        # as it is logged (`goals[].replay`): what led to it, drawn by `tribots plot goals`
+        self._replay_every = max(1, round(1.0 / (REPLAY_HZ * self.dt)))
+        self._replay: deque = deque(maxlen=int(REPLAY_S * REPLAY_HZ) + 1)
         self._waiting: asyncio.Future | None = None  # lock-step: resolved when every robot answered
         self.timeouts = 0
         # steps the simulator may run ahead of the slowest robot (see `_needed_step`)
@@ -168,6 +174,21 @@ class SimServer:
         needs only the answers up to frame s - ceil(latency / dt); the simulator computes that many steps while the robots think (pipelining;
         the game is the same as with no lookahead, since no command acts earlier than it would)."""
         return self.step - self.lookahead
+
+    def _replay_frame(self) -> tuple:
+        p = self.physics
+        return (round(self.t, 3), round(float(p.ball_pos[0]), 3), round(float(p.ball_pos[1]), 3),
+                [(round(float(x), 3), round(float(y), 3), round(float(phi), 3)) for x, y, phi in p.pose[:, :3].tolist()])
+
+    def replay(self) -> dict:
+        """The field over the last `REPLAY_S` (truth, field frame): times, ball positions and each
+        robot's poses ("blue.1": [[x, y, phi], ...]), one entry per frame."""
+        frames = list(self._replay)
+        return {
+            "t": [f[0] for f in frames],
+            "ball": [[f[1], f[2]] for f in frames],
+            "robots": {f"{s.team}.{s.number}": [list(f[3][s.index]) for f in frames] for s in self.slots},
+        }
 
     @property
     def stopped_robot_s(self) -> dict[str, float]:
@@ -358,14 +379,20 @@ class SimServer:
         events = self.physics.step(self.dt)
         self.step += 1
         self.t = self.step * self.dt
+        goal_step = any(e.kind == "goal" for e in events)
+        if goal_step or self.step % self._replay_every == 0:  # before the referee places the ball afresh
+            self._replay.append(self._replay_frame())
         self.ball_path += float(np.hypot(*(self.physics.ball_pos[:2] - prev_ball)))
         self.robot_path += np.hypot(*(self.physics.pose[:, :2] - prev_pose).T)
         n_cmds, second_half = len(self.referee.log), self.referee.second_half
         if self.cfg.sim.auto_referee:
             self._referee(events)
         p = self.physics
+        n_goals = len(self.stats.goals)
         self.stats.step(self.t, self.dt, events, p.ball_holders(),
                         self.referee.log[n_cmds:], p.ball_vel, second_half, p.ball_pos)
+        if len(self.stats.goals) > n_goals:
+            self.stats.goals[-1]["replay"] = self.replay()
         if self.stats.in_play:  # robots standing still (a second and more) while the ball is in play
             v = p.vel
             still = (np.hypot(v[:, 0], v[:, 1]) < 0.03) & (np.abs(v[:, 2]) < 0.05) & p.enabled

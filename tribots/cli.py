@@ -13,6 +13,7 @@
     tribots bench vision|localization|ball|stuck|robustness [--seed N] [--json] ...
     tribots calibrate [--out FILE] [--seed N] [--images N]
     tribots plot localization-error|velocity [--out PNG] [--seed N]
+    tribots plot goals --report REPORT [--out DIR] [--game G] [--seconds S]   (each goal's replay)
     tribots behaviors --tree [--replay] [--behavior NAME]   (the example tree, Figure 9/10, or
                    the tree of a registered behaviour component)
     tribots config       (print the default configuration as TOML)
@@ -170,10 +171,13 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     c.add_argument("--seed", type=int, default=0)
     c.add_argument("--images", type=int, default=4)
 
-    pl = sub.add_parser("plot", help="pictures of the paper's figures (PNG)")
-    pl.add_argument("what", choices=sorted(PLOTS))
-    pl.add_argument("--out", help="PNG to write (default: <what>.png)")
+    pl = sub.add_parser("plot", help="pictures of the paper's figures, and the goals of a game (PNG)")
+    pl.add_argument("what", choices=sorted([*PLOTS, "goals"]))
+    pl.add_argument("--out", help="PNG to write (default: <what>.png); goals: the directory (default: goals)")
     pl.add_argument("--seed", type=int, default=0)
+    pl.add_argument("--report", help="goals: the report of `tribots game --report` or `tribots tournament --report`")
+    pl.add_argument("--game", type=int, help="goals: only this game of a tournament report (from 0)")
+    pl.add_argument("--seconds", type=float, help="goals: only the last seconds before each goal (default: all the replay holds, 8 s)")
 
     bh = sub.add_parser("behaviors", help="the behaviour framework (paper 5.1): trees and their course")
     bh.add_argument("--tree", action="store_true", help="print the tree (the Figure 9 attacker) as ASCII")
@@ -347,6 +351,18 @@ def _main(argv: list[str] | None = None) -> int:
             print(f"tribots calibrate: {e}", file=sys.stderr)
             return 1
         print(json.dumps(report, indent=1))
+        return 0
+    if a.cmd == "plot" and a.what == "goals":
+        from tribots.replay import plot_goals
+
+        if not a.report:
+            print("tribots plot goals: --report REPORT is needed (a game's or a tournament's report)", file=sys.stderr)
+            return 2
+        try:
+            print(json.dumps(plot_goals(a.report, a.out or "goals", game=a.game, seconds=a.seconds), indent=1))
+        except ValueError as e:
+            print(f"tribots plot goals: {e}", file=sys.stderr)
+            return 2
         return 0
     if a.cmd == "plot":
         module, fn = PLOTS[a.what]

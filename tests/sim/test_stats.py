@@ -291,3 +291,35 @@ def test_shot_log_says_how_each_shot_ended():
     assert d["shots"][0]["speed"] == 7.0 and d["shots"][0]["team"] == "blue"
     assert d["teams"]["blue"]["shot_outcomes"] == {"stopped": 1, "goal": 1, "mate": 1, "out": 1, "missed": 1, "play stopped": 1, "shooter": 1}
     assert d["teams"]["blue"]["shots"] == len(d["shots"]) and d["teams"]["yellow"]["shot_outcomes"] == {}
+
+
+def test_each_goal_carries_a_replay_of_the_field_before_it():
+    from shared.config import TribotsConfig
+    from shared.geometry import FIELD
+    from sim.physics import RobotCommand
+    from sim.server import REPLAY_HZ, REPLAY_S, SimServer
+
+    d = TribotsConfig().model_dump()
+    d["game"].update(team_size=2, mode="lockstep", duration_s=120.0, seed=5)
+    d["sim"].update(port=0, refbox_port=0, auto_referee=True)
+    server = SimServer(TribotsConfig.model_validate(d))
+    while server.referee.phase != "running":
+        server.advance()
+    for _ in range(int(10.0 / server.dt)):  # more than the replay keeps
+        server.advance()
+    p = server.physics
+    p.place_robot(0, 6.0, 0.5, 0.0)  # blue 1 attacks +x
+    p.place_ball(6.0 + p.robot.mouth_distance + 0.01, 0.5)
+    server.advance()
+    p.set_command(0, RobotCommand(kick="flat", kick_speed=7.0))
+    for _ in range(60):
+        server.advance()
+    (goal,) = server.result()["stats"]["goals"]
+    r = goal["replay"]
+    assert set(r["robots"]) == {"blue.1", "blue.2", "yellow.1", "yellow.2"}
+    assert len(r["t"]) == len(r["ball"]) == len(r["robots"]["blue.1"]) == int(REPLAY_S * REPLAY_HZ) + 1
+    assert 0.0 <= r["t"][-1] - goal["time"] < server.dt  # the last frame is the goal's step ...
+    assert r["ball"][-1][0] > FIELD.half_length  # ... with the ball in the goal, not placed afresh
+    assert r["t"][-1] - r["t"][0] == pytest.approx(REPLAY_S, abs=0.15)
+    x, y, phi = r["robots"]["blue.1"][-1]
+    assert (x, y) == pytest.approx((6.0, 0.5), abs=0.05)  # the shooter, where it kicked
