@@ -196,6 +196,7 @@ BENCHES = {
     "ball": ("bench.ball", "run_ball_bench", "ball velocity after kicks, 3D ball with and without monocular observations"),
     "stuck": ("bench.stuck", "run_stuck_bench", "stuck detection on scripted pushes"),
     "robustness": ("bench.robustness", "run_robustness_bench", "one team's play over broken links: loss x delay sweep, an outage"),
+    "drills": ("bench.drills", "run_drills_bench", "skills on the training ground: keeper against shots and rolling balls, finishing against a keeper"),
 }
 PLOTS = {
     "localization-error": ("bench.plot_localization", "plot_localization_error"),

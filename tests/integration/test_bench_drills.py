@@ -1,0 +1,62 @@
+"""`tribots bench drills`: the training ground runs the robots' whole pipeline in-process, and its
+figures follow the skill: a keeper that stands still saves less than a keeper that plays."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+import bench.drills as drills
+from robot_agent import components
+from robot_agent.interfaces import STOP, BehaviorComponent
+
+pytestmark = pytest.mark.integration
+
+
+class StandStill(BehaviorComponent):
+    def __init__(self, team: str = "blue", number: int = 1) -> None:
+        pass
+
+    def decide(self, belief, context):
+        return STOP
+
+
+components.register("behavior", "stand_still_drill", f"{__name__}:StandStill")
+
+
+def test_a_keeper_that_plays_saves_more_than_one_that_stands_still():
+    trials = 8
+    playing = sum(drills.keeper_trial("tribots", 3, k, "keeper_shot") for k in range(trials))
+    still = sum(drills.keeper_trial("stand_still_drill", 3, k, "keeper_shot") for k in range(trials))
+    assert playing > still, (playing, still)
+
+
+def test_the_same_trial_gives_the_same_outcome():
+    assert [drills.keeper_trial("simple_play", 1, k, "keeper_roll") for k in range(3)] == \
+        [drills.keeper_trial("simple_play", 1, k, "keeper_roll") for k in range(3)]
+
+
+def test_an_attacker_that_stands_still_never_scores():
+    assert all(drills.finish_trial("stand_still_drill", "simple_play", 0, k) is None for k in range(2))
+
+
+def test_a_trace_is_a_replay_of_the_trial():
+    g = drills.Ground((0, 0))
+    g.trace = []
+    g.add("blue", 1, "goalkeeper", "tribots", (-8.4, 0.0, 0.0))
+    g.build().place_ball(-5.0, 1.0)
+    for _ in range(10):
+        g.step()
+    r = g.replay()
+    assert len(r["t"]) == 10 and list(r["robots"]) == ["blue.1"] and r["ball"][0] == pytest.approx([-5.0, 1.0], abs=0.01)
+
+
+def test_cli_prints_one_json_object():
+    proc = subprocess.run([sys.executable, "-m", "tribots.cli", "bench", "drills", "--trials", "2", "--behaviors", "simple_play",
+                           "--drills", "keeper_roll", "finish", "--json"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    r = json.loads(proc.stdout)
+    res = r["behaviors"]["simple_play"]
+    assert set(res) == {"keeper_roll", "finish"} and r["trials"] == 2
+    assert 0.0 <= res["keeper_roll"]["saved"] <= 1.0 and 0.0 <= res["finish"]["scored"] <= 1.0
