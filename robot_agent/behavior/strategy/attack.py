@@ -81,6 +81,7 @@ FOLLOW_GAIN = 0.7
 SHOT_MARGIN = 0.08
 SHOT_TIME_MARGIN = -0.1
 PRESSURE_TIME_MARGIN = 0.15
+CLEAR_SHOT_DISTANCE = 3.0  # m: farther out, even a scramble shot needs a way clear of the field players
 HARD_X = -3.0  # m: a ball played past an opponent short of this (deep in the own half) is played hard and far
 
 
@@ -133,6 +134,8 @@ def shot_ok(s: PlaySituation, speed: float, reach: float, from_ball: Point | Non
     keeper = opponent_keeper(s)
     margin = beats_keeper((mx, my), (mx + vx / sp, my + vy / sp), sp, keeper)
     if d < s.params.scramble_distance + 1.5:
+        if d > CLEAR_SHOT_DISTANCE and not s.clear_line((mx, my), (_HL, yc), skip=keeper):
+            return False
         return margin > -math.inf and _clear_of_mates(s, (mx, my), (_HL, yc))
     need = SHOT_TIME_MARGIN - PRESSURE_TIME_MARGIN if s.pressed else SHOT_TIME_MARGIN
     need -= 0.2 * s.team.aggressiveness

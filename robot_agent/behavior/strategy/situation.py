@@ -277,21 +277,23 @@ class PlaySituation(Situation):
 
     @cached_property
     def goal_aim(self) -> Point:
-        """Where on the opponent goal line to shoot from the ball: the aim the keeper reaches
-        latest (`beats_keeper`); the previous choice is kept unless another is clearly better."""
+        """Where on the opponent goal line to shoot from the ball: of the aims whose way is clear
+        of the field players (`clear_line`, the keeper not counted) the one the keeper reaches
+        latest (`beats_keeper`); with none clear, the one the keeper reaches latest. The previous
+        choice is kept unless another is clearly better (or it is blocked and another is not)."""
         x0, y0 = self.mouth if self.ball_in_mouth else self.ball
         keeper = opponent_keeper(self, ShootParams())
         speed = self.team.kick_speed
-        best, best_y, prev = -math.inf, 0.0, -math.inf
+        best, best_y, prev = (False, -math.inf), 0.0, (False, -math.inf)
         mem = self.aim_memory
         for ay in _GOAL_AIMS:
-            m = beats_keeper((x0, y0), (_HL, ay), speed, keeper)
+            m = (self.clear_line((x0, y0), (_HL, ay), skip=keeper), beats_keeper((x0, y0), (_HL, ay), speed, keeper))
             if m > best:
                 best, best_y = m, ay
             if mem is not None and mem.aim_y is not None and abs(ay - mem.aim_y) < 1e-9:
                 prev = m
         if mem is not None:
-            if mem.aim_y is not None and prev > best - 0.05:
+            if mem.aim_y is not None and prev[0] == best[0] and prev[1] > best[1] - 0.05:
                 best_y = mem.aim_y
             mem.aim_y = best_y
         return (_HL, best_y)
