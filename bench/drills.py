@@ -7,7 +7,9 @@ and vision, the simple world model and a behaviour component (by name, as in a g
 commands acting one actuator latency (2 steps) later and its camera seeing the field one camera
 latency (50 ms) ago, in its team frame. Blue, the team under test, attacks +x; yellow is the
 opponent, mirrored into its own team frame. The referee state is "running". There is no coach:
-a robot knows its role, its team-mates only as the obstacles it sees.
+a robot knows its role, its team-mates only as the obstacles it sees. Blue gets the team's ball
+as a coach relays it from team-mates who watch the play (`TEAM_BALL_HZ`, `TEAM_BALL_AGE_S` old,
+`TEAM_BALL_NOISE_M`): a keeper sees a ball only up to 6 m itself.
 
 Drills (each trial seeded by (seed, drill, trial); the behaviours compared see the same trials):
 
@@ -52,6 +54,9 @@ CAMERA_STEPS = 2  # camera latency 50 ms, as the simulator rounds it
 ACTUATOR_STEPS = 2  # 67 ms
 PREDICTION_S = 0.1  # the robot loop's belief prediction
 _HL, _HW = FIELD.half_length, FIELD.half_width
+TEAM_BALL_HZ = 6.0  # the coach's exchange rate
+TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
+TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
 DRILLS = ("keeper_shot", "keeper_roll", "finish")
 TRACE: list | None = None  # set to a list: the next trials append their frames to it (debugging)
 
@@ -87,6 +92,10 @@ class Ground:
         self.history: deque = deque(maxlen=CAMERA_STEPS + 1)
         self.t = 0.0
         self.trace: list | None = TRACE
+        self.team_ball: TeamInfo = TeamInfo()
+        self._team_rng = np.random.default_rng((*seed, 77))
+        self._team_every = max(1, round(1.0 / (TEAM_BALL_HZ * DT)))
+        self._steps = 0
 
     def add(self, team: str, number: int, role: str, behavior: str | None, pose: tuple[float, float, float]) -> Player:
         i = len(self.players)
@@ -119,6 +128,13 @@ class Ground:
         ph = self.physics
         self.history.append(self._snapshot())
         cam_t, poses, ball = self.history[0]
+        if self._steps % self._team_every == 0:  # blue's team ball, as the coach relays it
+            n = self._team_rng.normal(size=4)
+            bv = ph.ball_vel
+            self.team_ball = TeamInfo(received_time=self.t, ball=(float(ball[0]) + TEAM_BALL_NOISE_M * n[0], float(ball[1]) + TEAM_BALL_NOISE_M * n[1],
+                                                                float(bv[0]) + 0.1 * n[2], float(bv[1]) + 0.1 * n[3]),
+                                      ball_age=TEAM_BALL_AGE_S)
+        self._steps += 1
         for p in self.players:
             if p.behavior is None:
                 continue
@@ -130,7 +146,8 @@ class Ground:
                                 own_goal_blue=p.team == "blue")
             obs = p.vision.process(p.camera.capture(truth))
             vx, vy, om = KINEMATICS.forward(ph.mean_wheel_speed[p.index])
-            p.model.update(Odometry(self.t, tuple(ph.mean_wheel_speed[p.index]), tuple(ph.current[p.index]), vx, vy, om), obs, TeamInfo())
+            team = self.team_ball if p.team == "blue" else TeamInfo()
+            p.model.update(Odometry(self.t, tuple(ph.mean_wheel_speed[p.index]), tuple(ph.current[p.index]), vx, vy, om), obs, team)
             belief = p.model.belief(self.t + PREDICTION_S)
             p.context.referee.update(self.t, belief.ball)
             cmd: DriveCommand = p.behavior.decide(belief, p.context)

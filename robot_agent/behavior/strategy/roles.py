@@ -78,13 +78,23 @@ class SaveShot(Position):
     heading for the goal line counts, however slowly it comes nearer in x: one rolling across
     the goal from the side near the goal line (little x velocity) goes in at the far post while
     the keeper stands at the near one. A ball already between the keeper's line and the goal
-    line is met where it crosses the line `SaveShot.LAST_LINE` in front of the goal line."""
+    line is met where it crosses the line `SaveShot.LAST_LINE` in front of the goal line.
+
+    commitment: the same, or a crossing was predicted within the last `HOLD_S` and the ball
+    still comes nearer: the belief's velocity of a fast ball is noisy, and a save that flickered
+    off for a cycle sent the keeper back towards its place on the arc, away from the post the
+    ball was going to. Meanwhile it goes on to the last crossing predicted."""
 
     keeper = True
     avoid_ball = False
     MIN_SPEED = 0.25  # m/s: slower, the belief's velocity is noise
     MIN_VX = -0.05  # m/s: the ball must come nearer to the goal line
     LAST_LINE = ROBOT.radius + 0.05  # m in front of the goal line
+    HOLD_S = 0.4  # s a predicted crossing is kept while the ball comes nearer
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(name)
+        self._last: tuple[float, Point] | None = None  # (time, crossing) of the last prediction
 
     def _crossing(self, s: PlaySituation) -> Point | None:
         key = "_save_crossing"
@@ -92,6 +102,20 @@ class SaveShot(Position):
             return s.__dict__[key]
         s.__dict__[key] = out = self._compute(s)
         return out
+
+    def transition(self, s: PlaySituation) -> None:
+        c = self._crossing(s)
+        if c is not None:
+            self._last = (s.time, c)
+
+    def _held(self, s: PlaySituation) -> Point | None:
+        """The last crossing predicted, while it is recent and the ball still comes nearer."""
+        if self._last is None or s.time - self._last[0] > self.HOLD_S or not s.ball_known or s.belief.ball.vx > self.MIN_VX:
+            return None
+        return self._last[1]
+
+    def commitment(self, s: PlaySituation) -> bool:
+        return s.pose_known and (self._crossing(s) is not None or self._held(s) is not None)
 
     @classmethod
     def _compute(cls, s: PlaySituation) -> Point | None:
@@ -123,7 +147,7 @@ class SaveShot(Position):
         return s.params.save_motion
 
     def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
-        c = self._crossing(s)
+        c = self._crossing(s) or self._held(s)
         x, y = c if c is not None else (-_HL + s.params.keeper_radius, 0.0)
         bx, by = s.ball
         half = FIELD.goal_width / 2.0
