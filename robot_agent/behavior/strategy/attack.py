@@ -37,7 +37,7 @@ from robot_agent.behavior.skills.kicks import beats_keeper, opponent_keeper
 from robot_agent.behavior.skills.situation import Point, clip, wrap
 from robot_agent.behavior.strategy.ball_play import in_danger_zone
 from robot_agent.behavior.strategy.common import Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
-from robot_agent.behavior.strategy.situation import PlaySituation
+from robot_agent.behavior.strategy.situation import AIM_TOLERANCE, PlaySituation
 from robot_agent.interfaces import DriveCommand
 from shared.geometry import BALL, FIELD, ROBOT
 
@@ -52,6 +52,7 @@ __all__ = [
     "TakeBallToGoal",
     "approach_ball",
     "shot_ok",
+    "shot_window",
 ]
 
 _HL, _HW = FIELD.half_length, FIELD.half_width
@@ -108,6 +109,13 @@ class ApproachMemory:
         return self.taking and self.commit_g is not None and s.ball_known and s.ball_distance < COMMIT_DISTANCE
 
 
+def shot_window(d: float) -> float:
+    """How far from the goal centre a shot from `d` m may be predicted to cross the goal line:
+    inside the posts by the ball, `SHOT_MARGIN` and what the heading's error (`AIM_TOLERANCE`,
+    the world model's and the kicker's) makes of the way there."""
+    return FIELD.goal_width / 2.0 - BALL.radius - SHOT_MARGIN - AIM_TOLERANCE * d
+
+
 def shot_ok(s: PlaySituation, speed: float, reach: float, from_ball: Point | None = None) -> bool:
     """Whether a flat kick of `speed` now (the robot's heading and motion) scores: the ball
     crosses the goal line inside the posts, from within `reach`, passes the keeper before it can
@@ -125,10 +133,8 @@ def shot_ok(s: PlaySituation, speed: float, reach: float, from_ball: Point | Non
     if vx < 1.0 or dx < 0.2:
         return False
     yc = my + vy / vx * dx
-    if abs(yc) > FIELD.goal_width / 2.0 - BALL.radius - SHOT_MARGIN:
-        return False
     d = math.hypot(dx, yc - my)
-    if d > reach:
+    if abs(yc) > shot_window(d) or d > reach:
         return False
     sp = math.hypot(vx, vy)
     keeper = opponent_keeper(s)

@@ -16,7 +16,7 @@ from typing import Any
 
 from robot_agent.behavior.skills import InterceptParams, meet_point
 from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, opponent_keeper
-from robot_agent.behavior.skills.situation import Point, Situation
+from robot_agent.behavior.skills.situation import Point, Situation, clip
 from robot_agent.behavior.strategy.params import StrategyParams, TeamStrategy
 from robot_agent.behavior.strategy.team import PassAnnouncement, TeamMemory
 from robot_agent.interfaces import TeammateInfo
@@ -30,7 +30,8 @@ ROLES = ("goalkeeper",) + FIELD_ROLES
 
 DEFAULT_PARAMS = StrategyParams()
 _HL, _HW = FIELD.half_length, FIELD.half_width
-_GOAL_AIMS = (0.6, -0.6, 0.3, -0.3, 0.0)
+_GOAL_AIMS = (0.6, -0.6, 0.3, -0.3, 0.0)  # m from the goal centre, scaled down for far shots
+AIM_TOLERANCE = math.tan(math.radians(1.5))  # the heading's error at a shot (the simple world model's is 1-2 degrees), per m to the goal
 
 
 BALL_INTO_GOAL_MARGIN = 0.3  # m beyond the posts
@@ -286,15 +287,18 @@ class PlaySituation(Situation):
         speed = self.team.kick_speed
         best, best_y, prev = (False, -math.inf), 0.0, (False, -math.inf)
         mem = self.aim_memory
-        for ay in _GOAL_AIMS:
+        # the outer aims as far out as a shot from here may go (`attack.shot_window`, less 0.1 m)
+        side = clip(FIELD.goal_width / 2.0 - BALL.radius - 0.18 - AIM_TOLERANCE * math.hypot(_HL - x0, y0), 0.25, _GOAL_AIMS[0])
+        aims = tuple(a * side / _GOAL_AIMS[0] for a in _GOAL_AIMS)
+        for ay in aims:
             m = (self.clear_line((x0, y0), (_HL, ay), skip=keeper), beats_keeper((x0, y0), (_HL, ay), speed, keeper))
             if m > best:
                 best, best_y = m, ay
-            if mem is not None and mem.aim_y is not None and abs(ay - mem.aim_y) < 1e-9:
-                prev = m
+            if mem is not None and mem.aim_y is not None and abs(ay - mem.aim_y) < 0.1:
+                prev, mem_y = m, ay
         if mem is not None:
             if mem.aim_y is not None and prev[0] == best[0] and prev[1] > best[1] - 0.05:
-                best_y = mem.aim_y
+                best_y = mem_y
             mem.aim_y = best_y
         return (_HL, best_y)
 
