@@ -37,7 +37,8 @@ from robot_agent.behavior.framework import FinishPlanArbitrator
 from robot_agent.behavior.skills import ApproachBall, ApproachParams, drive, turn_with_ball_command
 from robot_agent.behavior.skills.kicks import aim_heading_ok
 from robot_agent.behavior.skills.situation import Point, clip, wrap
-from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, dosed_kick, kick_command, opponent_nearest_own_goal, towards_own_goal
+from robot_agent.behavior.strategy.ball_play import pass_interceptable
+from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, clear_direction, dosed_kick, kick_command, opponent_nearest_own_goal, towards_own_goal
 from robot_agent.behavior.strategy.formation import block_place, keeper_place, support_place
 from robot_agent.behavior.strategy.params import StrategyParams
 from robot_agent.behavior.strategy.perception import WatchSetPlay
@@ -85,10 +86,19 @@ def make_game_over() -> Play:
 # ----------------------------------------------------------------------------------------------
 
 
+DEEP_X = -3.0  # m: a set piece short of this (deep in the own half) is not played short into space ...
+DEEP_AHEAD = 3.0  # m: ... nor to a mate less than this far up the field of it (across the own goal)
+
+
 def set_piece_target(s: PlaySituation) -> Point:
     """Where the taker plays the ball, the first with a free way: the goal from close (a
-    penalty always), a team-mate 1.5-6 m away (ahead preferred), open space forward; else the
-    goal."""
+    penalty always), a team-mate 1.5-6 m away (ahead preferred) that no opponent can reach on
+    the way (`pass_interceptable`; in the own half not behind the ball, deep in it `DEEP_AHEAD`
+    up the field of it), open space forward;
+    deep in the own half (short of `DEEP_X`) hard and far up the field instead of into the
+    space 4 m away (`clear_direction`: a target that far up that the kick is at full pass
+    speed); else the goal. Set pieces short into space or to a mate within an opponent's reach
+    in the own half gave the opponents goals within 10 s of our own kick-ins and goal kicks."""
     bx, by = s.set_piece_ball
     aim = s.goal_aim
     if s.set_piece == "penalty":
@@ -99,12 +109,17 @@ def set_piece_target(s: PlaySituation) -> Point:
     mates = []
     for m in s.field_mates:
         d = math.hypot(m.x - bx, m.y - by)
-        if 1.5 <= d <= p.set_piece_pass_max:
+        ahead = bx > 0.0 or s.set_piece == "kickoff" or m.x > bx + (DEEP_AHEAD if bx < DEEP_X else -0.5)
+        if 1.5 <= d <= p.set_piece_pass_max and ahead:
             mates.append((m.x - bx - 0.5 * d, m.x, m.y))
     for _, mx, my in sorted(mates, reverse=True):
-        if s.clear_line((bx, by), (mx, my), end_margin=0.6):
+        if s.clear_line((bx, by), (mx, my), end_margin=0.6) and (s.set_piece == "kickoff" or not pass_interceptable(s, (bx, by), (mx, my))):
             return (mx, my)
     forward = math.atan2(-by, _HL - bx)
+    if bx < DEEP_X and s.set_piece != "kickoff":
+        a = clear_direction(s, bx, by, forward)
+        if a is not None:
+            return (bx + 15.0 * math.cos(a), by + 15.0 * math.sin(a))
     for k in (0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5):
         a = forward + k
         tx = clip(bx + 4.0 * math.cos(a), -_HL + 0.5, _HL - 0.5)

@@ -426,3 +426,36 @@ def test_opponent_kick_in_in_the_own_half_the_supporter_stands_in_the_way_of_the
     _, path, _ = decide(alone, context("supporter", number=3, ref=ref))
     assert path[-1] == "KeepDistance"
 
+
+
+# --- where the own set piece is played ---------------------------------------------------------
+
+
+def _target(bel, ctx):
+    from robot_agent.behavior.strategy.set_plays import set_piece_target
+
+    return set_piece_target(_situation(bel, ctx))
+
+
+def test_a_goal_kick_is_not_passed_to_a_mate_an_opponent_can_reach_but_cleared_far_up_the_field():
+    ball_at = (-FIELD.half_length + 1.0, 1.5)
+    ref = referee(("GOALKICK", "own"))
+    mates = _team(("attacker", -4.0, 4.0), ("defender_right", -6.0, -2.0))
+    free = _target(belief(-8.6, 1.2, b=ball(*ball_at), mates=mates), context("defender_left", number=4, ref=ref))
+    assert math.hypot(free[0] - (-4.0), free[1] - 4.0) < 1e-6  # the attacker, free, ahead
+    # an opponent 1 m off the way to the attacker steps into the pass; the defender behind the
+    # ball is no target either: the ball goes far up the field
+    opp = (-6.2, 3.4)
+    far = _target(belief(-8.6, 1.2, b=ball(*ball_at), mates=mates, obstacles=(opp,)), context("defender_left", number=4, ref=ref))
+    assert far[0] > ball_at[0] + 8.0
+    assert math.hypot(far[0] - (-6.0), far[1] - (-2.0)) > 1.0
+
+
+def test_a_deep_kick_in_without_a_free_mate_is_cleared_not_played_into_the_space_before_it():
+    ref = referee(("THROWIN", "own"))
+    b = ball(-5.0, -FIELD.half_width + 0.25)
+    t = _target(belief(-5.5, -5.2, b=b), context("defender_right", number=5, ref=ref))
+    assert t[0] > -5.0 + 8.0
+    up = ball(2.0, -FIELD.half_width + 0.25)  # up the field: into the space ahead, 4 m
+    t = _target(belief(1.5, -5.2, b=up), context("attacker", number=2, ref=ref))
+    assert math.hypot(t[0] - 2.0, t[1] - up.y) == pytest.approx(4.0, abs=0.6)
