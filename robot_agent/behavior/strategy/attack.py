@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 
 from robot_agent.behavior.skills import drive
-from robot_agent.behavior.skills.kicks import beats_keeper, opponent_keeper
+from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, opponent_keeper
 from robot_agent.behavior.skills.situation import Point, clip, wrap
 from robot_agent.behavior.strategy.ball_play import in_danger_zone
 from robot_agent.behavior.strategy.common import Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
@@ -82,6 +82,9 @@ FOLLOW_GAIN = 0.7
 SHOT_MARGIN = 0.08
 SHOT_TIME_MARGIN = -0.1
 PRESSURE_TIME_MARGIN = 0.15
+# close in, the keeper tracks the ball on its line: it is in the way after this reaction already,
+# so a scramble shot must pass it by what it covers in the rest of the ball's flight
+CLOSE_KEEPER = ShootParams(keeper_reaction=0.15)
 CLEAR_SHOT_DISTANCE = 3.0  # m: farther out, even a scramble shot needs a way clear of the field players
 HARD_X = -3.0  # m: a ball played past an opponent short of this (deep in the own half) is played hard and far
 
@@ -142,7 +145,8 @@ def shot_ok(s: PlaySituation, speed: float, reach: float, from_ball: Point | Non
     if d < s.params.scramble_distance + 1.5:
         if d > CLEAR_SHOT_DISTANCE and not s.clear_line((mx, my), (_HL, yc), skip=keeper):
             return False
-        return margin > -math.inf and _clear_of_mates(s, (mx, my), (_HL, yc))
+        close = beats_keeper((mx, my), (mx + vx / sp, my + vy / sp), sp, keeper, CLOSE_KEEPER)
+        return close > 0.0 and _clear_of_mates(s, (mx, my), (_HL, yc))
     need = SHOT_TIME_MARGIN - PRESSURE_TIME_MARGIN if s.pressed else SHOT_TIME_MARGIN
     need -= 0.2 * s.team.aggressiveness
     if margin < need:
