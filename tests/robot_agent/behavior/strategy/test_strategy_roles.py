@@ -382,3 +382,54 @@ def test_goalkeeper_covers_the_near_post_from_a_ball_beside_the_goal_on_the_goal
     assert x > -FIELD.half_length + ROBOT.radius
     x, y = keeper_place(strat.last_situation, -5.0, 1.0)
     assert math.hypot(x + FIELD.half_length, y) == pytest.approx(strat.params.keeper_radius)
+
+
+# --- where and when the captain shoots ---------------------------------------------------------
+
+
+def _shot_ok(bel):
+    from robot_agent.behavior.strategy.attack import shot_ok
+
+    _, _, strat = decide(bel, context("attacker"))
+    s = strat.last_situation
+    return shot_ok(s, 7.0, 10.0)
+
+
+def _shooter(d, yc, **kw):
+    """The robot holding the ball `d` m from the opponent goal line (the mouth), facing so that
+    a shot crosses the line at `yc`."""
+    hl, md = FIELD.half_length, ROBOT.mouth_distance
+    x = hl - d - md
+    h = 0.0
+    for _ in range(20):
+        h = math.atan2(yc - md * math.sin(h), hl - x - md * math.cos(h))
+    return holding(x, 0.0, h, **kw)
+
+
+def test_close_in_a_shot_that_just_misses_the_keepers_body_is_not_taken_one_past_it_is():
+    keeper = (FIELD.half_length - 0.5, 0.0)
+    # 0.43 m beside the keeper's centre where it passes it (0.07 m beside its body): it gets there in time
+    assert not _shot_ok(_shooter(3.5, 0.5, obstacles=[keeper]))
+    assert _shot_ok(_shooter(3.5, 0.68, obstacles=[keeper]))
+
+
+def test_from_beyond_3_m_a_shot_through_a_defender_is_not_taken():
+    assert _shot_ok(_shooter(5.0, 0.6))
+    assert not _shot_ok(_shooter(5.0, 0.6, obstacles=[(FIELD.half_length - 2.5, 0.3)]))
+
+
+def test_a_far_shot_needs_a_crossing_farther_inside_the_post():
+    from robot_agent.behavior.strategy.attack import shot_window
+
+    assert _shot_ok(_shooter(3.0, 0.68))
+    assert shot_window(3.0) > 0.68 > shot_window(9.0) > 0.5
+
+
+def test_the_goal_aim_avoids_a_defender_in_the_way():
+    hl = FIELD.half_length
+    bel = holding(hl - 6.0 - ROBOT.mouth_distance, 0.0, 0.0)
+    _, _, strat = decide(bel, context("attacker"))
+    free_aim = strat.last_situation.goal_aim
+    bel = holding(hl - 6.0 - ROBOT.mouth_distance, 0.0, 0.0, obstacles=[(hl - 3.0, free_aim[1] * 0.5)])
+    _, _, strat = decide(bel, context("attacker"))
+    assert strat.last_situation.goal_aim[1] * free_aim[1] < 0.0  # the other side of the goal
