@@ -21,6 +21,8 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
 - ``finish``: blue's attacker 0.6-1.5 m from a ball at rest 3-10 m from the opponent goal,
   against yellow's goalkeeper and 0-2 yellow defenders (`--opponent`, default simple_play)
   between the ball and the goal. Scored: a goal by blue within 10 s.
+- ``defend``: the other way round - yellow's attacker (`--opponent`) against blue's goalkeeper
+  and 1-2 blue defenders (the behaviour under test). Held: no goal by yellow within 10 s.
 
 For each behaviour (`--behaviors`, default tribots and simple_play): the share of trials saved
 (scored), with the time to the goal for `finish`.
@@ -57,7 +59,7 @@ _HL, _HW = FIELD.half_length, FIELD.half_width
 TEAM_BALL_HZ = 6.0  # the coach's exchange rate
 TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
 TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
-DRILLS = ("keeper_shot", "keeper_roll", "finish")
+DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend")
 TRACE: list | None = None  # set to a list: the next trials append their frames to it (debugging)
 
 
@@ -235,6 +237,31 @@ def finish_trial(behavior: str, opponent: str, seed: int, trial: int) -> float |
     return None
 
 
+def defend_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
+    """One attack of yellow's attacker on blue's goal; True: no goal in 10 s."""
+    rng = np.random.default_rng((seed, 3, trial))
+    d, a = rng.uniform(3.0, 10.0), rng.uniform(-math.radians(70), math.radians(70))
+    bx, by = -_HL + d * math.cos(a), float(np.clip(d * math.sin(a), -_HW + 0.5, _HW - 0.5))
+    g = Ground((seed, 3, trial))
+    g.add("blue", 1, "goalkeeper", behavior, (-_HL + 0.6, 0.0, 0.0))
+    for k in range(1 + int(rng.integers(0, 2))):
+        u = rng.uniform(0.3, 0.8)
+        x, y = bx + u * (-_HL - bx) + rng.uniform(-0.8, 0.8), by * (1 - u) + rng.uniform(-1.0, 1.0)
+        g.add("blue", 4 + k, "defender_left" if k == 0 else "defender_right", behavior, (max(x, -_HL + 1.0), y, 0.0))
+    r, ang = rng.uniform(0.6, 1.5), rng.uniform(-math.pi, math.pi)
+    g.add("yellow", 2, "attacker", opponent, (bx + r * math.cos(ang), by + r * math.sin(ang), float(rng.uniform(-math.pi, math.pi))))
+    ph = g.build()
+    ph.place_ball(bx, by)
+    for _ in range(int(10.0 / DT)):
+        events = g.step()
+        side = _goal_side(events)
+        if side is not None:
+            return side > 0
+        if any(e.kind == "out" for e in events):
+            return True
+    return True
+
+
 def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tuple[str, ...] = DRILLS) -> dict[str, Any]:
     out: dict[str, Any] = {"trials": trials, "seed": seed, "opponent": opponent, "behaviors": {}}
     for b in behaviors:
@@ -245,6 +272,8 @@ def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tup
                 times = [finish_trial(b, opponent, seed, k) for k in range(trials)]
                 ok = [x for x in times if x is not None]
                 res[kind] = {"scored": round(len(ok) / trials, 3), "seconds_median": round(float(np.median(ok)), 2) if ok else None}
+            elif kind == "defend":
+                res[kind] = {"held": round(sum(defend_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
             else:
                 saved = [keeper_trial(b, seed, k, kind) for k in range(trials)]
                 res[kind] = {"saved": round(sum(saved) / trials, 3)}
@@ -257,7 +286,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--trials", type=int, default=100, help="trials per drill (default 100)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--behaviors", nargs="+", default=["tribots", "simple_play"], help="behaviour components under test (blue)")
-    p.add_argument("--opponent", default="simple_play", help="the behaviour of yellow's keeper and defenders in `finish`")
+    p.add_argument("--opponent", default="simple_play", help="the behaviour of yellow's keeper and defenders in `finish`, its attacker in `defend`")
     p.add_argument("--drills", nargs="+", choices=DRILLS, default=list(DRILLS))
 
 

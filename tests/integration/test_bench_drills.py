@@ -39,6 +39,7 @@ def test_the_same_trial_gives_the_same_outcome():
 
 def test_an_attacker_that_stands_still_never_scores():
     assert all(drills.finish_trial("stand_still_drill", "simple_play", 0, k) is None for k in range(2))
+    assert all(drills.defend_trial("simple_play", "stand_still_drill", 0, k) for k in range(2))
 
 
 def test_a_trace_is_a_replay_of_the_trial():
@@ -54,9 +55,9 @@ def test_a_trace_is_a_replay_of_the_trial():
 
 def test_cli_prints_one_json_object():
     proc = subprocess.run([sys.executable, "-m", "tribots.cli", "bench", "drills", "--trials", "2", "--behaviors", "simple_play",
-                           "--drills", "keeper_roll", "finish", "--json"], capture_output=True, text=True, timeout=600)
+                           "--drills", "keeper_roll", "finish", "defend", "--json"], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     r = json.loads(proc.stdout)
     res = r["behaviors"]["simple_play"]
-    assert set(res) == {"keeper_roll", "finish"} and r["trials"] == 2
-    assert 0.0 <= res["keeper_roll"]["saved"] <= 1.0 and 0.0 <= res["finish"]["scored"] <= 1.0
+    assert set(res) == {"keeper_roll", "finish", "defend"} and r["trials"] == 2
+    assert 0.0 <= res["keeper_roll"]["saved"] <= 1.0 and 0.0 <= res["finish"]["scored"] <= 1.0 and 0.0 <= res["defend"]["held"] <= 1.0
