@@ -153,8 +153,8 @@ def goal_view(g: dict[str, Any], strategy_team: str) -> dict[str, Any]:
     """A goal of the simulator's log (`sim.stats`) from the strategy's view: ``for`` (scored by
     the strategy) and ``from``: "own goal" (the conceding team touched the ball last and no
     shot of the scorers was deflected), the set piece it came from (scored within
-    `SET_PIECE_GOAL_S` of its START: "CORNER (own)", "GOALKICK (opponent)", "DROP_BALL", ...) or
-    "open play"."""
+    `SET_PIECE_GOAL_S` of its START: "CORNER (own)", "GOALKICK (opponent)", "DROP_BALL", ...;
+    "own" is the strategy's set piece, for goals against too) or "open play"."""
     restart = g.get("restart") or {}
     since = restart.get("before_s")
     kick = g.get("kick") or {}
@@ -164,7 +164,7 @@ def goal_view(g: dict[str, Any], strategy_team: str) -> dict[str, Any]:
     elif restart.get("command") and since is not None and since <= SET_PIECE_GOAL_S:
         origin = str(restart["command"])
         if restart.get("team"):
-            origin += " (own)" if restart["team"] == scorer else " (opponent)"
+            origin += " (own)" if restart["team"] == strategy_team else " (opponent)"
     else:
         origin = "open play"
     return {"time": g.get("time"), "for": scorer == strategy_team, "from": origin,

@@ -122,19 +122,22 @@ def test_goal_origins_from_the_strategys_view():
         {"time": 50.0, "team": "blue", "own_goal": False, "kick": {"x": 6.0, "y": 1.0}, "restart": {"command": "CORNER", "team": "blue", "before_s": 4.0}},
         {"time": 90.0, "team": "blue", "own_goal": False, "kick": None, "restart": {"command": "KICKOFF", "team": "blue", "before_s": 30.0}},
         {"time": 95.0, "team": "yellow", "own_goal": True, "kick": None, "restart": {"command": None, "team": None, "before_s": 2.0}},
-        # a shot of the scorers deflected by the conceding team, just after the opponent's goal kick
+        # a shot of the scorers deflected by the conceding team, just after the conceding team's goal kick
         {"time": 99.0, "team": "yellow", "own_goal": True, "kick": {"team": "yellow", "x": -6.0, "y": 0.0},
          "restart": {"command": "GOALKICK", "team": "blue", "before_s": 5.0}},
     ]
     views = [goal_view(g, "blue") for g in log]
+    # "own": the strategy's set piece, for goals against too (blue's goal kick, yellow scores)
     assert [(v["for"], v["from"]) for v in views] == [(True, "CORNER (own)"), (True, "open play"), (False, "own goal"),
-                                                      (False, "GOALKICK (opponent)")]
+                                                      (False, "GOALKICK (own)")]
     assert (views[0]["kick_x"], views[1]["kick_x"]) == (6.0, None)
     game = {"goal_difference": 1, "result": "win", "goals_for": 2, "goals_against": 1, "possession": 0.5, "territory": 0.6,
             "passes_tried": 0, "passes_completed": 0, "shots": 0, "set_plays": 0, "set_plays_executed": 0,
             "opponent": {"passes_tried": 0, "passes_completed": 0, "shots": 0}, "goals": views}
     tot = totals([game])
-    assert tot["goals_from"] == {"for": {"CORNER (own)": 1, "open play": 1}, "against": {"GOALKICK (opponent)": 1, "own goal": 1}}
+    assert tot["goals_from"] == {"for": {"CORNER (own)": 1, "open play": 1}, "against": {"GOALKICK (own)": 1, "own goal": 1}}
+    yellow = goal_view(log[3], "yellow")  # the same goal from the scorers' view: the opponent's goal kick
+    assert (yellow["for"], yellow["from"]) == (True, "GOALKICK (opponent)")
     assert tot["mean_territory"] == 0.6
 
 
