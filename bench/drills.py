@@ -90,6 +90,7 @@ class Ground:
         self.seed = seed
         self.rng = np.random.default_rng(seed)
         self.players: list[Player] = []
+        self._poses: list[tuple[float, float, float]] = []  # each player's start (field frame)
         self.physics: Physics | None = None
         self.history: deque = deque(maxlen=CAMERA_STEPS + 1)
         self.t = 0.0
@@ -111,12 +112,12 @@ class Ground:
         s = p.sign
         p.model.reset_pose(s * x, s * y, phi if s > 0 else phi + math.pi)
         self.players.append(p)
-        self._pending_pose = getattr(self, "_pending_pose", []) + [pose]
+        self._poses.append(pose)
         return p
 
     def build(self) -> Physics:
         self.physics = Physics(len(self.players), rng=np.random.default_rng((*self.seed, 99)))
-        for p, (x, y, phi) in zip(self.players, self._pending_pose):
+        for p, (x, y, phi) in zip(self.players, self._poses):
             self.physics.place_robot(p.index, x, y, phi)
         self.physics.place_ball(0.0, 0.0)
         return self.physics
@@ -142,9 +143,8 @@ class Ground:
                 continue
             s = p.sign
             own = poses[p.index]
-            tp = lambda q: (s * float(q[0]), s * float(q[1]), float(q[2]) if s > 0 else math.remainder(float(q[2]) + math.pi, 2 * math.pi))
-            others = tuple(tp(q) for j, q in enumerate(poses) if j != p.index)
-            truth = CameraTruth(cam_t, tp(own), (s * float(ball[0]), s * float(ball[1]), float(ball[2]) + BALL.radius), others,
+            others = tuple(_team_pose(q, s) for j, q in enumerate(poses) if j != p.index)
+            truth = CameraTruth(cam_t, _team_pose(own, s), (s * float(ball[0]), s * float(ball[1]), float(ball[2]) + BALL.radius), others,
                                 own_goal_blue=p.team == "blue")
             obs = p.vision.process(p.camera.capture(truth))
             vx, vy, om = KINEMATICS.forward(ph.mean_wheel_speed[p.index])
@@ -172,6 +172,23 @@ class Ground:
         tr = self.trace or []
         return {"t": [f[0] for f in tr], "ball": [f[1] for f in tr],
                 "robots": {f"{p.team}.{p.number}": [f[2][p.index] for f in tr] for p in self.players}}
+
+
+def _team_pose(q: Any, sign: float) -> tuple[float, float, float]:
+    """A field-frame pose in the team frame of `sign` (+1 blue, -1 yellow)."""
+    x, y, phi = float(q[0]), float(q[1]), float(q[2])
+    return (x, y, phi) if sign > 0 else (-x, -y, math.remainder(phi + math.pi, 2 * math.pi))
+
+
+def _play_out(g: Ground, seconds: float) -> tuple[float, float | None]:
+    """Step until a goal or the ball out, at most `seconds`: (time taken, x sign of the goal
+    the ball went into; None: no goal)."""
+    for i in range(int(seconds / DT)):
+        events = g.step()
+        side = _goal_side(events)
+        if side is not None or any(e.kind == "out" for e in events):
+            return (i + 1) * DT, side
+    return seconds, None
 
 
 def _goal_side(events: list) -> float | None:
@@ -205,10 +222,7 @@ def keeper_trial(behavior: str, seed: int, trial: int, kind: str) -> bool:
         g.step()
         ph.place_ball(ox, oy)  # held at rest until the shot
     ph.place_ball(ox, oy, vx=speed * ux, vy=speed * uy)
-    for _ in range(int(4.0 / DT)):
-        if _goal_side(g.step()) is not None:
-            return False
-    return True
+    return _play_out(g, 4.0)[1] is None
 
 
 def finish_trial(behavior: str, opponent: str, seed: int, trial: int) -> float | None:
@@ -225,16 +239,9 @@ def finish_trial(behavior: str, opponent: str, seed: int, trial: int) -> float |
         u = rng.uniform(0.3, 0.8)
         x, y = bx + u * (_HL - bx) + rng.uniform(-0.8, 0.8), by * (1 - u) + rng.uniform(-1.0, 1.0)
         g.add("yellow", 3 + k, "defender_left" if k == 0 else "defender_right", opponent, (min(x, _HL - 1.0), y, math.pi))
-    ph = g.build()
-    ph.place_ball(bx, by)
-    for i in range(int(10.0 / DT)):
-        events = g.step()
-        side = _goal_side(events)
-        if side is not None:
-            return (i + 1) * DT if side > 0 else None
-        if any(e.kind == "out" for e in events):
-            return None
-    return None
+    g.build().place_ball(bx, by)
+    t, side = _play_out(g, 10.0)
+    return t if side is not None and side > 0 else None
 
 
 def defend_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
@@ -250,16 +257,9 @@ def defend_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
         g.add("blue", 4 + k, "defender_left" if k == 0 else "defender_right", behavior, (max(x, -_HL + 1.0), y, 0.0))
     r, ang = rng.uniform(0.6, 1.5), rng.uniform(-math.pi, math.pi)
     g.add("yellow", 2, "attacker", opponent, (bx + r * math.cos(ang), by + r * math.sin(ang), float(rng.uniform(-math.pi, math.pi))))
-    ph = g.build()
-    ph.place_ball(bx, by)
-    for _ in range(int(10.0 / DT)):
-        events = g.step()
-        side = _goal_side(events)
-        if side is not None:
-            return side > 0
-        if any(e.kind == "out" for e in events):
-            return True
-    return True
+    g.build().place_ball(bx, by)
+    side = _play_out(g, 10.0)[1]
+    return side is None or side > 0
 
 
 def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tuple[str, ...] = DRILLS) -> dict[str, Any]:

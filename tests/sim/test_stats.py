@@ -234,17 +234,24 @@ def test_territory_counts_the_ball_in_the_attacking_half_and_third_while_in_play
     assert g.team("blue")["territory"] == pytest.approx(2.0 / 3.0, abs=1e-3)
 
 
-def test_the_simulator_feeds_its_statistics_into_the_result():
+def _running_server(team_size, duration_s):
+    """A lock-step simulator with its referee, advanced until the game runs."""
     from shared.config import TribotsConfig
-    from sim.physics import RobotCommand
     from sim.server import SimServer
 
     d = TribotsConfig().model_dump()
-    d["game"].update(team_size=1, mode="lockstep", duration_s=60.0, seed=5)
+    d["game"].update(team_size=team_size, mode="lockstep", duration_s=duration_s, seed=5)
     d["sim"].update(port=0, refbox_port=0, auto_referee=True)
     server = SimServer(TribotsConfig.model_validate(d))
     while server.referee.phase != "running":
         server.advance()
+    return server
+
+
+def test_the_simulator_feeds_its_statistics_into_the_result():
+    from sim.physics import RobotCommand
+
+    server = _running_server(1, 60.0)
     p = server.physics
     p.place_robot(0, 2.0, -3.0, 0.0)  # blue attacks +x: a shot from (2.3, -3) would miss the goal
     p.place_ball(2.0 + p.robot.mouth_distance + 0.01, -3.0)
@@ -294,17 +301,11 @@ def test_shot_log_says_how_each_shot_ended():
 
 
 def test_each_goal_carries_a_replay_of_the_field_before_it():
-    from shared.config import TribotsConfig
     from shared.geometry import FIELD
     from sim.physics import RobotCommand
-    from sim.server import REPLAY_HZ, REPLAY_S, SimServer
+    from sim.server import REPLAY_HZ, REPLAY_S
 
-    d = TribotsConfig().model_dump()
-    d["game"].update(team_size=2, mode="lockstep", duration_s=120.0, seed=5)
-    d["sim"].update(port=0, refbox_port=0, auto_referee=True)
-    server = SimServer(TribotsConfig.model_validate(d))
-    while server.referee.phase != "running":
-        server.advance()
+    server = _running_server(2, 120.0)
     for _ in range(int(10.0 / server.dt)):  # more than the replay keeps
         server.advance()
     p = server.physics

@@ -141,12 +141,12 @@ def shot_ok(s: PlaySituation, speed: float, reach: float, from_ball: Point | Non
         return False
     sp = math.hypot(vx, vy)
     keeper = opponent_keeper(s)
-    margin = beats_keeper((mx, my), (mx + vx / sp, my + vy / sp), sp, keeper)
+    aim = (mx + vx / sp, my + vy / sp)
     if d < s.params.scramble_distance + 1.5:
         if d > CLEAR_SHOT_DISTANCE and not s.clear_line((mx, my), (_HL, yc), skip=keeper):
             return False
-        close = beats_keeper((mx, my), (mx + vx / sp, my + vy / sp), sp, keeper, CLOSE_KEEPER)
-        return close > 0.0 and _clear_of_mates(s, (mx, my), (_HL, yc))
+        return beats_keeper((mx, my), aim, sp, keeper, CLOSE_KEEPER) > 0.0 and _clear_of_mates(s, (mx, my), (_HL, yc))
+    margin = beats_keeper((mx, my), aim, sp, keeper)
     need = SHOT_TIME_MARGIN - PRESSURE_TIME_MARGIN if s.pressed else SHOT_TIME_MARGIN
     need -= 0.2 * s.team.aggressiveness
     if margin < need:

@@ -285,7 +285,7 @@ class PlaySituation(Situation):
         x0, y0 = self.mouth if self.ball_in_mouth else self.ball
         keeper = opponent_keeper(self, ShootParams())
         speed = self.team.kick_speed
-        best, best_y, prev = (False, -math.inf), 0.0, (False, -math.inf)
+        best, best_y, prev, mem_y = (False, -math.inf), 0.0, (False, -math.inf), None
         mem = self.aim_memory
         # the outer aims as far out as a shot from here may go (`attack.shot_window`, less 0.1 m)
         side = clip(FIELD.goal_width / 2.0 - BALL.radius - 0.18 - AIM_TOLERANCE * math.hypot(_HL - x0, y0), 0.25, _GOAL_AIMS[0])
@@ -297,7 +297,7 @@ class PlaySituation(Situation):
             if mem is not None and mem.aim_y is not None and abs(ay - mem.aim_y) < 0.1:
                 prev, mem_y = m, ay
         if mem is not None:
-            if mem.aim_y is not None and prev[0] == best[0] and prev[1] > best[1] - 0.05:
+            if mem_y is not None and prev[0] == best[0] and prev[1] > best[1] - 0.05:
                 best_y = mem_y
             mem.aim_y = best_y
         return (_HL, best_y)
