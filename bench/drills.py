@@ -9,7 +9,10 @@ latency (50 ms) ago, in its team frame. Blue, the team under test, attacks +x; y
 opponent, mirrored into its own team frame. The referee state is "running". There is no coach:
 a robot knows its role, its team-mates only as the obstacles it sees. Blue gets the team's ball
 as a coach relays it from team-mates who watch the play (`TEAM_BALL_HZ`, `TEAM_BALL_AGE_S` old,
-`TEAM_BALL_NOISE_M`): a keeper sees a ball only up to 6 m itself.
+`TEAM_BALL_NOISE_M`): a keeper sees a ball only up to 6 m itself. A ground with `team_frames`
+(the kick-in drill) plays the coach for both teams: each robot gets its team-mates' poses,
+roles and ball possession and the ball at the same rate and age, and the messages a behaviour
+sends (a pass announced, a set play taken) reach its team-mates the next step.
 
 Drills (each trial seeded by (seed, drill, trial); the behaviours compared see the same trials):
 
@@ -23,6 +26,13 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
   between the ball and the goal. Scored: a goal by blue within 10 s.
 - ``defend``: the other way round - yellow's attacker (`--opponent`) against blue's goalkeeper
   and 1-2 blue defenders (the behaviour under test). Held: no goal by yellow within 10 s.
+- ``kickin_defence``: yellow's kick-in on a touch line of blue's half (x -8..-0.5), five
+  against five with team frames: yellow's attacker 1-2.5 m from the ball takes it, its
+  supporter 2.5-6 m from it, its defenders in their half; blue's attacker and supporter 2-6 m
+  from the ball, its defenders between ball and goal. The referee's THROWIN, START
+  `REFEREE_DELAY_S` after blue keeps its distance (at most `REFEREE_MAX_WAIT_S`), as the
+  simulator's referee. Held: no goal by yellow within 12 s of the START. About 8 s of CPU a
+  trial (ten robots for up to 22 s).
 
 For each behaviour (`--behaviors`, default tribots and simple_play): the share of trials saved
 (scored), with the time to the goal for `finish`.
@@ -41,7 +51,7 @@ import numpy as np
 
 from robot_agent import components
 from robot_agent.drivers.camera_model import DetectionCamera
-from robot_agent.interfaces import DriveCommand, GameContext, Odometry, TeamInfo
+from robot_agent.interfaces import DriveCommand, GameContext, Odometry, TeamInfo, TeammateInfo
 from robot_agent.referee_state import RefereeState
 from robot_agent.vision.detections import DetectionVision
 from robot_agent.world_model.simple import SimpleWorldModel
@@ -59,7 +69,10 @@ _HL, _HW = FIELD.half_length, FIELD.half_width
 TEAM_BALL_HZ = 6.0  # the coach's exchange rate
 TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
 TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
-DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend")
+DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence")
+KICKIN_HOLD_S = 12.0  # s after START: a yellow goal in this time came from the kick-in
+KICKIN_DISTANCE = 2.0  # m: the rules' distance to the ball at an opponent set piece (the referee allows 0.2 less)
+REFEREE_DELAY_S, REFEREE_MAX_WAIT_S = 2.0, 10.0  # the simulator's referee: START this long after all are in place, at most
 TRACE: list | None = None  # set to a list: the next trials append their frames to it (debugging)
 
 
@@ -86,8 +99,13 @@ class Player:
 class Ground:
     """The training ground: physics, the players, the frames and latencies of a game."""
 
-    def __init__(self, seed: tuple[int, ...]) -> None:
+    def __init__(self, seed: tuple[int, ...], team_frames: bool = False) -> None:
         self.seed = seed
+        # True: both teams get what a coach relays (the team-mates' poses, roles and ball
+        # possession, the ball), and the messages a behaviour sends reach its team-mates next step
+        self.team_frames = team_frames
+        self._team_infos: dict[str, TeamInfo] = {"blue": TeamInfo(), "yellow": TeamInfo()}
+        self._mail: list[tuple[Player, str | int, str]] = []
         self.rng = np.random.default_rng(seed)
         self.players: list[Player] = []
         self._poses: list[tuple[float, float, float]] = []  # each player's start (field frame)
@@ -106,7 +124,7 @@ class Ground:
         ctx.referee.on_command("START", "both", 0.0)
         beh = components.create("behavior", behavior, team=team, number=number) if behavior else None
         p = Player(i, team, number, role, beh, DetectionCamera(np.random.default_rng((*self.seed, i, 1))), DetectionVision(),
-                   SimpleWorldModel(latency=CAMERA_STEPS * DT), ctx)
+                   SimpleWorldModel(latency=CAMERA_STEPS * DT, number=number), ctx)
         p.model.note_own_goal("blue" if team == "blue" else "yellow")
         x, y, phi = pose
         s = p.sign
@@ -137,8 +155,15 @@ class Ground:
             self.team_ball = TeamInfo(received_time=self.t, ball=(float(ball[0]) + TEAM_BALL_NOISE_M * n[0], float(ball[1]) + TEAM_BALL_NOISE_M * n[1],
                                                                 float(bv[0]) + 0.1 * n[2], float(bv[1]) + 0.1 * n[3]),
                                       ball_age=TEAM_BALL_AGE_S)
+        if self.team_frames and (self._steps - 1) % self._team_every == 0:
+            self._team_infos = {team: self._team_info(team, poses, ball) for team in ("blue", "yellow")}
         self._steps += 1
+        mail, self._mail = self._mail, []
         for p in self.players:
+            if self.team_frames:
+                got = [(q.number, text) for q, to, text in mail if q.team == p.team and q is not p and to in ("all", p.number)]
+                p.context.messages = got
+                p.context.orders = [text for _, text in got]
             if p.behavior is None:
                 continue
             s = p.sign
@@ -148,11 +173,16 @@ class Ground:
                                 own_goal_blue=p.team == "blue")
             obs = p.vision.process(p.camera.capture(truth))
             vx, vy, om = KINEMATICS.forward(ph.mean_wheel_speed[p.index])
-            team = self.team_ball if p.team == "blue" else TeamInfo()
+            if self.team_frames:
+                team = self._team_infos[p.team]
+            else:
+                team = self.team_ball if p.team == "blue" else TeamInfo()
             p.model.update(Odometry(self.t, tuple(ph.mean_wheel_speed[p.index]), tuple(ph.current[p.index]), vx, vy, om), obs, team)
             belief = p.model.belief(self.t + PREDICTION_S)
             p.context.referee.update(self.t, belief.ball)
             cmd: DriveCommand = p.behavior.decide(belief, p.context)
+            if self.team_frames:
+                self._mail.extend((p, to, text) for to, text in p.context.outbox)
             p.context.outbox.clear()
             p.model.note_command(cmd, self.t)
             lvx, lvy, lom = KINEMATICS.limit(cmd.vx, cmd.vy, cmd.omega, MAX_WHEEL_SPEED)
@@ -165,6 +195,25 @@ class Ground:
         if self.trace is not None:
             self.trace.append((round(self.t, 3), ph.ball_pos[:2].tolist(), ph.pose.tolist()))
         return events
+
+    def _team_info(self, team: str, poses: Any, ball: Any) -> TeamInfo:
+        """What a coach relays to `team` (team frame): its robots' poses as they measured them
+        `TEAM_BALL_AGE_S` ago, their roles and ball possession, and the ball, with noise."""
+        ph = self.physics
+        s = 1.0 if team == "blue" else -1.0
+        n = self._team_rng.normal(size=4)
+        bv = ph.ball_vel
+        mates = []
+        for q in self.players:
+            if q.team != team:
+                continue
+            x, y, phi = _team_pose(poses[q.index], s)
+            v = ph.vel[q.index]
+            mates.append(TeammateInfo(q.number, x, y, phi, s * float(v[0]), s * float(v[1]), q.role, bool(ph.ball_in_mouth(q.index)),
+                                      TEAM_BALL_AGE_S))
+        b = (s * float(ball[0]) + TEAM_BALL_NOISE_M * n[0], s * float(ball[1]) + TEAM_BALL_NOISE_M * n[1],
+             s * float(bv[0]) + 0.1 * n[2], s * float(bv[1]) + 0.1 * n[3])
+        return TeamInfo(received_time=self.t, teammates=tuple(mates), ball=b, ball_age=TEAM_BALL_AGE_S)
 
     def replay(self) -> dict[str, Any]:
         """The trace (`trace` set to a list before the trial) in the form of a goal's replay
@@ -262,6 +311,61 @@ def defend_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
     return side is None or side > 0
 
 
+def kickin_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
+    """Yellow's kick-in in blue's half, five against five with the coach's team frames and
+    messages: the referee's THROWIN, START once blue keeps its distance (as the simulator's
+    referee: `REFEREE_DELAY_S` after, at most `REFEREE_MAX_WAIT_S`), then play. True (held):
+    no goal by yellow within `KICKIN_HOLD_S` of the START."""
+    rng = np.random.default_rng((seed, 4, trial))
+    bx, by = float(rng.uniform(-_HL + 1.0, -0.5)), float(rng.choice([-1.0, 1.0])) * (_HW - 0.25)
+    inward = -math.copysign(1.0, by)
+    g = Ground((seed, 4, trial), team_frames=True)
+
+    def near(r0: float, r1: float, x0: float, x1: float) -> tuple[float, float]:
+        """A place r0..r1 m from the ball, x in x0..x1, on the field (drawn, up to 50 tries)."""
+        for _ in range(50):
+            r, a = rng.uniform(r0, r1), rng.uniform(-math.pi, math.pi)
+            x, y = bx + r * math.cos(a), by + r * math.sin(a)
+            if x0 <= x <= x1 and abs(y) < _HW - 0.4:
+                return float(x), float(y)
+        return float(np.clip(bx, x0, x1)), float(by + inward * r0)
+
+    def heading() -> float:
+        return float(rng.uniform(-math.pi, math.pi))
+
+    g.add("yellow", 1, "goalkeeper", opponent, (_HL - 0.6, 0.0, math.pi))
+    g.add("yellow", 2, "attacker", opponent, (*near(1.0, 2.5, -_HL + 0.5, _HL - 0.5), heading()))
+    g.add("yellow", 3, "supporter", opponent, (*near(2.5, 6.0, -_HL + 1.0, _HL - 1.0), heading()))
+    g.add("yellow", 4, "defender_left", opponent, (float(rng.uniform(1.0, 5.0)), float(rng.uniform(-3.0, 3.0)), math.pi))
+    g.add("yellow", 5, "defender_right", opponent, (float(rng.uniform(1.0, 5.0)), float(rng.uniform(-3.0, 3.0)), math.pi))
+    g.add("blue", 1, "goalkeeper", behavior, (-_HL + 0.6, 0.0, 0.0))
+    g.add("blue", 2, "attacker", behavior, (*near(2.0, 5.0, -_HL + 1.0, _HL - 1.0), heading()))
+    g.add("blue", 3, "supporter", behavior, (*near(2.0, 6.0, -_HL + 1.0, _HL - 1.0), heading()))
+    for k, role in ((4, "defender_left"), (5, "defender_right")):
+        u = rng.uniform(0.3, 0.7)
+        g.add("blue", k, role, behavior, (float(bx + u * (-_HL - bx) + rng.uniform(-1.0, 1.0)), float(by * (1 - u) + rng.uniform(-1.5, 1.5)), 0.0))
+    ph = g.build()
+    ph.place_ball(bx, by)
+    for p in g.players:
+        p.context.referee.on_command("THROWIN", "own" if p.team == "yellow" else "opponent", g.t)
+    legal_since: float | None = None
+    while g.t < REFEREE_MAX_WAIT_S:  # prepared: the ball held still, START once blue keeps its distance
+        g.step()
+        ph.place_ball(bx, by)
+        legal = all(math.hypot(ph.pose[p.index][0] - bx, ph.pose[p.index][1] - by) >= KICKIN_DISTANCE - 0.2
+                    for p in g.players if p.team == "blue")
+        legal_since = (legal_since if legal_since is not None else g.t) if legal else None
+        if legal_since is not None and g.t - legal_since >= REFEREE_DELAY_S:
+            break
+    for p in g.players:
+        p.context.referee.on_command("START", "both", g.t)
+    for _ in range(int(KICKIN_HOLD_S / DT)):
+        side = _goal_side(g.step())
+        if side is not None:
+            return side > 0
+    return True
+
+
 def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tuple[str, ...] = DRILLS) -> dict[str, Any]:
     out: dict[str, Any] = {"trials": trials, "seed": seed, "opponent": opponent, "behaviors": {}}
     for b in behaviors:
@@ -274,6 +378,8 @@ def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tup
                 res[kind] = {"scored": round(len(ok) / trials, 3), "seconds_median": round(float(np.median(ok)), 2) if ok else None}
             elif kind == "defend":
                 res[kind] = {"held": round(sum(defend_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
+            elif kind == "kickin_defence":
+                res[kind] = {"held": round(sum(kickin_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
             else:
                 saved = [keeper_trial(b, seed, k, kind) for k in range(trials)]
                 res[kind] = {"saved": round(sum(saved) / trials, 3)}

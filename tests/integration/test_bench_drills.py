@@ -61,3 +61,41 @@ def test_cli_prints_one_json_object():
     res = r["behaviors"]["simple_play"]
     assert set(res) == {"keeper_roll", "finish", "defend"} and r["trials"] == 2
     assert 0.0 <= res["keeper_roll"]["saved"] <= 1.0 and 0.0 <= res["finish"]["scored"] <= 1.0 and 0.0 <= res["defend"]["held"] <= 1.0
+
+
+def test_a_team_that_stands_still_at_the_opponents_kick_in_concedes():
+    assert not all(drills.kickin_trial("stand_still_drill", "simple_play", 0, k) for k in range(3))
+
+
+class Chatter(BehaviorComponent):
+    """Sends one message a cycle and keeps what it got."""
+
+    def __init__(self, team: str = "blue", number: int = 1) -> None:
+        self.number = number
+        self.got: list = []
+        self.beliefs: list = []
+
+    def decide(self, belief, context):
+        self.got.append(list(context.messages))
+        self.beliefs.append(belief)
+        context.outbox.append(("all", f"hello from {self.number}"))
+        return STOP
+
+
+components.register("behavior", "chatter_drill", f"{__name__}:Chatter")
+
+
+def test_team_frames_relay_team_mates_and_messages_within_the_team():
+    g = drills.Ground((0, 1), team_frames=True)
+    a = g.add("blue", 2, "attacker", "chatter_drill", (-2.0, 1.0, 0.0))
+    b = g.add("blue", 3, "supporter", "chatter_drill", (-4.0, -2.0, 0.0))
+    y = g.add("yellow", 2, "attacker", "chatter_drill", (3.0, 0.0, 3.14))
+    g.build().place_ball(0.0, 0.0)
+    for _ in range(8):
+        g.step()
+    assert (3, "hello from 3") in a.behavior.got[-1] and (2, "hello from 2") in b.behavior.got[-1]
+    assert not any(text == "hello from 3" for _, text in y.behavior.got[-1])  # not the other team's
+    mates = {m.number: m for m in a.behavior.beliefs[-1].teammates}
+    assert set(mates) == {3} and mates[3].role == "supporter" and mates[3].x == pytest.approx(-4.0, abs=0.1)
+    yellow_mates = y.behavior.beliefs[-1].teammates
+    assert yellow_mates == ()  # yellow's only robot: no team-mates (the team frame is its own team's)
