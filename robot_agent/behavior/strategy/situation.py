@@ -31,6 +31,8 @@ ROLES = ("goalkeeper",) + FIELD_ROLES
 DEFAULT_PARAMS = StrategyParams()
 _HL, _HW = FIELD.half_length, FIELD.half_width
 _GOAL_AIMS = (0.6, -0.6, 0.3, -0.3, 0.0)  # m from the goal centre, scaled down for far shots
+BLOCK_SPEED = 2.0  # m/s a field opponent steps sideways into a shot's way (`PlaySituation.block_margin`)
+BLOCK_CAP = 1.0  # s: a margin this large is as good as any
 AIM_TOLERANCE = math.tan(math.radians(1.5))  # the heading's error at a shot (the simple world model's is 1-2 degrees), per m to the goal
 
 
@@ -291,7 +293,8 @@ class PlaySituation(Situation):
         side = clip(FIELD.goal_width / 2.0 - BALL.radius - 0.18 - AIM_TOLERANCE * math.hypot(_HL - x0, y0), 0.25, _GOAL_AIMS[0])
         aims = tuple(a * side / _GOAL_AIMS[0] for a in _GOAL_AIMS)
         for ay in aims:
-            m = (self.clear_line((x0, y0), (_HL, ay), skip=keeper), beats_keeper((x0, y0), (_HL, ay), speed, keeper))
+            margin = min(beats_keeper((x0, y0), (_HL, ay), speed, keeper), self.block_margin((x0, y0), (_HL, ay), speed, keeper))
+            m = (self.clear_line((x0, y0), (_HL, ay), skip=keeper), margin)
             if m > best:
                 best, best_y = m, ay
             if mem is not None and mem.aim_y is not None and abs(ay - mem.aim_y) < 0.1:
@@ -301,6 +304,30 @@ class PlaySituation(Situation):
                 best_y = mem_y
             mem.aim_y = best_y
         return (_HL, best_y)
+
+    def block_margin(self, start: Point, end: Point, speed: float, skip: Point | None = None) -> float:
+        """How much sooner (s) the ball of a shot at `speed` from `start` to `end` passes each
+        opponent beside its way than that opponent can step into it (`BLOCK_SPEED`, reaching
+        with its body); the least over the opponents (the one at `skip`, the keeper, not
+        counted), capped at 1 s. The shot logs showed half of the shots stopped by field players:
+        a defender tracking the line to the goal steps into a way that was clear when the shot
+        was chosen."""
+        x0, y0 = start
+        dx, dy = end[0] - x0, end[1] - y0
+        ln = math.hypot(dx, dy)
+        if ln < 1e-6 or speed <= 0.0:
+            return BLOCK_CAP
+        ux, uy = dx / ln, dy / ln
+        out = BLOCK_CAP
+        for ox, oy, r in self.opponents:
+            if skip is not None and (ox - skip[0]) ** 2 + (oy - skip[1]) ** 2 < 0.09:
+                continue
+            along = (ox - x0) * ux + (oy - y0) * uy
+            if along <= 0.0 or along > ln:
+                continue
+            side = abs((ox - x0) * uy - (oy - y0) * ux)
+            out = min(out, max(side - r - BALL.radius, 0.0) / BLOCK_SPEED - along / speed)
+        return out
 
     # -- team play ----------------------------------------------------------------------------
     @cached_property

@@ -433,3 +433,21 @@ def test_the_goal_aim_avoids_a_defender_in_the_way():
     bel = holding(hl - 6.0 - ROBOT.mouth_distance, 0.0, 0.0, obstacles=[(hl - 3.0, free_aim[1] * 0.5)])
     _, _, strat = decide(bel, context("attacker"))
     assert strat.last_situation.goal_aim[1] * free_aim[1] < 0.0  # the other side of the goal
+
+
+def test_the_goal_aim_keeps_away_from_a_defender_who_can_step_into_the_way():
+    hl = FIELD.half_length
+    x0 = hl - 6.0 - ROBOT.mouth_distance
+    bel = holding(x0, 0.0, 0.0)
+    _, _, strat = decide(bel, context("attacker"))
+    free_aim = strat.last_situation.goal_aim
+    # 2 m out, 0.5 m outside the way to that aim: clear of it, but a step away from it
+    mx = x0 + ROBOT.mouth_distance
+    u = 2.0 / math.hypot(hl - mx, free_aim[1])
+    dx, dy = mx + u * (hl - mx), u * free_aim[1]
+    side = 0.5 * math.copysign(1.0, free_aim[1])
+    bel = holding(x0, 0.0, 0.0, obstacles=[(dx, dy + side)])
+    _, _, strat = decide(bel, context("attacker"))
+    s = strat.last_situation
+    assert s.clear_line(s.mouth, free_aim)  # the old way is still clear ...
+    assert s.goal_aim[1] * free_aim[1] < 0.0  # ... but the shot goes to the other side of the goal
