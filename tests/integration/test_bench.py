@@ -30,7 +30,8 @@ def test_bench_loop_prints_its_figures():
         assert sched["sim_priority"] is None and any("not permitted" in r for r in sched["reasons"])
     assert rt["misses_in_stalls_share"] is None if rt["deadline_misses"] == 0 else 0.0 <= rt["misses_in_stalls_share"] <= 1.0
     ls = r["lockstep"]
-    assert len(ls["runs"]) == 2 and ls["speedup_best"] >= ls["speedup_median"] > 1.0
+    # a figure, not a speed goal: on a busy machine a lock-step game runs slower than real time
+    assert len(ls["runs"]) == 2 and ls["speedup_best"] >= ls["speedup_median"] > 0.0
     for run in ls["runs"]:
         assert run["simulated_s"] == pytest.approx(4.0, abs=0.1)
         assert all(v > 0 for v in run["machine_reference_s"])
