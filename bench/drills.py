@@ -155,8 +155,8 @@ class Ground:
             self.team_ball = TeamInfo(received_time=self.t, ball=(float(ball[0]) + TEAM_BALL_NOISE_M * n[0], float(ball[1]) + TEAM_BALL_NOISE_M * n[1],
                                                                 float(bv[0]) + 0.1 * n[2], float(bv[1]) + 0.1 * n[3]),
                                       ball_age=TEAM_BALL_AGE_S)
-        if self.team_frames and (self._steps - 1) % self._team_every == 0:
-            self._team_infos = {team: self._team_info(team, poses, ball) for team in ("blue", "yellow")}
+            if self.team_frames:  # both teams' coaches, at the same rate
+                self._team_infos = {team: self._team_info(team, poses, ball) for team in ("blue", "yellow")}
         self._steps += 1
         mail, self._mail = self._mail, []
         for p in self.players:
