@@ -152,9 +152,7 @@ class Ground:
         if self._steps % self._team_every == 0:  # blue's team ball, as the coach relays it
             n = self._team_rng.normal(size=4)
             bv = ph.ball_vel
-            self.team_ball = TeamInfo(received_time=self.t, ball=(float(ball[0]) + TEAM_BALL_NOISE_M * n[0], float(ball[1]) + TEAM_BALL_NOISE_M * n[1],
-                                                                float(bv[0]) + 0.1 * n[2], float(bv[1]) + 0.1 * n[3]),
-                                      ball_age=TEAM_BALL_AGE_S)
+            self.team_ball = TeamInfo(received_time=self.t, ball=_relayed_ball(ball, bv, 1.0, n), ball_age=TEAM_BALL_AGE_S)
             if self.team_frames:  # both teams' coaches, at the same rate
                 self._team_infos = {team: self._team_info(team, poses, ball) for team in ("blue", "yellow")}
         self._steps += 1
@@ -211,9 +209,7 @@ class Ground:
             v = ph.vel[q.index]
             mates.append(TeammateInfo(q.number, x, y, phi, s * float(v[0]), s * float(v[1]), q.role, bool(ph.ball_in_mouth(q.index)),
                                       TEAM_BALL_AGE_S))
-        b = (s * float(ball[0]) + TEAM_BALL_NOISE_M * n[0], s * float(ball[1]) + TEAM_BALL_NOISE_M * n[1],
-             s * float(bv[0]) + 0.1 * n[2], s * float(bv[1]) + 0.1 * n[3])
-        return TeamInfo(received_time=self.t, teammates=tuple(mates), ball=b, ball_age=TEAM_BALL_AGE_S)
+        return TeamInfo(received_time=self.t, teammates=tuple(mates), ball=_relayed_ball(ball, bv, s, n), ball_age=TEAM_BALL_AGE_S)
 
     def replay(self) -> dict[str, Any]:
         """The trace (`trace` set to a list before the trial) in the form of a goal's replay
@@ -221,6 +217,12 @@ class Ground:
         tr = self.trace or []
         return {"t": [f[0] for f in tr], "ball": [f[1] for f in tr],
                 "robots": {f"{p.team}.{p.number}": [f[2][p.index] for f in tr] for p in self.players}}
+
+
+def _relayed_ball(ball: Any, vel: Any, sign: float, n: Any) -> tuple[float, float, float, float]:
+    """The ball as a coach relays it, in the team frame of `sign`, with the noise `n` (4 normals)."""
+    return (sign * float(ball[0]) + TEAM_BALL_NOISE_M * n[0], sign * float(ball[1]) + TEAM_BALL_NOISE_M * n[1],
+            sign * float(vel[0]) + 0.1 * n[2], sign * float(vel[1]) + 0.1 * n[3])
 
 
 def _team_pose(q: Any, sign: float) -> tuple[float, float, float]:
