@@ -61,8 +61,12 @@ def game(tmp_path):
         assert left == []
 
 
-def test_coach_page_shows_robots_moving_and_viser_loads(game):
+def test_coach_page_shows_robots_moving_and_viser_loads(game, monkeypatch):
     sync_api = pytest.importorskip("playwright.sync_api")
+    # Playwright's screenshot first awaits document.fonts.ready. On Viser's page that promise once
+    # never settled in CI (30 s timeout "waiting for fonts to load", stop 13), although the canvas
+    # was up; fonts do not matter for a picture of the 3D view. The driver reads this at launch.
+    monkeypatch.setenv("PW_TEST_SCREENSHOT_NO_FONTS_READY", "1")
     page_url, viser_url = game["blue"]
     outside = []
     with sync_api.sync_playwright() as p:
@@ -89,7 +93,9 @@ def test_coach_page_shows_robots_moving_and_viser_loads(game):
             viser.goto(viser_url)
             viser.wait_for_selector("canvas", timeout=60_000)
             viser.wait_for_timeout(3000)
-            viser.screenshot(path="/tmp/game-viser.png")
+            box = viser.locator("canvas").first.bounding_box()
+            assert box and box["width"] > 100 and box["height"] > 100, box
+            viser.screenshot(path="/tmp/game-viser.png", timeout=60_000)
         finally:
             browser.close()
     assert outside == []
