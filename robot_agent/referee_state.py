@@ -63,7 +63,7 @@ TARGETS = ("own", "opponent", "both")
 class RefereeState:
     """Referee phase, set piece and score as seen by one robot. See the module docstring."""
 
-    def __init__(self, set_piece_time: float = 7.0, ball_moved: float = 0.5, moved_confirmations: int = 2) -> None:
+    def __init__(self, set_piece_time: float = 7.0, ball_moved: float = 0.5, moved_confirmations: int = 3) -> None:
         self.set_piece_time = set_piece_time  # s, MSL: a set piece must be taken within 7 s
         self.ball_moved = ball_moved  # m the ball must move for the set piece to be over
         self.moved_confirmations = moved_confirmations  # successive updates that must agree
@@ -80,6 +80,10 @@ class RefereeState:
         # before START: where the (held) ball settled, and successive sightings away from there
         self._pre_ball: tuple[float, float] | None = None
         self._pre_moved = 0
+        # the held ball's last sightings before START: the set piece's ball is their median, not
+        # one sighting (a robot 5 m away sees it 0.3 m off now and then, and a single such
+        # reference ended the set piece for it while the ball lay still)
+        self._held: deque[tuple[float, float]] = deque(maxlen=15)
         self.settle_s = 1.0  # s after a set-piece command until the placed ball is taken as settled
         self.assumed_starts = 0  # STARTs assumed because the coach was silent (see assume_start)
         self.goals_own = 0
@@ -161,6 +165,7 @@ class RefereeState:
             self._ball_at = None
             self._start_time = None
             self._pre_ball, self._pre_moved = None, 0
+            self._held.clear()
             self._enter("pre_set_piece", time)
         elif cmd == "START" and not ended:
             if self._phase == "pre_set_piece":
@@ -170,7 +175,7 @@ class RefereeState:
                     self._enter("running", time)
                 else:
                     self._start_time = time
-                    self._ball_at = self._last_ball
+                    self._ball_at = self._held_ball()
                     self._moved = 0
                     self._enter("set_piece", time)
             elif self._phase == "stopped":
@@ -196,12 +201,22 @@ class RefereeState:
         (`assume_start` then, if the coach is silent)."""
         return self._phase == "pre_set_piece" and self._pre_moved >= self.pre_start_confirmations
 
+    def _held_ball(self) -> tuple[float, float] | None:
+        """Where the ball lies at START: the median of its last sightings while held (at least
+        3), else the last sighting."""
+        if len(self._held) < 3:
+            return self._last_ball
+        xs = sorted(b[0] for b in self._held)
+        ys = sorted(b[1] for b in self._held)
+        return (xs[len(xs) // 2], ys[len(ys) // 2])
+
     def update(self, time: float, ball: Any) -> None:
         """Once a cycle with the believed ball (`BallBelief`, team frame; or None)."""
         known = ball is not None and getattr(ball, "source", "none") != "none"
         if known:
             self._last_ball = (ball.x, ball.y)
         if self._phase == "pre_set_piece" and known and time - self.phase_since >= self.settle_s:
+            self._held.append((ball.x, ball.y))
             if self._pre_ball is None:
                 self._pre_ball = (ball.x, ball.y)  # placed, and the belief has followed it
             elif math.hypot(ball.x - self._pre_ball[0], ball.y - self._pre_ball[1]) >= self.ball_moved:

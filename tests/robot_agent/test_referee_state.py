@@ -89,10 +89,10 @@ def test_transition(setup, command, target, phase, set_piece, own):
 PLAY_ON = [
     # ball does not move: the set piece ends after 7 s
     ([(0.5, Ball(1.0, 1.0)), (3.0, Ball(1.0, 1.0)), (6.9, Ball(1.1, 1.0)), (7.1, Ball(1.1, 1.0))], ["set_piece", "set_piece", "set_piece", "running"]),
-    # the ball moved 0.5 m (confirmed by two updates)
-    ([(0.5, Ball(1.0, 1.0)), (1.0, Ball(1.6, 1.0)), (1.03, Ball(1.7, 1.0))], ["set_piece", "set_piece", "running"]),
-    # one noisy jump is not a move
-    ([(0.5, Ball(1.0, 1.0)), (1.0, Ball(1.8, 1.0)), (1.03, Ball(1.05, 1.0)), (1.06, Ball(1.0, 1.0))], ["set_piece"] * 4),
+    # the ball moved 0.5 m (confirmed by three updates)
+    ([(0.5, Ball(1.0, 1.0)), (1.0, Ball(1.6, 1.0)), (1.03, Ball(1.7, 1.0)), (1.06, Ball(1.8, 1.0))], ["set_piece", "set_piece", "set_piece", "running"]),
+    # noisy jumps, two in a row, are not a move
+    ([(0.5, Ball(1.0, 1.0)), (1.0, Ball(1.8, 1.0)), (1.03, Ball(1.6, 1.0)), (1.06, Ball(1.0, 1.0))], ["set_piece"] * 4),
     # ball unknown: only the time ends it
     ([(0.5, NO_BALL), (5.0, NO_BALL), (7.5, NO_BALL)], ["set_piece", "set_piece", "running"]),
 ]
@@ -127,6 +127,23 @@ def test_ball_at_set_piece_is_where_the_ball_was_at_start():
     assert r2.ball_at_set_piece is None
     r2.update(1.1, Ball(-8.0, 1.0))
     assert r2.ball_at_set_piece == (-8.0, 1.0)
+
+
+def test_the_set_pieces_ball_is_the_median_of_the_held_balls_sightings():
+    # a robot far from the ball sees it 0.35 m off now and then; the one sighting at START was
+    # the reference, so that two more ordinary sightings ended the set piece with the ball still
+    r = RefereeState()
+    r.on_command("THROWIN", "own", 0.0)
+    t = 0.0
+    for k in range(40):
+        t = 0.033 * k
+        r.update(t, Ball(-5.1, -5.75 + (0.35 if k % 4 == 3 else 0.0)))
+    r.update(t, Ball(-5.1, -6.1))  # the last sighting before START is an outlier
+    r.on_command("START", "both", t)
+    assert r.ball_at_set_piece == (-5.1, -5.75)
+    for k in range(1, 60):
+        r.update(t + 0.033 * k, Ball(-5.1, -5.75 + (0.35 if k % 4 == 3 else 0.0)))
+    assert r.phase == "set_piece"
 
 
 def test_score_half_and_log():

@@ -334,6 +334,7 @@ def test_own_set_piece_taker_goes_behind_the_ball_and_kicks_after_start():
     assert after.kick == "none" and play.intention_path()[-1] == "played_set_piece"
     ref.update(20.1, ball(bx + 1.0, by))
     ref.update(20.13, ball(bx + 1.2, by))
+    ref.update(20.17, ball(bx + 1.4, by))
     assert ref.phase == "running"
     play.decide(belief(mx, my, heading, ball(bx + 1.2, by), t=20.2), c)
     assert play.intention_path()[-1] in ("take_ball", "go_behind_ball")
