@@ -4,11 +4,16 @@
   velocity, reached through a first-order lag of the drive (an approximate motion model),
   integrated in `steps` midpoint steps.
 - `roll`: the ball's motion with constant rolling deceleration (it stops, it does not reverse).
+- `predict_teammates`: the team-mates the coach relayed, carried on to the belief's time.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from typing import Any
+
+TEAMMATE_MAX_PREDICTION_S = 0.5  # s: an older team-mate is carried on this far at most
 
 
 def own_motion(
@@ -44,3 +49,24 @@ def roll(x: float, y: float, vx: float, vy: float, dt: float, decel: float) -> t
     ns = sp - decel * tau
     ux, uy = vx / sp, vy / sp
     return x + ux * dist, y + uy * dist, ux * ns, uy * ns
+
+
+def predict_teammates(team: Any, number: int, time: float) -> tuple[Any, ...]:
+    """The other robots of the team as the coach relayed them (`TeamInfo`), each carried on at
+    its velocity to `time` from when it measured itself (its `age` when the message arrived,
+    plus the time since), for `TEAMMATE_MAX_PREDICTION_S` at most; `age` then says how old
+    the measurement is. A team-mate crossing the field at 1.5 m/s is 0.3-0.5 m from where the
+    coach's news put it: the behaviour took the obstacle it sees there for an opponent in the
+    way of the pass to it."""
+    mates = team.teammates
+    if not mates:
+        return ()
+    since = time - team.received_time if team.received_time is not None else 0.0
+    out = []
+    for m in mates:
+        if m.number == number:
+            continue
+        old = max(m.age + since, 0.0)
+        h = min(old, TEAMMATE_MAX_PREDICTION_S)
+        out.append(dataclasses.replace(m, x=m.x + m.vx * h, y=m.y + m.vy * h, age=old) if h > 0.0 else m)
+    return tuple(out)

@@ -67,7 +67,7 @@ from robot_agent.interfaces import (
     WorldModel,
 )
 from robot_agent.world_model.localization import LineLocalizer, goal_bearing_error
-from robot_agent.world_model.prediction import own_motion, roll
+from robot_agent.world_model.prediction import own_motion, predict_teammates, roll
 from shared.geometry import BALL, FIELD, ROBOT, FieldGeometry
 
 log = logging.getLogger(__name__)
@@ -896,8 +896,7 @@ class SimpleWorldModel(WorldModel):
                 if ht > 0.5:
                     ht = 0.5
                 obstacles.append(ObstacleBelief(tr.x + tr.vx * ht, tr.y + tr.vy * ht, tr.vx, tr.vy, tr.radius))
-        mates = self._team.teammates
-        teammates = tuple([m for m in mates if m.number != self.number]) if mates else ()
+        teammates = predict_teammates(self._team, self.number, tp)
         sxx, syy = self._P[0], self._P[3]
         quality = max(0.0, min(1.0, self._quality)) * max(0.0, 1.0 - math.sqrt(sxx + syy))
         return WorldBelief(

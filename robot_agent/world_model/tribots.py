@@ -38,7 +38,7 @@ from robot_agent.interfaces import (
     WorldBelief,
     WorldModel,
 )
-from robot_agent.world_model.prediction import own_motion, roll
+from robot_agent.world_model.prediction import own_motion, predict_teammates, roll
 from robot_agent.world_model.ball import Ball3DEstimator, Ball3DParams, BallEstimator, BallParams, range_sigma
 from robot_agent.world_model.egomotion import EgomotionEstimator
 from robot_agent.world_model.localization import LineLocalizer, LocalizationParams, wrap
@@ -294,8 +294,7 @@ class TribotsWorldModel(WorldModel):
         obstacles = tuple(
             ObstacleBelief(o.x, o.y, o.vx, o.vy, o.radius) for o in self.obstacles.tracks(min(tp, now + p.obstacle_max_prediction))
         )
-        mates = self._team.teammates
-        teammates = tuple(m for m in mates if m.number != self.number) if mates else ()
+        teammates = predict_teammates(self._team, self.number, tp)
         P = self.loc.covariance
         quality = max(0.0, min(1.0, self.loc.quality)) * max(0.0, 1.0 - math.sqrt(max(P[0, 0] + P[1, 1], 0.0)))
         return WorldBelief(
