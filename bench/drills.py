@@ -69,8 +69,9 @@ _HL, _HW = FIELD.half_length, FIELD.half_width
 TEAM_BALL_HZ = 6.0  # the coach's exchange rate
 TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
 TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
-DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence")
-KICKIN_HOLD_S = 12.0  # s after START: a yellow goal in this time came from the kick-in
+DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack")
+KICKIN_HOLD_S = 12.0  # s after START: a goal in this time came from the kick-in
+KICKIN_KEEP_S = 8.0  # s after START: the own kick-in kept if a team-mate gets the ball in this time
 KICKIN_DISTANCE = 2.0  # m: the rules' distance to the ball at an opponent set piece (the referee allows 0.2 less)
 REFEREE_DELAY_S, REFEREE_MAX_WAIT_S = 2.0, 10.0  # the simulator's referee: START this long after all are in place, at most
 TRACE: list | None = None  # set to a list: the next trials append their frames to it (debugging)
@@ -313,15 +314,19 @@ def defend_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
     return side is None or side > 0
 
 
-def kickin_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
-    """Yellow's kick-in in blue's half, five against five with the coach's team frames and
-    messages: the referee's THROWIN, START once blue keeps its distance (as the simulator's
-    referee: `REFEREE_DELAY_S` after, at most `REFEREE_MAX_WAIT_S`), then play. True (held):
-    no goal by yellow within `KICKIN_HOLD_S` of the START."""
-    rng = np.random.default_rng((seed, 4, trial))
-    bx, by = float(rng.uniform(-_HL + 1.0, -0.5)), float(rng.choice([-1.0, 1.0])) * (_HW - 0.25)
+def _kickin_ground(seed: int, drill: int, trial: int, taking: str, behaviors: dict[str, str | None], x_range: tuple[float, float]) -> Ground:
+    """A kick-in of `taking` on a touch line (ball x in `x_range`), five against five with the
+    coach's team frames and messages, up to the START: the taker's attacker 1-2.5 m from the
+    ball, its supporter 2.5-6 m, its defenders in its half; the other team's attacker and
+    supporter 2-6 m from the ball, its defenders between the ball and its goal; the keepers in
+    their goals. The referee's THROWIN, START once the other team keeps its distance (as the
+    simulator's referee: `REFEREE_DELAY_S` after, at most `REFEREE_MAX_WAIT_S`), the ball held
+    still till then."""
+    rng = np.random.default_rng((seed, drill, trial))
+    bx, by = float(rng.uniform(*x_range)), float(rng.choice([-1.0, 1.0])) * (_HW - 0.25)
     inward = -math.copysign(1.0, by)
-    g = Ground((seed, 4, trial), team_frames=True)
+    other = "blue" if taking == "yellow" else "yellow"
+    g = Ground((seed, drill, trial), team_frames=True)
 
     def near(r0: float, r1: float, x0: float, x1: float) -> tuple[float, float]:
         """A place r0..r1 m from the ball, x in x0..x1, on the field (drawn, up to 50 tries)."""
@@ -335,37 +340,92 @@ def kickin_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
     def heading() -> float:
         return float(rng.uniform(-math.pi, math.pi))
 
-    g.add("yellow", 1, "goalkeeper", opponent, (_HL - 0.6, 0.0, math.pi))
-    g.add("yellow", 2, "attacker", opponent, (*near(1.0, 2.5, -_HL + 0.5, _HL - 0.5), heading()))
-    g.add("yellow", 3, "supporter", opponent, (*near(2.5, 6.0, -_HL + 1.0, _HL - 1.0), heading()))
-    g.add("yellow", 4, "defender_left", opponent, (float(rng.uniform(1.0, 5.0)), float(rng.uniform(-3.0, 3.0)), math.pi))
-    g.add("yellow", 5, "defender_right", opponent, (float(rng.uniform(1.0, 5.0)), float(rng.uniform(-3.0, 3.0)), math.pi))
-    g.add("blue", 1, "goalkeeper", behavior, (-_HL + 0.6, 0.0, 0.0))
-    g.add("blue", 2, "attacker", behavior, (*near(2.0, 5.0, -_HL + 1.0, _HL - 1.0), heading()))
-    g.add("blue", 3, "supporter", behavior, (*near(2.0, 6.0, -_HL + 1.0, _HL - 1.0), heading()))
+    def goal_x(team: str) -> float:  # the field x of the team's own goal
+        return -_HL if team == "blue" else _HL
+
+    def facing(team: str) -> float:  # towards the opponent goal
+        return 0.0 if team == "blue" else math.pi
+
+    b = behaviors[taking]
+    g.add(taking, 1, "goalkeeper", b, (math.copysign(_HL - 0.6, goal_x(taking)), 0.0, facing(taking)))
+    g.add(taking, 2, "attacker", b, (*near(1.0, 2.5, -_HL + 0.5, _HL - 0.5), heading()))
+    g.add(taking, 3, "supporter", b, (*near(2.5, 6.0, -_HL + 1.0, _HL - 1.0), heading()))
+    for k, role in ((4, "defender_left"), (5, "defender_right")):
+        x = math.copysign(float(rng.uniform(1.0, 5.0)), goal_x(taking))
+        g.add(taking, k, role, b, (x, float(rng.uniform(-3.0, 3.0)), facing(taking)))
+    b = behaviors[other]
+    g.add(other, 1, "goalkeeper", b, (math.copysign(_HL - 0.6, goal_x(other)), 0.0, facing(other)))
+    g.add(other, 2, "attacker", b, (*near(2.0, 5.0, -_HL + 1.0, _HL - 1.0), heading()))
+    g.add(other, 3, "supporter", b, (*near(2.0, 6.0, -_HL + 1.0, _HL - 1.0), heading()))
     for k, role in ((4, "defender_left"), (5, "defender_right")):
         u = rng.uniform(0.3, 0.7)
-        g.add("blue", k, role, behavior, (float(bx + u * (-_HL - bx) + rng.uniform(-1.0, 1.0)), float(by * (1 - u) + rng.uniform(-1.5, 1.5)), 0.0))
+        g.add(other, k, role, b, (float(bx + u * (goal_x(other) - bx) + rng.uniform(-1.0, 1.0)), float(by * (1 - u) + rng.uniform(-1.5, 1.5)),
+                                  facing(other)))
     ph = g.build()
     ph.place_ball(bx, by)
     for p in g.players:
-        p.context.referee.on_command("THROWIN", "own" if p.team == "yellow" else "opponent", g.t)
+        p.context.referee.on_command("THROWIN", "own" if p.team == taking else "opponent", g.t)
     legal_since: float | None = None
-    while g.t < REFEREE_MAX_WAIT_S:  # prepared: the ball held still, START once blue keeps its distance
+    while g.t < REFEREE_MAX_WAIT_S:  # prepared: the ball held still, START once the other team keeps its distance
         g.step()
         ph.place_ball(bx, by)
         legal = all(math.hypot(ph.pose[p.index][0] - bx, ph.pose[p.index][1] - by) >= KICKIN_DISTANCE - 0.2
-                    for p in g.players if p.team == "blue")
+                    for p in g.players if p.team == other)
         legal_since = (legal_since if legal_since is not None else g.t) if legal else None
         if legal_since is not None and g.t - legal_since >= REFEREE_DELAY_S:
             break
     for p in g.players:
         p.context.referee.on_command("START", "both", g.t)
+    return g
+
+
+def kickin_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
+    """Yellow's kick-in in blue's half (`_kickin_ground`); True (held): no goal by yellow
+    within `KICKIN_HOLD_S` of the START."""
+    g = _kickin_ground(seed, 4, trial, "yellow", {"yellow": opponent, "blue": behavior}, (-_HL + 1.0, -0.5))
     for _ in range(int(KICKIN_HOLD_S / DT)):
         side = _goal_side(g.step())
         if side is not None:
             return side > 0
     return True
+
+
+@dataclass
+class KickinAttack:
+    """The course of one own kick-in: kept (the first robot other than the taker - blue's first
+    at the ball - to touch it is blue's, within `KICKIN_KEEP_S` of the START and before the
+    ball goes out), and a goal either way within `KICKIN_HOLD_S` of the START."""
+
+    kept: bool
+    goal_for: bool
+    goal_against: bool
+
+
+def kickin_attack_trial(behavior: str, opponent: str, seed: int, trial: int) -> KickinAttack:
+    """Blue's own kick-in anywhere on a touch line (`_kickin_ground`), played out for
+    `KICKIN_HOLD_S` after the START (or until a goal or the ball out)."""
+    g = _kickin_ground(seed, 5, trial, "blue", {"blue": behavior, "yellow": opponent}, (-_HL + 1.0, _HL - 1.0))
+    start, kicker, kept = g.t, None, None
+    for _ in range(int(KICKIN_HOLD_S / DT)):
+        events = g.step()
+        for e in events:
+            if e.kind in ("kick", "touch") and e.robot is not None:
+                team = g.players[e.robot].team
+                if kicker is None:
+                    if team == "blue":
+                        kicker = e.robot  # the taker: it may push or dribble the ball before it kicks
+                    elif kept is None:
+                        kept = False  # an opponent at the ball first
+                elif e.robot != kicker and kept is None:
+                    kept = team == "blue" and g.t - start <= KICKIN_KEEP_S
+            elif e.kind == "out" and kept is None:
+                kept = False
+        side = _goal_side(events)
+        if side is not None:
+            return KickinAttack(bool(kept), side > 0, side < 0)
+        if any(e.kind == "out" for e in events):
+            break
+    return KickinAttack(bool(kept), False, False)
 
 
 def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tuple[str, ...] = DRILLS) -> dict[str, Any]:
@@ -382,6 +442,10 @@ def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tup
                 res[kind] = {"held": round(sum(defend_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
             elif kind == "kickin_defence":
                 res[kind] = {"held": round(sum(kickin_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
+            elif kind == "kickin_attack":
+                runs = [kickin_attack_trial(b, opponent, seed, k) for k in range(trials)]
+                res[kind] = {"kept": round(sum(r.kept for r in runs) / trials, 3), "goals_for": round(sum(r.goal_for for r in runs) / trials, 3),
+                             "goals_against": round(sum(r.goal_against for r in runs) / trials, 3)}
             else:
                 saved = [keeper_trial(b, seed, k, kind) for k in range(trials)]
                 res[kind] = {"saved": round(sum(saved) / trials, 3)}

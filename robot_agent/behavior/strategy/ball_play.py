@@ -144,21 +144,22 @@ OPPONENT_REACTION = 0.4  # s ... after this long (seeing the kick)
 MARKED = 1.2  # m (plus the radius): an opponent this close to a team-mate marks it
 
 
-def pass_interceptable(s: PlaySituation, start: Point, end: Point) -> bool:
-    """Whether an opponent can get into the way of a pass from `start` to `end` (a flat kick
-    dosed to arrive at ~1.2 m/s, slowing by rolling friction) before the ball passes: for each
-    opponent beside the way, the ball's time to the nearest point of the way against the
-    opponent's (`OPPONENT_REACTION`, then `OPPONENT_SPEED`, reaching with its body). Only a
-    clear line is too little: most passes were lost to opponents that stepped into them."""
+def pass_margin(s: PlaySituation, start: Point, end: Point) -> float:
+    """How much sooner the ball of a pass from `start` to `end` (a flat kick dosed to arrive at
+    ~1.2 m/s, slowing by rolling friction) passes the opponents than they can get into its way,
+    the least over the opponents beside the way (s; negative: one gets there first; inf: none
+    ahead of `start`): for each, the ball's time to the nearest point of the way against the
+    opponent's (`OPPONENT_REACTION`, then `OPPONENT_SPEED`, reaching with its body)."""
     x0, y0 = start
     dx, dy = end[0] - x0, end[1] - y0
     ln = math.hypot(dx, dy)
     if ln < 1e-6:
-        return False
+        return math.inf
     ux, uy = dx / ln, dy / ln
     decel = s.params.rolling_decel
     v0 = math.sqrt(1.2**2 + 2.0 * decel * ln)
     reach = ROBOT.radius + 0.11
+    least = math.inf
     for ox, oy, r in s.opponents:
         along = (ox - x0) * ux + (oy - y0) * uy
         if along <= 0.0:
@@ -168,9 +169,15 @@ def pass_interceptable(s: PlaySituation, start: Point, end: Point) -> bool:
         disc = v0 * v0 - 2.0 * decel * along
         t_ball = (v0 - math.sqrt(max(disc, 0.0))) / decel
         t_opp = OPPONENT_REACTION + max(side - reach, 0.0) / OPPONENT_SPEED
-        if t_opp < t_ball:
-            return True
-    return False
+        least = min(least, t_opp - t_ball)
+    return least
+
+
+def pass_interceptable(s: PlaySituation, start: Point, end: Point) -> bool:
+    """Whether an opponent can get into the way of a pass from `start` to `end` before the ball
+    passes (`pass_margin` below zero). Only a clear line is too little: most passes were lost
+    to opponents that stepped into them."""
+    return pass_margin(s, start, end) < 0.0
 
 
 def choose_receiver(s: PlaySituation) -> tuple[int, Point] | None:

@@ -37,12 +37,14 @@ from robot_agent.behavior.framework import FinishPlanArbitrator
 from robot_agent.behavior.skills import ApproachBall, ApproachParams, drive, turn_with_ball_command
 from robot_agent.behavior.skills.kicks import aim_heading_ok
 from robot_agent.behavior.skills.situation import Point, clip, wrap
-from robot_agent.behavior.strategy.ball_play import pass_interceptable
+from robot_agent.behavior.strategy.ball_play import pass_interceptable, pass_margin
 from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, clear_direction, dosed_kick, kick_command, opponent_nearest_own_goal, towards_own_goal
 from robot_agent.behavior.strategy.formation import block_place, keeper_place, support_place
 from robot_agent.behavior.strategy.params import StrategyParams
 from robot_agent.behavior.strategy.perception import WatchSetPlay
+from robot_agent.behavior.strategy.roles import make_receiver
 from robot_agent.behavior.strategy.situation import PlaySituation
+from robot_agent.behavior.strategy.team import pass_message
 from robot_agent.interfaces import DriveCommand
 from shared.geometry import FIELD
 
@@ -130,11 +132,12 @@ def set_piece_target(s: PlaySituation) -> Point:
 
 
 class SetPieceMemory:
-    """What the own set play remembers: the target chosen, and the set piece (its START time)
-    in which this robot has played the ball."""
+    """What the own set play remembers: the target chosen (and the team-mate standing there,
+    if any), and the set piece (its START time) in which this robot has played the ball."""
 
     def __init__(self) -> None:
         self.target: Point | None = None
+        self.receiver: int | None = None
         self.target_for: float | None = None  # START time of the set piece the target is for
         self.played_at: float | None = None
 
@@ -143,8 +146,9 @@ class SetPieceMemory:
         ref = s.context.referee
         start = None if ref is None else ref.set_piece_start_time
         if self.target is None or self.target_for != start:
-            self.target = set_piece_target(s)
+            self.target = tx, ty = set_piece_target(s)
             self.target_for = start
+            self.receiver = next((m.number for m in s.field_mates if math.hypot(m.x - tx, m.y - ty) < 0.3), None)
 
     def played(self, s: PlaySituation) -> bool:
         ref = s.context.referee
@@ -192,7 +196,9 @@ class GetSetPieceBall(ApproachBall):
 
 class PlaySetPiece(Play):
     """With the ball after START: turn with it to the target and kick, a shot at full speed, a
-    pass arriving at ~1.5 m/s, a ball into space stopping soon after (dosed)."""
+    pass arriving at ~1.5 m/s, a ball into space stopping soon after (dosed). A pass is
+    announced to the team as it is kicked (``pass <receiver> <x> <y>``): the receiver meets the
+    ball (`make_receiver`) instead of standing at its place, where passes rolled past it."""
 
     def __init__(self, memory: SetPieceMemory, name: str | None = None) -> None:
         super().__init__(name)
@@ -209,7 +215,9 @@ class PlaySetPiece(Play):
             if tx >= _HL - 1e-6:
                 return kick_command(s, "flat", s.team.kick_speed)
             d = s.distance_to(tx, ty)
-            to_mate = any(math.hypot(m.x - tx, m.y - ty) < 0.3 for m in s.mates)
+            to_mate = self.memory.receiver is not None
+            if to_mate:
+                s.context.outbox.append(("all", pass_message(self.memory.receiver, tx, ty)))
             arrive = 1.5 if to_mate else 0.5
             speed = clip(math.sqrt(arrive**2 + 2.0 * s.params.rolling_decel * d), 1.5, 5.0)
             return kick_command(s, "flat", speed)
@@ -359,6 +367,88 @@ class PenaltyPosition(Position):
         return (min(bx - 3.5, _HL - FIELD.penalty_area_depth - 1.5), clip(-3.0 + 1.5 * (k % 5), -_HW + 1.0, _HW - 1.0), s.face(bx, by))
 
 
+class OfferSetPiecePass(Position):
+    """Own free kick, kick-in, corner or goal kick, the supporter: the place from which it can
+    take the taker's pass most safely, among a ring of places `RADII` from the ball, forward and
+    to the sides of the way to the opponent goal (`ANGLES`), that the taker would pass to
+    (`set_piece_target`'s rules: on the field, ahead of the ball as far as its half asks, on a
+    clear line): the largest `pass_margin` (the opponents as they stand; capped at `MARGIN_CAP`),
+    plus `PROGRESS` a metre up the field, less `TRAVEL` a second of the way there and a
+    `CROWD` penalty near a team-mate. The supporter's place of play (`support_place`) stood
+    where the opponents' positions for the set piece covered it: in the kick-in drill the
+    taker, finding no free mate, played the ball into space and lost it in 17 of 20 trials.
+    The place is kept while no other is `HYSTERESIS` better, and from START on not changed any
+    more (the taker chose its target then); facing the ball. Memory: the place, for which set
+    piece (START time or None before it) and its ball."""
+
+    RADII = (2.5, 3.3, 4.2, 5.2)  # m from the ball
+    ANGLES = tuple(math.radians(a) for a in (0.0, 25.0, -25.0, 50.0, -50.0, 75.0, -75.0, 100.0, -100.0, 125.0, -125.0))
+    MARGIN_CAP = 1.2  # s: safer than this is safe enough
+    PROGRESS = 0.06  # per m up the field
+    TRAVEL = 0.25  # per s of the way there (at `SPEED`)
+    SPEED = 1.5  # m/s
+    CROWD = 1.8  # m: a team-mate closer than this to the place costs ...
+    CROWD_COST = 0.5  # ... this much
+    HYSTERESIS = 0.15
+    EDGE = 0.7  # m from the field's lines
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(name)
+        self._place: Point | None = None
+        self._ball: Point | None = None
+
+    def applies(self, s: PlaySituation) -> bool:
+        return s.role == "supporter" and s.set_piece in ("freekick", "throwin", "corner", "goalkick") and s.ball_known
+
+    def score(self, s: PlaySituation, x: float, y: float) -> float | None:
+        """The place's score, None if the taker would not pass there."""
+        bx, by = s.set_piece_ball
+        if abs(x) > _HL - self.EDGE or abs(y) > _HW - self.EDGE:
+            return None
+        if bx <= 0.0 and x <= bx + (DEEP_AHEAD if bx < DEEP_X else -0.5):
+            return None
+        if x < -_HL + FIELD.penalty_area_depth + 0.5 and abs(y) < FIELD.penalty_area_width / 2.0 + 0.5:
+            return None  # not in front of the own goal
+        if not 1.5 <= math.hypot(x - bx, y - by) <= s.params.set_piece_pass_max or not s.clear_line((bx, by), (x, y), end_margin=0.6):
+            return None
+        me = s.position
+        score = min(pass_margin(s, (bx, by), (x, y)), self.MARGIN_CAP) + self.PROGRESS * (x - bx)
+        score -= self.TRAVEL * math.hypot(x - me[0], y - me[1]) / self.SPEED
+        if any((x - m.x) ** 2 + (y - m.y) ** 2 < self.CROWD**2 for m in s.field_mates):
+            score -= self.CROWD_COST
+        return score
+
+    def best(self, s: PlaySituation) -> tuple[float, Point] | None:
+        """The best of the ring's places, with its score; None if the taker would pass to none."""
+        bx, by = s.set_piece_ball
+        forward = math.atan2(-by, _HL - bx)
+        best = None
+        for r in self.RADII:
+            for da in self.ANGLES:
+                x, y = bx + r * math.cos(forward + da), by + r * math.sin(forward + da)
+                sc = self.score(s, x, y)
+                if sc is not None and (best is None or sc > best[0]):
+                    best = (sc, (x, y))
+        return best
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        bx, by = s.set_piece_ball
+        before = s.referee_phase != "set_piece"
+        if before and (self._ball is None or math.hypot(bx - self._ball[0], by - self._ball[1]) > 0.5):
+            self._place = None  # another set piece
+            self._ball = (bx, by)
+        if self._place is None or before:
+            found = self.best(s)
+            if found is not None:
+                kept = None if self._place is None else self.score(s, *self._place)
+                if kept is None or kept < found[0] - self.HYSTERESIS:
+                    self._place = found[1]
+        if self._place is None:
+            x, y = support_place(s)
+            return (x, y, s.face(bx, by))
+        return (self._place[0], self._place[1], s.face(bx, by))
+
+
 class SupportSetPlay(Position):
     """Own set play, not the taker: the supporter (and an attacker that does not take it) offer
     themselves for the pass, the defenders block as in play; at least 1.5 m from the ball,
@@ -416,8 +506,10 @@ def make_own_set_play(p: StrategyParams) -> Play:
     ], "TakeOwnSetPiece", when="this robot takes the own set piece")
     keeper = Guarded(lambda s: s.role == "goalkeeper", [KeepGoalAtSetPlay("KeepGoalAtOwnSetPlay")], "KeeperAtOwnSetPlay", when="role goalkeeper")
     others = Guarded(lambda s: not s.taker and s.role != "goalkeeper", [
+        make_receiver(p),
         KickoffPosition("KickoffPosition"),
         PenaltyPosition("PenaltyPosition"),
+        OfferSetPiecePass("OfferSetPiecePass"),
         SupportSetPlay("SupportSetPlay"),
     ], "OthersAtOwnSetPlay", when="not the taker")
     return Guarded(lambda s: s.referee_phase in ("pre_set_piece", "set_piece") and s.own_set_piece and s.set_piece != "dropball", [

@@ -41,7 +41,7 @@ def test_own_set_piece_taker_goes_behind_the_ball(command):
 def test_own_set_piece_others_keep_out_of_the_takers_way():
     bel = belief(2.5, -5.0, b=ball(3.0, -5.75), mates=[mate(3, 0.0, 0.0, "attacker")])
     cmd, path, strat = decide(bel, context("supporter", number=4, ref=referee(("THROWIN", "own"))))
-    assert path[-1] == "SupportSetPlay"
+    assert path[-1] == "OfferSetPiecePass"
     s = strat.last_situation
     assert math.hypot(bel.x - 3.0, bel.y + 5.75) < 2.0 and not towards(bel, cmd, 3.0, -5.75)
     assert s is not None and not s.taker
