@@ -33,9 +33,14 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
   `REFEREE_DELAY_S` after blue keeps its distance (at most `REFEREE_MAX_WAIT_S`), as the
   simulator's referee. Held: no goal by yellow within 12 s of the START. About 8 s of CPU a
   trial (ten robots for up to 22 s).
+- ``kickin_attack``: blue's own kick-in anywhere on a touch line (x -8..8), the same five
+  against five the other way round (blue's attacker takes it; deep in the own half the team's
+  rules give it to a defender). Kept: the first robot after the taker to touch the ball is
+  blue's, within `KICKIN_KEEP_S` of the START and before the ball goes out; goals either way
+  within `KICKIN_HOLD_S` are counted too.
 
 For each behaviour (`--behaviors`, default tribots and simple_play): the share of trials saved
-(scored), with the time to the goal for `finish`.
+(scored, held, kept), with the time to the goal for `finish`.
 """
 
 from __future__ import annotations
@@ -401,31 +406,50 @@ class KickinAttack:
     goal_against: bool
 
 
+class KeptJudge:
+    """Whether the taking team keeps the ball of its set piece, from the physics' touches:
+    the taker is the team's first robot at the ball (it may push or dribble it before it
+    kicks); the next other robot to touch it decides - kept if it is a team-mate within
+    `keep_s` of the START; an opponent first at the ball, or the ball out first, loses it.
+    `kept` stays None while undecided."""
+
+    def __init__(self, teams: list[str], team: str, keep_s: float) -> None:
+        self.teams, self.team, self.keep_s = teams, team, keep_s
+        self.taker: int | None = None
+        self.kept: bool | None = None
+
+    def see(self, events: list, since_start: float) -> None:
+        for e in events:
+            if self.kept is not None:
+                return
+            if e.kind == "out":
+                self.kept = False
+            elif e.kind in ("kick", "touch") and e.robot is not None:
+                ours = self.teams[e.robot] == self.team
+                if self.taker is None:
+                    if ours:
+                        self.taker = e.robot
+                    else:
+                        self.kept = False
+                elif e.robot != self.taker:
+                    self.kept = ours and since_start <= self.keep_s
+
+
 def kickin_attack_trial(behavior: str, opponent: str, seed: int, trial: int) -> KickinAttack:
     """Blue's own kick-in anywhere on a touch line (`_kickin_ground`), played out for
     `KICKIN_HOLD_S` after the START (or until a goal or the ball out)."""
     g = _kickin_ground(seed, 5, trial, "blue", {"blue": behavior, "yellow": opponent}, (-_HL + 1.0, _HL - 1.0))
-    start, kicker, kept = g.t, None, None
+    judge = KeptJudge([p.team for p in g.players], "blue", KICKIN_KEEP_S)
+    start = g.t
     for _ in range(int(KICKIN_HOLD_S / DT)):
         events = g.step()
-        for e in events:
-            if e.kind in ("kick", "touch") and e.robot is not None:
-                team = g.players[e.robot].team
-                if kicker is None:
-                    if team == "blue":
-                        kicker = e.robot  # the taker: it may push or dribble the ball before it kicks
-                    elif kept is None:
-                        kept = False  # an opponent at the ball first
-                elif e.robot != kicker and kept is None:
-                    kept = team == "blue" and g.t - start <= KICKIN_KEEP_S
-            elif e.kind == "out" and kept is None:
-                kept = False
+        judge.see(events, g.t - start)
         side = _goal_side(events)
         if side is not None:
-            return KickinAttack(bool(kept), side > 0, side < 0)
+            return KickinAttack(bool(judge.kept), side > 0, side < 0)
         if any(e.kind == "out" for e in events):
             break
-    return KickinAttack(bool(kept), False, False)
+    return KickinAttack(bool(judge.kept), False, False)
 
 
 def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tuple[str, ...] = DRILLS) -> dict[str, Any]:

@@ -55,16 +55,41 @@ def test_a_trace_is_a_replay_of_the_trial():
 
 def test_cli_prints_one_json_object():
     proc = subprocess.run([sys.executable, "-m", "tribots.cli", "bench", "drills", "--trials", "2", "--behaviors", "simple_play",
-                           "--drills", "keeper_roll", "finish", "defend", "--json"], capture_output=True, text=True, timeout=600)
+                           "--drills", "keeper_roll", "finish", "defend", "kickin_attack", "--json"], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     r = json.loads(proc.stdout)
     res = r["behaviors"]["simple_play"]
-    assert set(res) == {"keeper_roll", "finish", "defend"} and r["trials"] == 2
+    assert set(res) == {"keeper_roll", "finish", "defend", "kickin_attack"} and r["trials"] == 2
+    assert set(res["kickin_attack"]) == {"kept", "goals_for", "goals_against", "wall_s"}
     assert 0.0 <= res["keeper_roll"]["saved"] <= 1.0 and 0.0 <= res["finish"]["scored"] <= 1.0 and 0.0 <= res["defend"]["held"] <= 1.0
 
 
 def test_a_team_that_stands_still_at_the_opponents_kick_in_concedes():
     assert not all(drills.kickin_trial("stand_still_drill", "simple_play", 0, k) for k in range(3))
+
+
+def test_a_team_that_stands_still_at_its_own_kick_in_never_keeps_the_ball():
+    runs = [drills.kickin_attack_trial("stand_still_drill", "simple_play", 0, k) for k in range(2)]
+    assert not any(r.kept or r.goal_for for r in runs)
+
+
+def test_a_kick_in_kept_is_a_team_mate_first_at_the_ball_after_the_taker():
+    """The outcome follows the physics' touches: the taker (blue's first at the ball), then
+    whoever comes next decides."""
+    from sim.physics import PhysicsEvent
+
+    def course(touches, at=1.0):
+        judge = drills.KeptJudge(["blue"] * 5 + ["yellow"] * 5, "blue", drills.KICKIN_KEEP_S)  # blue 0-4, yellow 5-9
+        for kind, i in touches:
+            judge.see([PhysicsEvent(kind, 0.0, robot=i, x=0.0, y=0.0)], at)
+        return judge.kept
+
+    assert course([("touch", 1), ("kick", 1), ("touch", 1), ("touch", 2), ("touch", 6)]) is True
+    assert course([("kick", 1), ("touch", 6), ("touch", 2)]) is False
+    assert course([("touch", 6), ("kick", 1), ("touch", 2)]) is False
+    assert course([("kick", 1), ("out", None), ("touch", 2)]) is False
+    assert course([("kick", 1), ("touch", 2)], at=drills.KICKIN_KEEP_S + 1.0) is False
+    assert course([("kick", 1)]) is None
 
 
 class Chatter(BehaviorComponent):

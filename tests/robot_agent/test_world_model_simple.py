@@ -336,6 +336,21 @@ def test_obstacles_and_teammates():
     assert b.line_points_world is not None and b.line_points_world.shape[1] == 2
 
 
+def test_relayed_teammates_are_carried_on_to_the_beliefs_time():
+    # a team-mate running at 1.5 m/s, measured 0.1 s before the coach's message arrived at t=1.0:
+    # the belief at t=1.2 has it 0.3 s on, where the camera sees it, and says how old it is
+    wm = SimpleWorldModel(latency=0.0, number=2)
+    wm.reset_pose(0.0, 0.0, 0.0)
+    runner = TeammateInfo(3, -1.0, 2.0, 0.0, 1.5, 0.0, "supporter", False, 0.1)
+    still = TeammateInfo(4, -4.0, 1.0, 0.0, 0.0, 0.0, "defender", False, 0.1)
+    wm.update(odo(1.0), None, TeamInfo(received_time=1.0, teammates=(runner, still)))
+    m3, m4 = wm.belief(1.2).teammates
+    assert (m3.x, m3.y, m3.age) == pytest.approx((-1.0 + 1.5 * 0.3, 2.0, 0.3))
+    assert (m4.x, m4.y) == pytest.approx((-4.0, 1.0))
+    # news 3 s old: carried on for half a second at most
+    assert wm.belief(4.0).teammates[0].x == pytest.approx(-1.0 + 1.5 * 0.5)
+
+
 def test_observation_older_than_history_and_gaps_do_not_crash():
     wm = SimpleWorldModel(latency=0.0)
     wm.reset_pose(0.0, 0.0, 0.0)

@@ -47,6 +47,40 @@ def test_own_set_piece_others_keep_out_of_the_takers_way():
     assert s is not None and not s.taker
 
 
+def test_own_set_piece_supporter_offers_itself_where_the_pass_is_free():
+    # our kick-in at (0, -5.75); the supporter's place of play lies beyond two opponents that
+    # stand for the set piece between it and the ball, so a pass there would be cut out
+    from robot_agent.behavior.strategy.ball_play import pass_interceptable
+    from robot_agent.behavior.strategy.formation import support_place
+    from robot_agent.behavior.strategy.set_plays import OfferSetPiecePass
+    bx, by = 0.0, -5.75
+    opponents = [(1.6, -3.6), (-0.4, -2.7)]
+    bel = belief(1.0, -1.5, b=ball(bx, by), obstacles=opponents, mates=[mate(2, -0.5, -5.9, "attacker")])
+    cmd, path, strat = decide(bel, context("supporter", number=3, ref=referee(("THROWIN", "own"))))
+    assert path[-1] == "OfferSetPiecePass"
+    s = strat.last_situation
+    assert pass_interceptable(s, (bx, by), support_place(s))
+    x, y, _ = OfferSetPiecePass().place(s)
+    assert not pass_interceptable(s, (bx, by), (x, y)) and s.clear_line((bx, by), (x, y), end_margin=0.6)
+    assert 2.0 <= math.hypot(x - bx, y - by) <= 6.0 and abs(y) < FIELD.half_width - 0.5
+    assert towards(bel, cmd, x, y)
+
+
+def test_own_set_piece_pass_is_announced_and_the_receiver_meets_it():
+    ref = referee(("FREEKICK", "own"), "START")
+    taker = holding(-1.0, 0.0, 0.0, mates=[mate(3, 2.5, 0.0, "supporter")])
+    ctx = context("attacker", ref=ref)
+    cmd, path, _ = decide(taker, ctx)
+    assert path[-1] == "PlaySetPiece" and cmd.kick == "flat"
+    to, text = ctx.outbox[-1]
+    words = text.split()
+    assert to == "all" and words[:2] == ["pass", "3"] and float(words[2]) == pytest.approx(2.5, abs=0.05)
+    # the supporter hears it while the set piece is still on: it waits for the ball, not at its place
+    bel = belief(2.5, 0.0, math.pi, b=ball(-0.5, 0.0), mates=[mate(2, -1.0, 0.0, "attacker")])
+    _, path2, _ = decide(bel, context("supporter", number=3, ref=ref, messages=[(2, text)]))
+    assert "ReceivePass" in path2 and path2[-1] in ("WaitForPass", "InterceptPass")
+
+
 def test_own_kickoff_others_stay_in_the_own_half():
     bel = belief(-3.0, 2.0, b=ball(0.0, 0.0), mates=[mate(3, -0.5, 0.0, "attacker")])
     cmd, path, _ = decide(bel, context("defender_left", number=4, ref=referee(("KICKOFF", "own"))))
