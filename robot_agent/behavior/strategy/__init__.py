@@ -44,8 +44,12 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |-- KeeperAtOwnSetPlay (highest priority first, when role goalkeeper)
      |   |   `-- KeepGoalAtOwnSetPlay
      |   `-- OthersAtOwnSetPlay (highest priority first, when not the taker)
+     |       |-- ReceivePass (highest priority first, when a pass announced to it)
+     |       |   |-- InterceptPass
+     |       |   `-- WaitForPass
      |       |-- KickoffPosition
      |       |-- PenaltyPosition
+     |       |-- OfferSetPiecePass
      |       `-- SupportSetPlay
      |-- OpponentSetPlay (highest priority first, when an opponent set play)
      |   |-- LeaveKeepOff

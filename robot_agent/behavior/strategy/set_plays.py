@@ -5,11 +5,15 @@ free kick, goal kick, corner, kick-in (THROWIN), penalty, drop ball; and the ref
 Own set plays: the *taker* (`PlaySituation.taker`: the attacker; deep in the own half the
 defender of the ball's side, while the attacker waits up the field) stands behind the ball facing
 where it will play it (``PrepareSetPiece``); after START it takes the ball and plays it
-(``TakeSetPiece``: get the ball, then shoot, pass or play it into space, the target chosen once)
+(``TakeSetPiece``: get the ball, then shoot, pass or play it into space, the target chosen once,
+but with the ball it waits up to `RECEIVER_WAIT` for a team-mate to come free before it plays
+into space; a pass is announced, and the receiver meets the ball)
 and must not touch it again before someone else has (``WaitAfterSetPiece``); the ball must be
 played within the set piece time (MSL: 7 s), so after `release_time` the taker kicks it the way
-it faces (``ReleaseBall``). A penalty is a finish-plan decision (``PenaltyKick``, a
-`FinishPlanArbitrator` over ``ShootLeftCorner`` and ``ShootRightCorner``): once a corner is chosen
+it faces (``ReleaseBall``). The supporter offers itself where the pass is safest
+(``OfferSetPiecePass``), also inside the ring the opponents must keep off. A penalty is a
+finish-plan decision (``PenaltyKick``, a `FinishPlanArbitrator` over ``ShootLeftCorner`` and
+``ShootRightCorner``): once a corner is chosen
 it stays, even if the keeper moves. The others take positions out of the taker's way
 (``SupportSetPlay``, ``KickoffPosition``, ``PenaltyPosition``).
 
