@@ -400,8 +400,9 @@ class OfferSetPiecePass(Position):
     where the opponents' positions for the set piece covered it: in the kick-in drill the
     taker, finding no free mate, played the ball into space and lost it in 17 of 20 trials.
     The place is kept while no other is `HYSTERESIS` better, and from START on not changed any
-    more (the taker chose its target then); facing the ball. Memory: the place, for which set
-    piece (START time or None before it) and its ball."""
+    more (the taker chose its target then); facing the ball. Memory: the place, and the ball
+    of the set piece it is for (another ball more than 0.5 m away before START: another set
+    piece, chosen afresh)."""
 
     RADII = (1.7, 2.5, 3.3, 4.2, 5.2)  # m from the ball
     ANGLES = tuple(math.radians(a) for a in (0.0, 25.0, -25.0, 50.0, -50.0, 75.0, -75.0, 100.0, -100.0, 125.0, -125.0))
