@@ -5,13 +5,12 @@ free kick, goal kick, corner, kick-in (THROWIN), penalty, drop ball; and the ref
 Own set plays: the *taker* (`PlaySituation.taker`: the attacker; deep in the own half the
 defender of the ball's side, while the attacker waits up the field) stands behind the ball facing
 where it will play it (``PrepareSetPiece``); after START it takes the ball and plays it
-(``TakeSetPiece``: get the ball, then shoot, pass or play it into space, the target chosen once,
-but with the ball it waits up to `RECEIVER_WAIT` for a team-mate to come free before it plays
-into space; a pass is announced, and the receiver meets the ball)
+(``TakeSetPiece``: get the ball, then shoot, pass or play it into space, the target chosen once;
+a pass is announced, and the receiver meets the ball)
 and must not touch it again before someone else has (``WaitAfterSetPiece``); the ball must be
 played within the set piece time (MSL: 7 s), so after `release_time` the taker kicks it the way
 it faces (``ReleaseBall``). The supporter offers itself where the pass is safest
-(``OfferSetPiecePass``), also inside the ring the opponents must keep off. A penalty is a
+(``OfferSetPiecePass``). A penalty is a
 finish-plan decision (``PenaltyKick``, a `FinishPlanArbitrator` over ``ShootLeftCorner`` and
 ``ShootRightCorner``): once a corner is chosen
 it stays, even if the keeper moves. The others take positions out of the taker's way
@@ -56,7 +55,6 @@ __all__ = ["make_drop_ball", "make_game_over", "make_opponent_set_play", "make_o
 
 _HL, _HW = FIELD.half_length, FIELD.half_width
 DEEP_RECEIVE_AHEAD = 5.0  # m ahead of a deep set piece's ball the attacker waits for it
-RECEIVER_WAIT = 2.5  # s after START the taker with the ball may wait for a team-mate to pass to
 
 
 # ----------------------------------------------------------------------------------------------
@@ -155,21 +153,6 @@ class SetPieceMemory:
             self.target_for = start
             self.receiver = next((m.number for m in s.field_mates if math.hypot(m.x - tx, m.y - ty) < 0.3), None)
 
-    def wait_for_receiver(self, s: PlaySituation) -> bool:
-        """With the ball, before the kick: while the target is no team-mate (nor the goal) and
-        the set piece is younger than `RECEIVER_WAIT`, choose again (the receivers were still
-        on their way at START); True while there is still none to pass to: hold the ball. The
-        opponents keep their distance until the ball is played, so the wait costs nothing but
-        set piece time (`release_time` and the rules' 7 s stay the limit)."""
-        if self.receiver is not None or self.target is None or self.target[0] >= _HL - 1e-6 or s.set_piece_elapsed > RECEIVER_WAIT:
-            return False
-        tx, ty = set_piece_target(s)
-        mate = next((m.number for m in s.field_mates if math.hypot(m.x - tx, m.y - ty) < 0.3), None)
-        if mate is None:
-            return True
-        self.target, self.receiver = (tx, ty), mate
-        return False
-
     def played(self, s: PlaySituation) -> bool:
         ref = s.context.referee
         return ref is not None and self.played_at is not None and self.played_at == ref.set_piece_start_time
@@ -216,8 +199,7 @@ class GetSetPieceBall(ApproachBall):
 
 class PlaySetPiece(Play):
     """With the ball after START: turn with it to the target and kick, a shot at full speed, a
-    pass arriving at ~1.5 m/s, a ball into space stopping soon after (dosed); a ball into
-    space only once no team-mate has come free in `RECEIVER_WAIT` (`wait_for_receiver`). A pass is
+    pass arriving at ~1.5 m/s, a ball into space stopping soon after (dosed). A pass is
     announced to the team as it is kicked (``pass <receiver> <x> <y>``): the receiver meets the
     ball (`make_receiver`) instead of standing at its place, where passes rolled past it."""
 
@@ -229,10 +211,9 @@ class PlaySetPiece(Play):
         return s.pose_known and s.ball_in_mouth
 
     def output(self, s: PlaySituation) -> DriveCommand:
-        wait = self.memory.wait_for_receiver(s)
         tx, ty = self.memory.target or s.opponent_goal
         heading = s.direction_to(tx, ty)
-        if not wait and abs(wrap(heading - s.heading)) < math.radians(7.0) and abs(s.belief.omega) < 1.0:
+        if abs(wrap(heading - s.heading)) < math.radians(7.0) and abs(s.belief.omega) < 1.0:
             self.memory.note_played(s)
             if tx >= _HL - 1e-6:
                 return kick_command(s, "flat", s.team.kick_speed)
@@ -404,7 +385,7 @@ class OfferSetPiecePass(Position):
     of the set piece it is for (another ball more than 0.5 m away before START: another set
     piece, chosen afresh)."""
 
-    RADII = (1.7, 2.5, 3.3, 4.2, 5.2)  # m from the ball
+    RADII = (2.5, 3.3, 4.2, 5.2)  # m from the ball
     ANGLES = tuple(math.radians(a) for a in (0.0, 25.0, -25.0, 50.0, -50.0, 75.0, -75.0, 100.0, -100.0, 125.0, -125.0))
     MARGIN_CAP = 1.2  # s: safer than this is safe enough
     PROGRESS = 0.06  # per m up the field

@@ -81,27 +81,6 @@ def test_own_set_piece_pass_is_announced_and_the_receiver_meets_it():
     assert "ReceivePass" in path2 and path2[-1] in ("WaitForPass", "InterceptPass")
 
 
-def test_own_set_piece_taker_waits_for_a_receiver_before_playing_into_space():
-    ref = referee(("FREEKICK", "own"), "START", t=9.9)
-    marked = [mate(3, -0.2, 2.5, "supporter")]
-    cover = [(-0.45, 1.4)]  # an opponent in the way of the pass to the supporter; the way ahead is free
-    # 0.1 s after START, aimed, nobody free: it holds the ball
-    cmd, path, strat = decide(holding(-1.0, 0.0, 0.0, mates=marked, obstacles=cover, t=10.0), context("attacker", ref=ref))
-    assert path[-1] == "PlaySetPiece" and cmd.kick == "none" and cmd.dribbler
-    # the supporter comes free to the side: the pass goes to it
-    free = [mate(3, 1.5, -1.5, "supporter")]
-    ctx = context("attacker", ref=ref)
-    phi = math.atan2(-1.5, 1.5 - (-1.0 + 0.25))
-    for k in range(40):  # it turns with the ball to the supporter and kicks
-        cmd, path, strat = decide(holding(-1.0, 0.0, phi, mates=free, obstacles=cover, t=10.5 + k / 30), ctx, strat)
-        if cmd.kick != "none":
-            break
-    assert cmd.kick == "flat" and ctx.outbox and ctx.outbox[-1][1].startswith("pass 3 ")
-    # nobody comes free: after the wait the ball is played into space
-    cmd, path, _ = decide(holding(-1.0, 0.0, 0.0, mates=marked, obstacles=cover, t=9.9 + 2.6), context("attacker", ref=ref))
-    assert path[-1] == "PlaySetPiece" and cmd.kick == "flat"
-
-
 def test_own_kickoff_others_stay_in_the_own_half():
     bel = belief(-3.0, 2.0, b=ball(0.0, 0.0), mates=[mate(3, -0.5, 0.0, "attacker")])
     cmd, path, _ = decide(bel, context("defender_left", number=4, ref=referee(("KICKOFF", "own"))))
