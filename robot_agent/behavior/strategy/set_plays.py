@@ -95,6 +95,14 @@ DEEP_X = -3.0  # m: a set piece short of this (deep in the own half) is not play
 DEEP_AHEAD = 3.0  # m: ... nor to a mate less than this far up the field of it (across the own goal)
 
 
+def set_piece_pass_reach(s: PlaySituation, bx: float, by: float, x: float, y: float) -> bool:
+    """Whether the taker at (bx, by) would pass to a team-mate at (x, y), the way free aside:
+    1.5 m to `set_piece_pass_max` away, and in the own half not behind the ball (deep in it,
+    short of `DEEP_X`, `DEEP_AHEAD` up the field of it); at a kick-off any direction."""
+    ahead = bx > 0.0 or s.set_piece == "kickoff" or x > bx + (DEEP_AHEAD if bx < DEEP_X else -0.5)
+    return ahead and 1.5 <= math.hypot(x - bx, y - by) <= s.params.set_piece_pass_max
+
+
 def set_piece_target(s: PlaySituation) -> Point:
     """Where the taker plays the ball, the first with a free way: the goal from close (a
     penalty always), a team-mate 1.5-6 m away (ahead preferred) that no opponent can reach on
@@ -111,12 +119,7 @@ def set_piece_target(s: PlaySituation) -> Point:
     p = s.params
     if s.set_piece != "kickoff" and math.hypot(_HL - bx, by) < p.set_piece_shot_distance and s.clear_line((bx, by), aim):
         return aim
-    mates = []
-    for m in s.field_mates:
-        d = math.hypot(m.x - bx, m.y - by)
-        ahead = bx > 0.0 or s.set_piece == "kickoff" or m.x > bx + (DEEP_AHEAD if bx < DEEP_X else -0.5)
-        if 1.5 <= d <= p.set_piece_pass_max and ahead:
-            mates.append((m.x - bx - 0.5 * d, m.x, m.y))
+    mates = [(m.x - bx - 0.5 * math.hypot(m.x - bx, m.y - by), m.x, m.y) for m in s.field_mates if set_piece_pass_reach(s, bx, by, m.x, m.y)]
     for _, mx, my in sorted(mates, reverse=True):
         if s.clear_line((bx, by), (mx, my), end_margin=0.6) and (s.set_piece == "kickoff" or not pass_interceptable(s, (bx, by), (mx, my))):
             return (mx, my)
@@ -374,7 +377,7 @@ class OfferSetPiecePass(Position):
     """Own free kick, kick-in, corner or goal kick, the supporter: the place from which it can
     take the taker's pass most safely, among a ring of places `RADII` from the ball, forward and
     to the sides of the way to the opponent goal (`ANGLES`), that the taker would pass to
-    (`set_piece_target`'s rules: on the field, ahead of the ball as far as its half asks, on a
+    (`set_piece_pass_reach`, on the field, on a
     clear line): the largest `pass_margin` (the opponents as they stand; capped at `MARGIN_CAP`),
     plus `PROGRESS` a metre up the field, less `TRAVEL` a second of the way there and a
     `CROWD` penalty near a team-mate. The supporter's place of play (`support_place`) stood
@@ -409,11 +412,9 @@ class OfferSetPiecePass(Position):
         bx, by = s.set_piece_ball
         if abs(x) > _HL - self.EDGE or abs(y) > _HW - self.EDGE:
             return None
-        if bx <= 0.0 and x <= bx + (DEEP_AHEAD if bx < DEEP_X else -0.5):
-            return None
         if x < -_HL + FIELD.penalty_area_depth + 0.5 and abs(y) < FIELD.penalty_area_width / 2.0 + 0.5:
             return None  # not in front of the own goal
-        if not 1.5 <= math.hypot(x - bx, y - by) <= s.params.set_piece_pass_max or not s.clear_line((bx, by), (x, y), end_margin=0.6):
+        if not set_piece_pass_reach(s, bx, by, x, y) or not s.clear_line((bx, by), (x, y), end_margin=0.6):
             return None
         me = s.position
         score = min(pass_margin(s, (bx, by), (x, y)), self.MARGIN_CAP) + self.PROGRESS * (x - bx)
