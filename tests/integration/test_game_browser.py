@@ -61,12 +61,8 @@ def game(tmp_path):
         assert left == []
 
 
-def test_coach_page_shows_robots_moving_and_viser_loads(game, monkeypatch):
+def test_coach_page_shows_robots_moving_and_viser_loads(game):
     sync_api = pytest.importorskip("playwright.sync_api")
-    # Playwright's screenshot first awaits document.fonts.ready. On Viser's page that promise once
-    # never settled in CI (30 s timeout "waiting for fonts to load", stop 13), although the canvas
-    # was up; fonts do not matter for a picture of the 3D view. The driver reads this at launch.
-    monkeypatch.setenv("PW_TEST_SCREENSHOT_NO_FONTS_READY", "1")
     page_url, viser_url = game["blue"]
     outside = []
     with sync_api.sync_playwright() as p:
@@ -90,12 +86,25 @@ def test_coach_page_shows_robots_moving_and_viser_loads(game, monkeypatch):
             viser = browser.new_page(viewport={"width": 1000, "height": 700})
             viser.route("**/*", lambda route: (outside.append(route.request.url), route.abort())
                         if not route.request.url.startswith("http://127.0.0.1") else route.continue_())
+            # the coach's Viser server streams the scene over a websocket: count what arrives
+            received = []
+            viser.on("websocket", lambda ws: ws.on("framereceived", lambda payload: received.append(len(payload))))
             viser.goto(viser_url)
             viser.wait_for_selector("canvas", timeout=60_000)
-            viser.wait_for_timeout(3000)
             box = viser.locator("canvas").first.bounding_box()
             assert box and box["width"] > 100 and box["height"] > 100, box
-            viser.screenshot(path="/tmp/game-viser.png", timeout=60_000)
+            assert viser.evaluate(
+                "(() => { const c = document.querySelector('canvas');"
+                " return !!(c && (c.getContext('webgl2') || c.getContext('webgl'))); })()"
+            ), "the Viser canvas has no WebGL context"
+            # the robots move, so the coach keeps sending updates while the page is open
+            deadline = time.monotonic() + 60
+            while len(received) < 20 and time.monotonic() < deadline:
+                viser.wait_for_timeout(500)
+            assert len(received) >= 20, received
+            # No screenshot of the 3D view here: with a whole game on two cores, software WebGL
+            # drew no frame within 60 s in CI (stop 14) and Playwright's screenshot waits for one.
+            # tests/dashboard/test_browser.py checks the rendered pixels on a quiet page.
         finally:
             browser.close()
     assert outside == []
