@@ -38,6 +38,12 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
   rules give it to a defender). Kept: the first robot after the taker to touch the ball is
   blue's, within `KICKIN_KEEP_S` of the START and before the ball goes out; goals either way
   within `KICKIN_HOLD_S` are counted too.
+- ``pressed``: blue's attacker with the ball in its mouth in the middle third, yellow's
+  attacker pressing it from 0.9-2 m in front, a supporter, a defender and a keeper each, team
+  frames. Kept: the ball is still blue's `PRESSED_S` later (last touched by blue and in play,
+  out off yellow, or a blue goal). A ball played out gives the opponents the restart, so a
+  clearance out in their half counts as lost, though it is a restart far from the own goal:
+  the drill measures keeping the ball, not territory.
 
 For each behaviour (`--behaviors`, default tribots and simple_play): the share of trials saved
 (scored, held, kept), with the time to the goal for `finish`.
@@ -60,7 +66,7 @@ from robot_agent.interfaces import DriveCommand, GameContext, Odometry, TeamInfo
 from robot_agent.referee_state import RefereeState
 from robot_agent.vision.detections import DetectionVision
 from robot_agent.world_model.simple import SimpleWorldModel
-from shared.geometry import BALL, FIELD
+from shared.geometry import BALL, FIELD, ROBOT
 from robot_agent.drivers.sim_driver import MAX_WHEEL_SPEED
 from shared.kinematics import KINEMATICS
 from shared.simlink import CameraTruth
@@ -74,9 +80,10 @@ _HL, _HW = FIELD.half_length, FIELD.half_width
 TEAM_BALL_HZ = 6.0  # the coach's exchange rate
 TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
 TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
-DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack")
+DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack", "pressed")
 KICKIN_HOLD_S = 12.0  # s after START: a goal in this time came from the kick-in
 KICKIN_KEEP_S = 8.0  # s after START: the own kick-in kept if a team-mate gets the ball in this time
+PRESSED_S = 5.0  # s: the pressed captain's ball is still the team's this long after (`pressed`)
 KICKIN_DISTANCE = 2.0  # m: the rules' distance to the ball at an opponent set piece (the referee allows 0.2 less)
 REFEREE_DELAY_S, REFEREE_MAX_WAIT_S = 2.0, 10.0  # the simulator's referee: START this long after all are in place, at most
 TRACE: list | None = None  # set to a list: the next trials append their frames to it (debugging)
@@ -452,6 +459,77 @@ def kickin_attack_trial(behavior: str, opponent: str, seed: int, trial: int) -> 
     return KickinAttack(bool(judge.kept), False, False)
 
 
+class RestartJudge:
+    """Whose ball it is, from the physics' events: the team of the robot that touched or kicked
+    the ball last; a ball out goes to the other team (the referee's kick-in, goal kick or
+    corner); a goal ends it. `ours` at any moment: the ball is `team`'s or it scored."""
+
+    def __init__(self, teams: list[str], team: str, last: str | None = None) -> None:
+        self.teams, self.team = teams, team
+        self.last = last
+        self.out = False
+        self.goal: int | None = None  # the side of the goal line (+1: the one blue attacks)
+
+    def see(self, events: list) -> None:
+        for e in events:
+            if self.out or self.goal is not None:
+                return
+            if e.kind in ("kick", "touch") and e.robot is not None:
+                self.last = self.teams[e.robot]
+            elif e.kind == "goal":
+                self.goal = e.side
+            elif e.kind == "out":
+                self.out = True
+
+    @property
+    def over(self) -> bool:
+        return self.out or self.goal is not None
+
+    @property
+    def ours(self) -> bool:
+        if self.goal is not None:
+            return (self.goal > 0) == (self.team == "blue")
+        return (self.last == self.team) != self.out
+
+
+def pressed_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
+    """Blue's attacker with the ball in its mouth in the middle third (x -4..4), facing up the
+    field within 57 degrees, yellow's attacker 0.9-2 m in front of it pressing; a supporter
+    each 3-6 m away, a defender each, both keepers; team frames. Kept: the ball is blue's
+    `PRESSED_S` later (`RestartJudge`: last touched by blue and in play, or out off yellow, or
+    a blue goal)."""
+    rng = np.random.default_rng((seed, 6, trial))
+    x0, y0 = float(rng.uniform(-4.0, 4.0)), float(rng.uniform(-_HW + 1.0, _HW - 1.0))
+    phi = float(rng.uniform(-1.0, 1.0))
+    g = Ground((seed, 6, trial), team_frames=True)
+
+    def near(r0: float, r1: float, spread: float, base: float) -> tuple[float, float]:
+        for _ in range(50):
+            r, a = rng.uniform(r0, r1), base + rng.uniform(-spread, spread)
+            x, y = x0 + r * math.cos(a), y0 + r * math.sin(a)
+            if abs(x) < _HL - 1.0 and abs(y) < _HW - 0.4:
+                return float(x), float(y)
+        return x0 + r0, y0
+
+    g.add("blue", 1, "goalkeeper", behavior, (-_HL + 0.6, 0.0, 0.0))
+    g.add("blue", 2, "attacker", behavior, (x0, y0, phi))
+    g.add("blue", 3, "supporter", behavior, (*near(3.0, 6.0, math.pi, 0.0), 0.0))
+    g.add("blue", 4, "defender_left", behavior, (-5.0, float(rng.uniform(-2.0, 2.0)), 0.0))
+    g.add("yellow", 1, "goalkeeper", opponent, (_HL - 0.6, 0.0, math.pi))
+    ox, oy = near(0.9, 2.0, 1.2, phi)
+    g.add("yellow", 2, "attacker", opponent, (ox, oy, math.atan2(y0 - oy, x0 - ox)))
+    g.add("yellow", 3, "supporter", opponent, (*near(3.0, 6.0, math.pi, 0.0), math.pi))
+    g.add("yellow", 4, "defender_left", opponent, (5.0, float(rng.uniform(-2.0, 2.0)), math.pi))
+    ph = g.build()
+    ph.place_ball(x0 + ROBOT.mouth_distance * math.cos(phi), y0 + ROBOT.mouth_distance * math.sin(phi))
+    judge = RestartJudge([p.team for p in g.players], "blue", last="blue")
+    for _ in range(int(PRESSED_S / DT)):
+        judge.see(g.step())
+        if judge.over:
+            break
+    return judge.ours
+
+
 def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tuple[str, ...] = DRILLS) -> dict[str, Any]:
     out: dict[str, Any] = {"trials": trials, "seed": seed, "opponent": opponent, "behaviors": {}}
     for b in behaviors:
@@ -466,6 +544,8 @@ def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tup
                 res[kind] = {"held": round(sum(defend_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
             elif kind == "kickin_defence":
                 res[kind] = {"held": round(sum(kickin_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
+            elif kind == "pressed":
+                res[kind] = {"kept": round(sum(pressed_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
             elif kind == "kickin_attack":
                 runs = [kickin_attack_trial(b, opponent, seed, k) for k in range(trials)]
                 res[kind] = {"kept": round(sum(r.kept for r in runs) / trials, 3), "goals_for": round(sum(r.goal_for for r in runs) / trials, 3),

@@ -55,12 +55,13 @@ def test_a_trace_is_a_replay_of_the_trial():
 
 def test_cli_prints_one_json_object():
     proc = subprocess.run([sys.executable, "-m", "tribots.cli", "bench", "drills", "--trials", "2", "--behaviors", "simple_play",
-                           "--drills", "keeper_roll", "finish", "defend", "kickin_attack", "--json"], capture_output=True, text=True, timeout=600)
+                           "--drills", "keeper_roll", "finish", "defend", "kickin_attack", "pressed", "--json"], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     r = json.loads(proc.stdout)
     res = r["behaviors"]["simple_play"]
-    assert set(res) == {"keeper_roll", "finish", "defend", "kickin_attack"} and r["trials"] == 2
+    assert set(res) == {"keeper_roll", "finish", "defend", "kickin_attack", "pressed"} and r["trials"] == 2
     assert set(res["kickin_attack"]) == {"kept", "goals_for", "goals_against", "wall_s"}
+    assert 0.0 <= res["pressed"]["kept"] <= 1.0
     assert 0.0 <= res["keeper_roll"]["saved"] <= 1.0 and 0.0 <= res["finish"]["scored"] <= 1.0 and 0.0 <= res["defend"]["held"] <= 1.0
 
 
@@ -90,6 +91,29 @@ def test_a_kick_in_kept_is_a_team_mate_first_at_the_ball_after_the_taker():
     assert course([("kick", 1), ("out", None), ("touch", 2)]) is False
     assert course([("kick", 1), ("touch", 2)], at=drills.KICKIN_KEEP_S + 1.0) is False
     assert course([("kick", 1)]) is None
+
+
+def test_whose_ball_follows_the_last_touch_and_where_it_goes_out():
+    from sim.physics import PhysicsEvent
+
+    def course(events, last="blue"):
+        judge = drills.RestartJudge(["blue"] * 5 + ["yellow"] * 5, "blue", last=last)  # blue 0-4, yellow 5-9
+        for kind, i, side in events:
+            judge.see([PhysicsEvent(kind, 0.0, robot=i, side=side, x=0.0, y=0.0)])
+        return judge.ours
+
+    assert course([]) is True
+    assert course([("touch", 6, 0)]) is False
+    assert course([("touch", 6, 0), ("kick", 2, 0)]) is True
+    assert course([("kick", 2, 0), ("out", 2, 0)]) is False  # played out: the opponents' kick-in
+    assert course([("touch", 7, 0), ("out", 7, 1)]) is True  # out off an opponent: ours
+    assert course([("kick", 2, 0), ("goal", 2, 1)]) is True
+    assert course([("kick", 2, 0), ("goal", 2, -1)]) is False  # into the own goal
+    assert course([("out", 2, 0), ("touch", 2, 0)]) is False  # nothing counts after the ball is out
+
+
+def test_a_pressed_captain_that_stands_still_loses_the_ball():
+    assert not all(drills.pressed_trial("stand_still_drill", "simple_play", 0, k) for k in range(3))
 
 
 class Chatter(BehaviorComponent):
