@@ -111,6 +111,30 @@ def play(cfg: TribotsConfig, run_dir: Path, stopped: Any) -> tuple[dict[str, Any
     return build_report(cfg, run_dir), error
 
 
+START_TRIES = 3  # a game whose processes fail before it starts is tried this often, with fresh ports
+
+
+def started(report: dict[str, Any]) -> bool:
+    """Whether the game's simulation ran at all (its clock advanced)."""
+    wall = report.get("wall_s")
+    return isinstance(wall, (int, float)) and wall > 0.0
+
+
+def play_game(make_cfg: Any, run_dir: Path, stopped: Any, tries: int = START_TRIES) -> tuple[dict[str, Any], str | None, Path]:
+    """`play` a game; when it fails before it started (a process could not start: typically a
+    port that `prepare` found free was taken by another program before the process bound it),
+    again with a fresh configuration (`make_cfg()`, new ports) in ``<run_dir>-retry<k>``, up to
+    `tries` times. Returns the report, the error, and the run directory of the last try."""
+    report, error, where = {}, None, run_dir
+    for k in range(tries):
+        where = run_dir if k == 0 else run_dir.with_name(f"{run_dir.name}-retry{k}")
+        report, error = play(make_cfg(), where, stopped)
+        if error is None or started(report) or stopped():
+            break
+        _progress(f"{where.name} failed before it started ({error}); trying again with fresh ports")
+    return report, error, where
+
+
 def summarize(i: int, seed: int, strategy_team: str, report: dict[str, Any], error: str | None) -> dict[str, Any]:
     """A game's figures from the strategy's view."""
     opp = other_team(strategy_team)
@@ -285,13 +309,13 @@ def run_tournament(base: TribotsConfig, a: argparse.Namespace) -> int:
                 break
             seed, side = a.seed + i, TEAMS[i % 2]
             _progress(f"game {i + 1}/{a.games}: seed {seed}, {strategy} plays {side}")
-            cfg = game_config(base, seed, side, strategy, opponent, params)
-            report, error = play(cfg, root / f"game-{i:02d}", lambda: interrupted)
+            report, error, where = play_game(lambda: game_config(base, seed, side, strategy, opponent, params),
+                                             root / f"game-{i:02d}", lambda: interrupted)
             if interrupted:
                 _progress(f"game {i + 1} interrupted; it does not count")
                 break
             s = summarize(i, seed, side, report, error)
-            s["run_dir"] = str(root / f"game-{i:02d}")
+            s["run_dir"] = str(where)
             games.append(s)
             reports.append(report)
             _progress(f"game {i + 1}/{a.games}: {s['goals_for']}:{s['goals_against']} for {strategy} "

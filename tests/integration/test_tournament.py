@@ -176,3 +176,41 @@ def test_bad_arguments_exit_2_with_a_clear_error(args, message):
     assert proc.returncode == 2
     assert message in proc.stderr
     assert proc.stdout == ""
+
+
+def test_a_game_that_fails_before_it_starts_is_tried_again_with_a_fresh_configuration(monkeypatch, tmp_path):
+    """Two tournaments side by side: a port `prepare` found free was bound by the other one's
+    process first, and the coach could not start ("could not bind to local_addr")."""
+    from tribots import tournament
+
+    calls = []
+
+    def fake_play(cfg, run_dir, stopped):
+        calls.append((cfg, run_dir.name))
+        if len(calls) == 1:
+            return {"wall_s": 0.0}, "coach-blue exited with an error; see ..."
+        return {"wall_s": 3.0, "score": {"blue": 1, "yellow": 0}}, None
+
+    monkeypatch.setattr(tournament, "play", fake_play)
+    configs = iter(["first ports", "fresh ports"])
+    report, error, where = tournament.play_game(lambda: next(configs), tmp_path / "game-03", lambda: False)
+    assert error is None and report["wall_s"] == 3.0
+    assert calls == [("first ports", "game-03"), ("fresh ports", "game-03-retry1")] and where.name == "game-03-retry1"
+
+
+def test_a_game_that_failed_once_it_ran_is_not_played_again(monkeypatch, tmp_path):
+    from tribots import tournament
+
+    calls = []
+
+    def fake_play(cfg, run_dir, stopped):
+        calls.append(run_dir.name)
+        return {"wall_s": 40.0}, "robot-blue-2 exited with an error; see ..."
+
+    monkeypatch.setattr(tournament, "play", fake_play)
+    _, error, where = tournament.play_game(lambda: "cfg", tmp_path / "game-00", lambda: False)
+    assert error and calls == ["game-00"] and where.name == "game-00"
+    calls.clear()
+    monkeypatch.setattr(tournament, "play", lambda cfg, run_dir, stopped: (calls.append(run_dir.name), ({}, "sim failed"))[1])
+    _, error, _ = tournament.play_game(lambda: "cfg", tmp_path / "game-01", lambda: False)
+    assert error and calls == ["game-01", "game-01-retry1", "game-01-retry2"]  # START_TRIES, then it gives up
