@@ -326,6 +326,18 @@ def defend_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
     return side is None or side > 0
 
 
+def _place_near(rng: Any, cx: float, cy: float, r0: float, r1: float, x_range: tuple[float, float], fallback: tuple[float, float],
+                base: float = 0.0, spread: float = math.pi) -> tuple[float, float]:
+    """A place r0..r1 m from (cx, cy) in a direction `base` +- `spread`, x within `x_range` and
+    on the field across (drawn, up to 50 tries); else `fallback`."""
+    for _ in range(50):
+        r, a = rng.uniform(r0, r1), base + rng.uniform(-spread, spread)
+        x, y = cx + r * math.cos(a), cy + r * math.sin(a)
+        if x_range[0] <= x <= x_range[1] and abs(y) < _HW - 0.4:
+            return float(x), float(y)
+    return fallback
+
+
 def _kickin_ground(seed: int, drill: int, trial: int, taking: str, behaviors: dict[str, str | None], x_range: tuple[float, float]) -> Ground:
     """A kick-in of `taking` on a touch line (ball x in `x_range`), five against five with the
     coach's team frames and messages, up to the START: the taker's attacker 1-2.5 m from the
@@ -341,13 +353,8 @@ def _kickin_ground(seed: int, drill: int, trial: int, taking: str, behaviors: di
     g = Ground((seed, drill, trial), team_frames=True)
 
     def near(r0: float, r1: float, x0: float, x1: float) -> tuple[float, float]:
-        """A place r0..r1 m from the ball, x in x0..x1, on the field (drawn, up to 50 tries)."""
-        for _ in range(50):
-            r, a = rng.uniform(r0, r1), rng.uniform(-math.pi, math.pi)
-            x, y = bx + r * math.cos(a), by + r * math.sin(a)
-            if x0 <= x <= x1 and abs(y) < _HW - 0.4:
-                return float(x), float(y)
-        return float(np.clip(bx, x0, x1)), float(by + inward * r0)
+        """A place r0..r1 m from the ball, x in x0..x1, on the field."""
+        return _place_near(rng, bx, by, r0, r1, (x0, x1), (float(np.clip(bx, x0, x1)), float(by + inward * r0)))
 
     def heading() -> float:
         return float(rng.uniform(-math.pi, math.pi))
@@ -472,7 +479,7 @@ class RestartJudge:
 
     def see(self, events: list) -> None:
         for e in events:
-            if self.out or self.goal is not None:
+            if self.over:
                 return
             if e.kind in ("kick", "touch") and e.robot is not None:
                 self.last = self.teams[e.robot]
@@ -504,12 +511,7 @@ def pressed_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
     g = Ground((seed, 6, trial), team_frames=True)
 
     def near(r0: float, r1: float, spread: float, base: float) -> tuple[float, float]:
-        for _ in range(50):
-            r, a = rng.uniform(r0, r1), base + rng.uniform(-spread, spread)
-            x, y = x0 + r * math.cos(a), y0 + r * math.sin(a)
-            if abs(x) < _HL - 1.0 and abs(y) < _HW - 0.4:
-                return float(x), float(y)
-        return x0 + r0, y0
+        return _place_near(rng, x0, y0, r0, r1, (-_HL + 1.0, _HL - 1.0), (x0 + r0, y0), base, spread)
 
     g.add("blue", 1, "goalkeeper", behavior, (-_HL + 0.6, 0.0, 0.0))
     g.add("blue", 2, "attacker", behavior, (x0, y0, phi))

@@ -21,6 +21,7 @@ import tempfile
 import time
 from collections import Counter
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 from shared.config import TribotsConfig
@@ -120,7 +121,7 @@ def started(report: dict[str, Any]) -> bool:
     return isinstance(wall, (int, float)) and wall > 0.0
 
 
-def play_game(make_cfg: Any, run_dir: Path, stopped: Any, tries: int = START_TRIES) -> tuple[dict[str, Any], str | None, Path]:
+def play_game(make_cfg: Callable[[], TribotsConfig], run_dir: Path, stopped: Callable[[], bool], tries: int = START_TRIES) -> tuple[dict[str, Any], str | None, Path]:
     """`play` a game; when it fails before it started (a process could not start: typically a
     port that `prepare` found free was taken by another program before the process bound it),
     again with a fresh configuration (`make_cfg()`, new ports) in ``<run_dir>-retry<k>``, up to
