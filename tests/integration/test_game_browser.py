@@ -4,6 +4,7 @@ view of the same coach loaded."""
 
 from __future__ import annotations
 
+import os
 import re
 import signal
 import subprocess
@@ -30,6 +31,11 @@ def game(tmp_path):
         [sys.executable, "-m", "tribots.cli", "game", "--mode", "lockstep", "--duration", "600", "--team-size", "3",
          "--seed", "2", "--http-port", "0", "--run-dir", str(tmp_path / "run")],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        # The browser is what is under test; a lock-step game runs as fast as the CPU lets it and
+        # does not care how fast that is. At the lowest priority it leaves Chromium (software WebGL)
+        # the cores: in CI (stops 14 and 15) the Viser page's renderer, starved by the game, did not
+        # answer Playwright within 30-60 s.
+        preexec_fn=lambda: os.nice(19),
     )
     urls = {}
     deadline = time.monotonic() + 120
@@ -83,7 +89,7 @@ def test_coach_page_shows_robots_moving_and_viser_loads(game):
             moved = [a for a, b in zip(sorted(first), sorted(second)) if abs(a[1] - b[1]) + abs(a[2] - b[2]) > 0.01]
             assert moved, (first, second)
             page.screenshot(path="/tmp/game-dashboard.png")
-            viser = browser.new_page(viewport={"width": 1000, "height": 700})
+            viser = browser.new_page(viewport={"width": 800, "height": 500})
             viser.route("**/*", lambda route: (outside.append(route.request.url), route.abort())
                         if not route.request.url.startswith("http://127.0.0.1") else route.continue_())
             # the coach's Viser server streams the scene over a websocket: count what arrives
@@ -91,7 +97,7 @@ def test_coach_page_shows_robots_moving_and_viser_loads(game):
             viser.on("websocket", lambda ws: ws.on("framereceived", lambda payload: received.append(len(payload))))
             viser.goto(viser_url)
             viser.wait_for_selector("canvas", timeout=60_000)
-            box = viser.locator("canvas").first.bounding_box()
+            box = viser.locator("canvas").first.bounding_box(timeout=90_000)
             assert box and box["width"] > 100 and box["height"] > 100, box
             assert viser.evaluate(
                 "(() => { const c = document.querySelector('canvas');"
