@@ -53,6 +53,7 @@ class ApproachParams:
     circle_speed: float = 1.6  # m/s going round close to the ball
     turn_distance: float = 1.0  # m: closer, face the way the ball is to go, else face the ball
     dribbler_distance: float = 1.5  # m: the dribbler runs this close to the ball
+    watch_distance: float = 2.0  # m: out of control, the lane memory is kept only this close to the ball
     motion: MotionParams = field(default_factory=MotionParams)
 
 
@@ -63,26 +64,34 @@ class ApproachBall(Behavior[Situation, DriveCommand]):
 
     invocation and commitment: pose and ball known, the ball not in the mouth.
     Memory: whether the robot is taking the ball (in the lane behind it), with hysteresis,
-    updated in `transition`."""
+    updated in `transition`: in control always, out of control only within `watch_distance` of
+    the ball (farther it is forgotten). A strategy's tree holds several approaches with a
+    target that costs a shot's geometry (the goal aim); every robot paid for each of them every
+    cycle, for a memory that matters only once the robot takes the ball."""
 
     def __init__(self, target: TargetSpec = OPPONENT_GOAL, params: ApproachParams = ApproachParams(), name: str | None = None) -> None:
         super().__init__(name)
         self.target = target
         self.params = params
         self.taking = False
+        self._in_control = False
 
     def invocation(self, s: Situation) -> bool:
         return s.pose_known and s.ball_known and not s.ball_in_mouth
 
     def gain_control(self, s: Situation) -> None:
+        self._in_control = True
         self.taking = self._in_lane(s, self.taking)
 
     def lose_control(self, s: Situation) -> None:
+        self._in_control = False
         self.taking = False
 
     def transition(self, s: Situation) -> None:
-        if s.ball_known:
+        if s.ball_known and (self._in_control or s.ball_distance < self.params.watch_distance):
             self.taking = self._in_lane(s, self.taking)
+        elif not self._in_control:
+            self.taking = False
 
     def _geometry(self, s: Situation) -> tuple[float, float, float, float, float]:
         """(gx, gy): unit way ball -> target; along: how far behind the ball the robot is;

@@ -77,6 +77,27 @@ def test_approach_domain():
     assert a.invocation(sit(b=ball(1.0, 0.0)))
 
 
+def test_approach_keeps_its_lane_memory_out_of_control_only_near_the_ball():
+    asked = []
+
+    def target(s):
+        asked.append(s)
+        return (9.0, 0.0)
+
+    a = ApproachBall(target=target)
+    near = sit(-0.5, 0.0, 0.0, b=ball(0.0, 0.0))  # in the lane behind the ball
+    a.transition(near)
+    assert a.taking and len(asked) == 1  # out of control, near: the memory follows the lane
+    far = sit(-3.0, 0.0, 0.0, b=ball(0.0, 0.0))  # in the lane too, but 3 m off
+    a.transition(far)
+    assert not a.taking and len(asked) == 1  # forgotten, and the target not asked for
+    a.gain_control(far)
+    a.transition(far)
+    assert a.taking and len(asked) == 3  # in control: at any distance
+    a.lose_control(far)
+    assert not a.taking
+
+
 def test_approach_on_an_ideal_robot_ends_with_the_ball_in_the_mouth_facing_the_goal():
     tree = BehaviorTree(ApproachBall(), debug=True)
     x, y, phi, v, dt = 1.2, 0.3, math.pi, (0.0, 0.0, 0.0), 1.0 / 30.0
