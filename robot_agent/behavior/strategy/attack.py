@@ -278,7 +278,19 @@ class _GoForBall(Play):
         self.memory = memory
 
     def wants(self, s: PlaySituation) -> bool:
+        """Whether this way of taking the ball applies (a function of the situation alone: asked
+        once a cycle, `_wanted`)."""
         return True
+
+    def _wanted(self, s: PlaySituation) -> bool:
+        """`wants`, once a cycle: the arbitrators above ask an option's conditions several times
+        a cycle (the parent's selection, the option's own commitment), and the shot and pass
+        geometry behind `wants` is the dearest part of a cycle near the ball."""
+        key = ("_wants", id(self))
+        got = s.__dict__.get(key)
+        if got is None:
+            got = s.__dict__[key] = bool(self.wants(s))
+        return got
 
     def _base(self, s: PlaySituation) -> bool:
         return s.pose_known and s.ball_known and not s.ball_in_mouth and s.mate_with_ball is None
@@ -288,14 +300,14 @@ class _GoForBall(Play):
             return False
         if self.memory.committed(s) and self.memory.owner not in (None, self.name):
             return False  # another option takes the ball its way
-        return self.wants(s)
+        return self._wanted(s)
 
     def commitment(self, s: PlaySituation) -> bool:
         if not self._base(s):
             return False
         if self.memory.committed(s):
             return self.memory.owner == self.name
-        return self.wants(s)
+        return self._wanted(s)
 
     def gain_control(self, s: PlaySituation) -> None:
         if self.memory.owner != self.name:
