@@ -384,9 +384,12 @@ class OfferSetPiecePass(Position):
     where the opponents' positions for the set piece covered it: in the kick-in drill the
     taker, finding no free mate, played the ball into space and lost it in 17 of 20 trials.
     The place is kept while no other is `HYSTERESIS` better, and from START on not changed any
-    more (the taker chose its target then); facing the ball. Memory: the place, and the ball
-    of the set piece it is for (another ball more than 0.5 m away before START: another set
-    piece, chosen afresh)."""
+    more (the taker chose its target then); facing the ball. The first place of a set piece
+    comes from the whole ring; after it, a cycle looks at the places of one radius, in turn
+    (the whole ring took 44 pass margins a cycle, the dearest decision of a game: the most of
+    the cycles above 1 ms). Memory: the place, the radius looked at last, and the ball of the
+    set piece it is for (another ball more than 0.5 m away before START: another set piece,
+    chosen afresh)."""
 
     RADII = (2.5, 3.3, 4.2, 5.2)  # m from the ball
     ANGLES = tuple(math.radians(a) for a in (0.0, 25.0, -25.0, 50.0, -50.0, 75.0, -75.0, 100.0, -100.0, 125.0, -125.0))
@@ -403,6 +406,7 @@ class OfferSetPiecePass(Position):
         super().__init__(name)
         self._place: Point | None = None
         self._ball: Point | None = None
+        self._ring = 0  # the radius looked at last
 
     def applies(self, s: PlaySituation) -> bool:
         return s.role == "supporter" and s.set_piece in ("freekick", "throwin", "corner", "goalkick") and s.ball_known
@@ -423,12 +427,13 @@ class OfferSetPiecePass(Position):
             score -= self.CROWD_COST
         return score
 
-    def best(self, s: PlaySituation) -> tuple[float, Point] | None:
-        """The best of the ring's places, with its score; None if the taker would pass to none."""
+    def best(self, s: PlaySituation, radii: tuple[float, ...] | None = None) -> tuple[float, Point] | None:
+        """The best of the ring's places (of those `radii` from the ball, default `RADII`), with
+        its score; None if the taker would pass to none."""
         bx, by = s.set_piece_ball
         forward = math.atan2(-by, _HL - bx)
         best = None
-        for r in self.RADII:
+        for r in self.RADII if radii is None else radii:
             for da in self.ANGLES:
                 x, y = bx + r * math.cos(forward + da), by + r * math.sin(forward + da)
                 sc = self.score(s, x, y)
@@ -442,10 +447,15 @@ class OfferSetPiecePass(Position):
         if before and (self._ball is None or math.hypot(bx - self._ball[0], by - self._ball[1]) > 0.5):
             self._place = None  # another set piece
             self._ball = (bx, by)
-        if self._place is None or before:
+        if self._place is None:
             found = self.best(s)
             if found is not None:
-                kept = None if self._place is None else self.score(s, *self._place)
+                self._place = found[1]
+        elif before:  # one radius a cycle, in turn (`place`)
+            self._ring = (self._ring + 1) % len(self.RADII)
+            found = self.best(s, (self.RADII[self._ring],))
+            if found is not None:
+                kept = self.score(s, *self._place)
                 if kept is None or kept < found[0] - self.HYSTERESIS:
                     self._place = found[1]
         if self._place is None:

@@ -66,6 +66,29 @@ def test_own_set_piece_supporter_offers_itself_where_the_pass_is_free():
     assert towards(bel, cmd, x, y)
 
 
+def test_own_set_piece_supporter_looks_at_one_radius_a_cycle_after_its_first_place():
+    from robot_agent.behavior.strategy.set_plays import OfferSetPiecePass
+    bx, by = 0.0, -5.75
+    bel = belief(1.0, -1.5, b=ball(bx, by), obstacles=[(1.6, -3.6), (-0.4, -2.7)], mates=[mate(2, -0.5, -5.9, "attacker")])
+    _, path, strat = decide(bel, context("supporter", number=3, ref=referee(("THROWIN", "own"))))
+    assert path[-1] == "OfferSetPiecePass"
+    s = strat.last_situation
+    offer = OfferSetPiecePass()
+    asked = []
+    score = offer.score
+    offer.score = lambda s, x, y: (asked.append(round(math.hypot(x - bx, y - by), 1)), score(s, x, y))[1]
+    first = offer.place(s)
+    ring = len(OfferSetPiecePass.ANGLES)
+    assert len(asked) == len(OfferSetPiecePass.RADII) * ring  # the first place: the whole ring
+    seen = set()
+    for _ in OfferSetPiecePass.RADII:
+        asked.clear()
+        assert offer.place(s)[:2] == first[:2]  # nothing better: the place is kept
+        assert len(asked) == ring + 1  # one radius, and the kept place
+        seen.add(asked[0])
+    assert seen == {round(r, 1) for r in OfferSetPiecePass.RADII}  # every radius in turn
+
+
 def test_own_set_piece_pass_is_announced_and_the_receiver_meets_it():
     ref = referee(("FREEKICK", "own"), "START")
     taker = holding(-1.0, 0.0, 0.0, mates=[mate(3, 2.5, 0.0, "supporter")])
