@@ -286,11 +286,7 @@ class _GoForBall(Play):
         """`wants`, once a cycle: the arbitrators above ask an option's conditions several times
         a cycle (the parent's selection, the option's own commitment), and the shot and pass
         geometry behind `wants` is the dearest part of a cycle near the ball."""
-        key = ("_wants", id(self))
-        got = s.__dict__.get(key)
-        if got is None:
-            got = s.__dict__[key] = bool(self.wants(s))
-        return got
+        return s.once(("_wants", id(self)), self.wants, s)
 
     def _base(self, s: PlaySituation) -> bool:
         return s.pose_known and s.ball_known and not s.ball_in_mouth and s.mate_with_ball is None
@@ -396,14 +392,14 @@ class LayOffToScorer(_GoForBall):
         self.scorer: int | None = None
 
     def _target(self, s: PlaySituation) -> tuple[int, Point] | None:
-        key = "_lay_off"
-        if key not in s.__dict__:
-            out = None
-            _, bx, by = s.meet
-            if math.hypot(_HL - bx, by) < PASS_ZONE and not s.clear_line((bx, by), s.goal_aim, skip=opponent_keeper(s)):
-                out = scorer_for_lay_off(s, bx, by)
-            s.__dict__[key] = out
-        return s.__dict__[key]
+        return s.once("_lay_off", self._find_target, s)
+
+    @staticmethod
+    def _find_target(s: PlaySituation) -> tuple[int, Point] | None:
+        _, bx, by = s.meet
+        if math.hypot(_HL - bx, by) < PASS_ZONE and not s.clear_line((bx, by), s.goal_aim, skip=opponent_keeper(s)):
+            return scorer_for_lay_off(s, bx, by)
+        return None
 
     def wants(self, s: PlaySituation) -> bool:
         return self._target(s) is not None
@@ -442,19 +438,17 @@ class KickPastOpponent(_GoForBall):
         self.direction: tuple[float, float] | None = None
 
     def _free(self, s: PlaySituation) -> tuple[float, float] | None:
-        key = "_free_past"
-        if key not in s.__dict__:
-            _, bx, by = s.meet
-            aim = s.goal_aim
-            prefer = self.direction[0] if self.direction is not None else s.direction_to(bx, by)
-            out = None
-            if bx < HARD_X:  # in the own half: hard and far, out (if at all) in the opponent half
-                a = clear_direction(s, bx, by, prefer)
-                out = None if a is None else (a, -1.0)
-            if out is None:
-                out = free_direction(s, bx, by, math.atan2(aim[1] - by, aim[0] - bx), prefer)
-            s.__dict__[key] = out
-        return s.__dict__[key]
+        return s.once("_free_past", self._find_free, s)
+
+    def _find_free(self, s: PlaySituation) -> tuple[float, float] | None:
+        _, bx, by = s.meet
+        aim = s.goal_aim
+        prefer = self.direction[0] if self.direction is not None else s.direction_to(bx, by)
+        if bx < HARD_X:  # in the own half: hard and far, out (if at all) in the opponent half
+            a = clear_direction(s, bx, by, prefer)
+            if a is not None:
+                return (a, -1.0)
+        return free_direction(s, bx, by, math.atan2(aim[1] - by, aim[0] - bx), prefer)
 
     def wants(self, s: PlaySituation) -> bool:
         if not s.opponent_at_ball:

@@ -186,9 +186,10 @@ def choose_receiver(s: PlaySituation) -> tuple[int, Point] | None:
     `MARKED`) and out of the opponents' reach on the way (`pass_interceptable`), and closer to
     the opponent goal than the captain by `pass_gain` (more the less ready the team is to pass:
     none at readiness 0); of those the one nearest to the goal."""
-    memo = s.__dict__.get("_receiver", False)
-    if memo is not False:
-        return memo
+    return s.once("_receiver", _find_receiver, s)
+
+
+def _find_receiver(s: PlaySituation) -> tuple[int, Point] | None:
     out = None
     ready = s.team.pass_readiness
     if ready > 0.0 and s.ball_in_mouth:
@@ -212,7 +213,6 @@ def choose_receiver(s: PlaySituation) -> tuple[int, Point] | None:
                 best = (theirs, m.number, (m.x, m.y))
         if best is not None:
             out = (best[1], best[2])
-    s.__dict__["_receiver"] = out
     return out
 
 
@@ -324,10 +324,7 @@ class _KickWithBall(Play):
         return s.pose_known and s.ball_in_mouth
 
     def _direction(self, s: PlaySituation) -> tuple[float, float] | None:
-        key = "_dir_" + self.name
-        if key not in s.__dict__:
-            s.__dict__[key] = self.direction(s)
-        return s.__dict__[key]
+        return s.once("_dir_" + self.name, self.direction, s)
 
     def gain_control(self, s: PlaySituation) -> None:
         self.choice = self._direction(s)

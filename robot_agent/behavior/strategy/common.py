@@ -79,17 +79,17 @@ class StandStill(Play):
 def opponent_nearest_own_goal(s: PlaySituation, key: str, keep: Callable[[float, float], bool]) -> Point | None:
     """The opponent nearest to the own goal centre among those `keep(x, y)` accepts, once a cycle
     (cached in the situation under `key`); None if none."""
-    if key in s.__dict__:
-        return s.__dict__[key]
+    return s.once(key, _nearest_own_goal, s, keep)
+
+
+def _nearest_own_goal(s: PlaySituation, keep: Callable[[float, float], bool]) -> Point | None:
     best = None
     for ox, oy, _ in s.opponents:
         if keep(ox, oy):
             g = (ox + FIELD.half_length) ** 2 + oy**2
             if best is None or g < best[0]:
                 best = (g, (ox, oy))
-    out = None if best is None else best[1]
-    s.__dict__[key] = out
-    return out
+    return None if best is None else best[1]
 
 
 def legal_target(s: PlaySituation, x: float, y: float, keeper: bool = False) -> Point:

@@ -97,11 +97,7 @@ class SaveShot(Position):
         self._last: tuple[float, Point] | None = None  # (time, crossing) of the last prediction
 
     def _crossing(self, s: PlaySituation) -> Point | None:
-        key = "_save_crossing"
-        if key in s.__dict__:
-            return s.__dict__[key]
-        s.__dict__[key] = out = self._compute(s)
-        return out
+        return s.once("_save_crossing", self._compute, s)
 
     def transition(self, s: PlaySituation) -> None:
         c = self._crossing(s)

@@ -451,7 +451,7 @@ class OfferSetPiecePass(Position):
             found = self.best(s)
             if found is not None:
                 self._place = found[1]
-        elif before:  # one radius a cycle, in turn (`place`)
+        elif before:  # one radius a cycle, in turn (see the class docstring)
             self._ring = (self._ring + 1) % len(self.RADII)
             found = self.best(s, (self.RADII[self._ring],))
             if found is not None:

@@ -11,8 +11,9 @@ above them), so they read these cached facts rather than computing geometry them
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 from robot_agent.behavior.skills import InterceptParams, meet_point
 from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, opponent_keeper
@@ -22,6 +23,8 @@ from robot_agent.behavior.strategy.team import PassAnnouncement, TeamMemory
 from robot_agent.interfaces import TeammateInfo
 from shared.geometry import BALL, FIELD, ROBOT
 from shared.lazy import cached_property
+
+T = TypeVar("T")
 
 __all__ = ["PlaySituation", "FIELD_ROLES", "ROLES", "DEFAULT_PARAMS"]
 
@@ -66,6 +69,15 @@ class PlaySituation(Situation):
     team: TeamStrategy = field(default_factory=TeamStrategy)
     memory: TeamMemory | None = None
     aim_memory: Any = None
+
+    def once(self, key: Any, compute: Callable[..., T], *args: Any) -> T:
+        """`compute(*args)`, once a cycle: kept in this situation under `key` (a fact that
+        several behaviours, or one behaviour's several conditions, ask for in a cycle)."""
+        d = self.__dict__
+        if key in d:
+            return d[key]
+        out = d[key] = compute(*args)
+        return out
 
     # -- the game -----------------------------------------------------------------------------
     @property

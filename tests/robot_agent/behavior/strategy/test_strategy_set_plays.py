@@ -74,9 +74,14 @@ def test_own_set_piece_supporter_looks_at_one_radius_a_cycle_after_its_first_pla
     assert path[-1] == "OfferSetPiecePass"
     s = strat.last_situation
     offer = OfferSetPiecePass()
-    asked = []
+    asked = []  # the radius of every place scored
     score = offer.score
-    offer.score = lambda s, x, y: (asked.append(round(math.hypot(x - bx, y - by), 1)), score(s, x, y))[1]
+
+    def counted(s, x, y):
+        asked.append(round(math.hypot(x - bx, y - by), 1))
+        return score(s, x, y)
+
+    offer.score = counted
     first = offer.place(s)
     ring = len(OfferSetPiecePass.ANGLES)
     assert len(asked) == len(OfferSetPiecePass.RADII) * ring  # the first place: the whole ring
