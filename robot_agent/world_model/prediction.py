@@ -1,8 +1,10 @@
 """Prediction to the time a decision takes effect (paper 4.3), shared by the world models.
 
 - `own_motion`: the robot's pose and velocity `h` seconds ahead from the last commanded
-  velocity, reached through a first-order lag of the drive (an approximate motion model),
-  integrated in `steps` midpoint steps.
+  velocity, reached through a first-order lag of the drive whose translation changes by at
+  most `max_accel` (an approximate motion model: the wheels' traction limits it, some 3.5
+  m/s^2 in the simulator, where the lag alone would have the robot stop from 2 m/s within
+  0.3 s), integrated in `steps` midpoint steps.
 - `roll`: the ball's motion with constant rolling deceleration (it stops, it does not reverse).
 - `predict_teammates`: the team-mates the coach relayed, carried on to the belief's time.
 """
@@ -17,18 +19,25 @@ TEAMMATE_MAX_PREDICTION_S = 0.5  # s: an older team-mate is carried on this far 
 
 
 def own_motion(
-    x: float, y: float, phi: float, v: tuple[float, float, float], cmd: tuple[float, float, float], h: float, steps: int, lag_s: float
+    x: float, y: float, phi: float, v: tuple[float, float, float], cmd: tuple[float, float, float], h: float, steps: int, lag_s: float,
+    max_accel: float = math.inf,
 ) -> tuple[float, float, float, float, float, float]:
     """(x, y, phi, vx, vy, omega) after h seconds; v and cmd are robot-frame (vx, vy, omega),
-    the returned velocity too; phi is not wrapped."""
+    the returned velocity too; phi is not wrapped. The translation's change is at most
+    `max_accel` (m/s^2)."""
     vx, vy, om = v
     cx, cy, cw = cmd
     if h <= 0.0:
         return x, y, phi, vx, vy, om
     dt = h / steps
     lag = math.exp(-dt / lag_s)
+    dv_max = max_accel * dt
     for _ in range(steps):
-        nvx, nvy, nom = cx + (vx - cx) * lag, cy + (vy - cy) * lag, cw + (om - cw) * lag
+        dvx, dvy = (cx - vx) * (1.0 - lag), (cy - vy) * (1.0 - lag)
+        dv = math.hypot(dvx, dvy)
+        if dv > dv_max:
+            dvx, dvy = dvx * dv_max / dv, dvy * dv_max / dv
+        nvx, nvy, nom = vx + dvx, vy + dvy, cw + (om - cw) * lag
         mvx, mvy, mom = 0.5 * (vx + nvx), 0.5 * (vy + nvy), 0.5 * (om + nom)
         ph = phi + 0.5 * mom * dt
         c, s = math.cos(ph), math.sin(ph)

@@ -198,7 +198,8 @@ class SimpleWorldModelParams:
     obstacle_min_radius: float = 0.2
     obstacle_max_radius: float = 0.35
     # prediction, paper 4.3
-    motion_lag: float = 0.12  # s, first-order time constant: commanded -> actual velocity
+    motion_lag: float = 0.12  # s, first-order time constant: commanded -> actual velocity ...
+    max_accel: float = 3.5  # m/s^2 ... changing by at most this (the wheels' traction)
     command_timeout: float = 0.5  # s: an older command is not used for the prediction
     prediction_steps: int = 4
     max_prediction: float = 1.0  # s
@@ -347,7 +348,8 @@ class SimpleWorldModel(WorldModel):
         # pose track: current pose at the time of the last odometry, and its history
         self._t: float | None = None
         self._x = self._y = self._phi = 0.0
-        self._odo = (0.0, 0.0, 0.0)  # last robot-frame velocity from the encoders
+        self._odo = (0.0, 0.0, 0.0)  # last robot-frame velocity: the encoders', traction-limited
+        self._vw: tuple[float, float] | None = None  # the same translation in the team frame
         self._slip = (0.0, 0.0, 0.0)  # the camera's correction rate (team frame, m/s and rad/s), smoothed
         self._slip_t: float | None = None  # capture time of the last fit
         self._P: _S3 = (p.initial_sigma_xy**2, 0.0, 0.0, p.initial_sigma_xy**2, 0.0, p.initial_sigma_phi**2)  # pose covariance
@@ -530,21 +532,41 @@ class SimpleWorldModel(WorldModel):
         sx, sy, sp = self._slip
         self._slip = ((1.0 - a) * sx + a * dx / dt, (1.0 - a) * sy + a * dy / dt, (1.0 - a) * sp + a * dphi / dt)
 
+    def _body_velocity(self, odo: Odometry, dt: float | None) -> tuple[float, float, float]:
+        """The robot-frame velocity the body has: the encoders' (their wheel speeds), but
+        changing by at most `max_accel` (in the team frame). Wheels that the motors spin up or
+        brake faster than the carpet's traction allows slip: braking hard from 2 m/s, the
+        encoders read 0.2 m/s after 0.1 s while the body still makes 1.6 m/s (simulator), and a
+        kick or a shot taking the robot's motion off the encoders' missed by that much."""
+        c, s = math.cos(self._phi), math.sin(self._phi)
+        wx, wy = c * odo.vx - s * odo.vy, s * odo.vx + c * odo.vy
+        if self._vw is not None and dt is not None:
+            dvx, dvy = wx - self._vw[0], wy - self._vw[1]
+            dv, lim = math.hypot(dvx, dvy), self.params.max_accel * dt
+            if dv > lim:
+                wx, wy = self._vw[0] + dvx * lim / dv, self._vw[1] + dvy * lim / dv
+        self._vw = (wx, wy)
+        return c * wx + s * wy, -s * wx + c * wy, odo.omega
+
     def _integrate(self, odo: Odometry) -> None:
         p = self.params
         t = odo.time
-        self._odo = (odo.vx, odo.vy, odo.omega)
         if self._t is None:
+            self._odo = self._body_velocity(odo, None)
             self._t = t
             self._hist.append([t, self._x, self._y, self._phi])
             return
         dt = t - self._t
         if dt <= 0.0:
+            self._odo = (self._odo[0], self._odo[1], odo.omega) if self._vw is not None else self._body_velocity(odo, None)
             return
         if dt > 0.5:  # a gap in the encoder stream: trust the motion only for a cycle
             log.debug("odometry gap of %.2f s", dt)
             dt = min(dt, 0.1)
-        vx, vy, om = odo.vx, odo.vy, odo.omega
+            self._odo = self._body_velocity(odo, None)
+        else:
+            self._odo = self._body_velocity(odo, dt)
+        vx, vy, om = self._odo
         ph = self._phi + 0.5 * om * dt  # heading in the middle of the step
         c, s = math.cos(ph), math.sin(ph)
         dx, dy = (c * vx - s * vy) * dt, (s * vx + c * vy) * dt
@@ -881,7 +903,7 @@ class SimpleWorldModel(WorldModel):
             cx, cy, cw = self._cmd
         else:
             cx, cy, cw = v0x, v0y, w0
-        x, y, phi, vx, vy, om = own_motion(self._x, self._y, self._phi, (v0x, v0y, w0), (cx, cy, cw), h, p.prediction_steps, p.motion_lag)
+        x, y, phi, vx, vy, om = own_motion(self._x, self._y, self._phi, (v0x, v0y, w0), (cx, cy, cw), h, p.prediction_steps, p.motion_lag, p.max_accel)
         phi = _wrap(phi)
         c, s = math.cos(phi), math.sin(phi)
         tvx, tvy = c * vx - s * vy, s * vx + c * vy

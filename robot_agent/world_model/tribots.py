@@ -65,6 +65,7 @@ class TribotsWorldModelParams:
     flight_min_height: float = 2.0 * BALL.radius  # m: the centre higher than this is flying
     stereo_camera: tuple[float, float, float] = (0.20, 0.0, 0.45)  # robot frame, of the goalkeeper's second camera
     motion_lag: float = 0.12  # s
+    max_accel: float = 3.5  # m/s^2: the translation's change (the wheels' traction)
     command_timeout: float = 0.5
     prediction_steps: int = 4
     max_prediction: float = 1.0
@@ -286,7 +287,7 @@ class TribotsWorldModel(WorldModel):
             cx, cy, cw = self._cmd
         else:
             cx, cy, cw = v0x, v0y, w0
-        x, y, phi, vx, vy, om = own_motion(self._x, self._y, self._phi, (v0x, v0y, w0), (cx, cy, cw), h, p.prediction_steps, p.motion_lag)
+        x, y, phi, vx, vy, om = own_motion(self._x, self._y, self._phi, (v0x, v0y, w0), (cx, cy, cw), h, p.prediction_steps, p.motion_lag, p.max_accel)
         phi = wrap(phi)
         c, s = math.cos(phi), math.sin(phi)
         tvx, tvy = c * vx - s * vy, s * vx + c * vy

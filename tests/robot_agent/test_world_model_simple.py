@@ -16,6 +16,7 @@ from robot_agent.interfaces import (
     VisualObservation,
 )
 from robot_agent.vision.detections import DetectionVision
+from robot_agent.world_model.prediction import own_motion
 from robot_agent.world_model.simple import LineMap, SimpleWorldModel, time_update
 from shared.geometry import BALL, FIELD, ROBOT, wrap_angle
 from shared.simlink import CameraTruth
@@ -47,6 +48,7 @@ def drive(seconds=40.0, seed=1, lines=True, latency=0.05, robots=((2.0, 1.0, 0.0
     dr = [x, y, phi]
     waypoints = [(6, -4), (6, 4), (-6, 4), (-6, -4), (0, 0), (7, 1), (-7, -1)]
     wi = 0
+    wv = (0.0, 0.0)
     hist = [(0.0, x, y, phi)]
     err, dr_err = [], []
     lag = round(latency / DT)
@@ -58,7 +60,11 @@ def drive(seconds=40.0, seed=1, lines=True, latency=0.05, robots=((2.0, 1.0, 0.0
             wi += 1
         sp = min(2.0, d)
         c, s = math.cos(phi), math.sin(phi)
-        wvx, wvy = sp * (tx - x) / d, sp * (ty - y) / d
+        # towards the waypoint, accelerating as the wheels' traction allows (3 m/s^2)
+        dvx, dvy = sp * (tx - x) / d - wv[0], sp * (ty - y) / d - wv[1]
+        k = min(1.0, 3.0 * DT / max(math.hypot(dvx, dvy), 1e-9))
+        wv = (wv[0] + k * dvx, wv[1] + k * dvy)
+        wvx, wvy = wv
         vx, vy = c * wvx + s * wvy, -s * wvx + c * wvy  # robot frame
         om = 1.0 * math.sin(0.3 * t)
         ph = phi + 0.5 * om * DT
@@ -288,8 +294,10 @@ def test_prediction_uses_the_commanded_motion():
     assert b.time == pytest.approx(1.15) and b.x == pytest.approx(0.0)
     wm.note_command(DriveCommand(vx=2.0), 1.0)
     b = wm.belief(1.0)
-    # first-order lag towards 2 m/s over 0.15 s: well short of 0.3 m, clearly moving
-    assert 0.08 < b.x < 0.3 and b.vx > 1.0
+    # towards 2 m/s through the drive's lag, accelerating at most max_accel (3.5 m/s^2) over
+    # 0.15 s: 0.5 m/s and 4 cm at most, clearly moving
+    a = wm.params.max_accel
+    assert 0.02 < b.x <= 0.5 * a * 0.15**2 + 1e-6 and 0.3 < b.vx <= a * 0.15 + 1e-6
     # a ball in the mouth moves with the robot
     for i in range(3):
         t = 1.0 + (i + 1) * DT
@@ -463,3 +471,41 @@ def test_wheels_spinning_against_a_robot_do_not_carry_the_pose_away():
         assert not b.lost
     assert worst < 0.4  # the encoders' motion of the last frame and the camera's latency, carried forward
     assert math.hypot(b.x - x, b.y - y) < 0.05 and abs(wrap_angle(b.phi - phi)) < 0.03
+
+
+def test_braking_wheels_slip_and_the_belief_keeps_the_bodys_speed():
+    """The encoders read the wheels: braked harder than the carpet's traction allows, they
+    slip and read almost nothing while the body still rolls on. The belief's own velocity
+    changes by at most max_accel, and the pose moves with it."""
+    wm = SimpleWorldModel(latency=0.0)
+    wm.reset_pose(0.0, 0.0, 0.0)
+    t = 0.0
+    for _ in range(30):
+        t += DT
+        wm.update(odo(t, 2.0), None, NO_TEAM)
+    b = wm.belief(t)
+    assert b.vx == pytest.approx(2.0, abs=1e-6)
+    x0 = b.x
+    for _ in range(3):
+        t += DT
+        wm.update(odo(t, 0.1), None, NO_TEAM)
+    b = wm.belief(t)
+    a = wm.params.max_accel
+    assert b.vx == pytest.approx(2.0 - a * 3 * DT, abs=1e-6)  # not the encoders' 0.1 m/s
+    assert b.x - x0 > 3 * DT * (2.0 - a * 3 * DT)
+    for _ in range(30):
+        t += DT
+        wm.update(odo(t, 0.1), None, NO_TEAM)
+    assert wm.belief(t).vx == pytest.approx(0.1, abs=1e-6)  # the wheels grip again
+
+
+def test_own_motion_changes_the_translation_by_at_most_max_accel():
+    # braking from 2 m/s for 0.2 s: the lag alone would have the robot at 0.4 m/s
+    _, _, _, vx, _, _ = own_motion(0.0, 0.0, 0.0, (2.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.2, 8, 0.12)
+    assert vx == pytest.approx(2.0 * math.exp(-0.2 / 0.12), rel=1e-6)
+    x, _, _, vx, _, _ = own_motion(0.0, 0.0, 0.0, (2.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.2, 8, 0.12, 3.5)
+    assert vx == pytest.approx(2.0 - 3.5 * 0.2, rel=1e-6)
+    assert x == pytest.approx(2.0 * 0.2 - 0.5 * 3.5 * 0.2**2, rel=1e-6)
+    # a small change within the limit follows the lag as before
+    _, _, _, vx, _, _ = own_motion(0.0, 0.0, 0.0, (1.0, 0.0, 0.0), (1.1, 0.0, 0.0), 0.1, 4, 0.12, 3.5)
+    assert vx == pytest.approx(1.1 - 0.1 * math.exp(-0.1 / 0.12), rel=1e-6)

@@ -107,10 +107,12 @@ def test_ball_velocity_and_prediction_to_the_latency():
     assert b.ball.vy == pytest.approx(2.0, abs=0.25) and abs(b.ball.vx) < 0.25
     # predicted to t + 0.1 s: where the ball will be when the decision acts
     assert b.ball.y == pytest.approx(-1.0 + 2.0 * (t + 0.1), abs=0.12)
-    # the own pose follows the last command through the drive's lag
+    # the own pose follows the last command through the drive's lag, accelerating at most
+    # max_accel over the 0.1 s
     wm.note_command(DriveCommand(vx=2.0), t)
     b2 = wm.belief(t)
-    assert 0.02 < b2.x < 0.2
+    a = wm.params.max_accel
+    assert 0.005 < b2.x <= 0.5 * a * 0.1**2 + 1e-6 and 0.2 < b2.vx <= a * 0.1 + 1e-6
 
 
 def test_possession_and_the_team_ball():
