@@ -40,6 +40,8 @@ from robot_agent.behavior.skills.defence import Block, BlockParams, Mark, MarkPa
 from robot_agent.behavior.skills.kicks import (
     ChipKick,
     ChipParams,
+    ChipShot,
+    ChipShotParams,
     KickPlan,
     Pass,
     PassParams,
@@ -52,6 +54,7 @@ from robot_agent.behavior.skills.kicks import (
     line_blockers,
     pass_speed,
     plan_chip,
+    plan_chip_shot,
     plan_pass,
 )
 from robot_agent.behavior.skills.motion import Face, FaceParams, GoTo, GoToParams, MotionParams, avoid_direction, drive
@@ -66,6 +69,8 @@ __all__ = [
     "BlockParams",
     "ChipKick",
     "ChipParams",
+    "ChipShot",
+    "ChipShotParams",
     "Dribble",
     "DribbleParams",
     "Face",
@@ -99,6 +104,7 @@ __all__ = [
     "opponent_to_mark",
     "pass_speed",
     "plan_chip",
+    "plan_chip_shot",
     "plan_pass",
     "turn_with_ball_command",
 ]

@@ -8,7 +8,9 @@ along the heading from the mouth, so the heading to aim with is the direction fr
 centre to the aim point. The ball keeps the robot's own motion; passes take it off the kick speed.
 
 The chip model is a ballistic flight at the kicker's elevation (`ChipParams.elevation`, the
-simulator's `PhysicsParams.chip_elevation`, 50 degrees), without air drag.
+simulator's `PhysicsParams.chip_elevation`, 50 degrees), without air drag. `plan_chip_shot`
+plans a chip at the goal that drops in behind the keeper under the crossbar (the strategy's
+``ChipOverKeeper``).
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ from shared.geometry import BALL, FIELD, ROBOT
 __all__ = [
     "ChipKick",
     "ChipParams",
+    "ChipShot",
+    "ChipShotParams",
     "KickPlan",
     "Pass",
     "PassParams",
@@ -38,6 +42,7 @@ __all__ = [
     "line_blockers",
     "pass_speed",
     "plan_chip",
+    "plan_chip_shot",
     "plan_pass",
 ]
 
@@ -260,6 +265,165 @@ class ChipKick(_Kick):
             return None  # nothing to chip over
         v = plan_chip(s, start, t, self.params)
         return None if v is None else KickPlan("chip", v, t)
+
+
+@dataclass(frozen=True)
+class ChipShotParams:
+    """A chip at the goal over the keeper (`plan_chip_shot`)."""
+
+    elevation: float = math.radians(50.0)  # of the chip kicker
+    min_speed: float = 3.0  # m/s of the kick tried ...
+    max_speed: float = ROBOT.max_kick_speed
+    speed_step: float = 0.05  # ... in these steps
+    latency: float = 0.1  # s from the decision to the kick: the robot moves on meanwhile
+    keeper_growth: float = 0.05  # m an opponent in front of the goal may move into the way
+    post_margin: float = 0.2  # m inside the posts (and the ball) the ball crosses the goal line
+    max_angle: float = math.radians(45.0)  # from the goal's axis: wider, the kick's errors miss the goal
+    min_margin: float = 0.0  # m the worst of the clearances must leave (the keeper grown already)
+
+
+@dataclass(frozen=True)
+class ChipShot:
+    speed: float  # m/s kick speed (the robot's own motion added by the kicker)
+    margin: float  # m: the least clearance, over the obstacles' tops and under the crossbar
+
+
+def _under_bar(mx: float, hx: float, vz: float, hl: float, bar_z: float, bar_r: float, t_land: float) -> float:
+    """How far (m, in the vertical plane along x) a chip's ball passes under the crossbar, the
+    least distance of its path from touching it; negative: it touches it or flies over;
+    inf: it lands before it (it bounces in low)."""
+    t0 = (hl - bar_r - mx) / hx  # the ball's centre comes within the bar's reach in x ...
+    if t0 >= t_land:
+        return math.inf
+    t1 = (hl + bar_r - mx) / hx  # ... until it is past it
+    t_axis = (hl - mx) / hx
+    over = vz * t_axis - 0.5 * GRAVITY * t_axis * t_axis - bar_z
+    if over >= 0.0:
+        return -bar_r - over  # over the bar
+    least = math.inf
+    dt = (t1 - t0) / 4.0
+    for k in range(5):
+        t = t0 + dt * k
+        if t >= t_land:
+            break
+        d = math.hypot(mx + hx * t - hl, vz * t - 0.5 * GRAVITY * t * t - bar_z)
+        if d < least:
+            least = d
+    return least - bar_r
+
+
+def plan_chip_shot(s: Situation, p: ChipShotParams = ChipShotParams(), heading: float | None = None) -> ChipShot | None:
+    """The chip along the heading that best scores over the obstacles between ball and goal (the
+    keeper first of all): a ballistic flight (no drag) from the mouth, the ball keeping the
+    robot's motion, at every kick speed from `min_speed` to `max_speed`. A speed scores if the
+    ball crosses the goal line inside the posts by `post_margin`, passes under the crossbar
+    (`_under_bar`) and over every obstacle it comes within reach of on the way (its bottom
+    above the robot's height; an opponent in front of the goal, the keeper, taken as standing
+    on the way, as it steps along its line under a ball flying over it, grown by
+    `keeper_growth`); one that lands in an obstacle's reach does not (it would bounce into it).
+    A keeper not seen is assumed where keepers stand. The margin of a speed is its least
+    clearance (m); of the speeds the one with the largest, None unless that reaches
+    `min_margin`. With `heading`: the chip the robot would have turned to that heading where
+    it stands, at rest.
+
+    A chip beats the keeper where a flat shot cannot: the keeper cannot reach a ball above its
+    height, and one that drops behind it under the bar is in. The window is narrow (a keeper
+    0.6 m in front of its goal line, the ball 2.5-4 m out: some 0.1 m/s of kick speed drops in
+    clean), the kicker's noise is as large (2 %), yet of 150 chips planned against a keeper
+    standing 0.35-1.6 m out, kicked with that noise, 143 scored in the simulator (some after
+    touching the keeper's top); against a keeper on its line there is none."""
+    b = s.belief
+    if heading is None:
+        c, sn = math.cos(b.phi), math.sin(b.phi)
+        mx, my = s.mouth
+        vx, vy = b.vx, b.vy
+    else:  # turned to `heading` on the spot, at rest
+        c, sn = math.cos(heading), math.sin(heading)
+        mx, my = b.x + ROBOT.mouth_distance * c, b.y + ROBOT.mouth_distance * sn
+        vx = vy = 0.0
+    mx, my = mx + vx * p.latency, my + vy * p.latency
+    hl = FIELD.half_length
+    x_line = hl + FIELD.line_width / 2.0 + BALL.radius  # the ball's centre beyond: in
+    if x_line - mx < 0.5 or c < 0.3 or abs(math.atan2(my, hl - mx)) > p.max_angle:
+        return None
+    post = FIELD.goal_width / 2.0 - BALL.radius - p.post_margin
+    # the crossbar: a cylinder along y over the goal line, which the ball must pass under
+    bar_z = FIELD.goal_height + FIELD.post_radius - BALL.radius  # its axis, in the ball bottom's height
+    bar_r = FIELD.post_radius + BALL.radius  # the ball's centre this close to its axis touches it
+    top = ROBOT.height
+    obstacles = list(s.obstacles)
+    keeper = opponent_keeper(s)
+    if not any(ox > hl - 1.5 and abs(oy) < FIELD.goal_width / 2.0 + 0.8 for ox, oy, _ in obstacles):
+        obstacles.append((keeper[0], keeper[1], ROBOT.radius))
+    ce, se = math.cos(p.elevation), math.sin(p.elevation)
+    reaches = []
+    way = (x_line - mx) / c  # along the heading to the goal line
+    for ox, oy, r in obstacles:
+        u = (ox - mx) * c + (oy - my) * sn
+        if ox > hl - 1.5 and abs(oy) < FIELD.goal_width / 2.0 + 0.8:
+            # a keeper steps into the ball's way along its line: taken as standing on the way
+            # (along the heading) at its distance, grown by what it may step towards the ball
+            ox, oy, r = mx + u * c, my + u * sn, r + p.keeper_growth
+        elif u < -r - 1.0 or u > way + r + 1.0 or abs((oy - my) * c - (ox - mx) * sn) > r + 1.0:
+            continue  # nowhere near the flight (the robot's motion turns it by less than this)
+        reaches.append((mx - ox, my - oy, (r + BALL.radius) ** 2))
+
+    def margin_of(ks: float) -> float | None:
+        """The least clearance of a kick of `ks`; None: it does not cross the goal line
+        inside the posts, or lands before the bar with nothing to clear."""
+        hx, hy, vz = ks * ce * c + vx, ks * ce * sn + vy, ks * se
+        if hx < 0.5:
+            return None
+        t_line = (x_line - mx) / hx
+        if abs(my + hy * t_line) > post:
+            return None
+        t_land = 2.0 * vz / GRAVITY
+        margin = _under_bar(mx, hx, vz, hl, bar_z, bar_r, t_land)
+        a = hx * hx + hy * hy
+        for dx, dy, r2 in reaches:
+            bb = dx * hx + dy * hy  # half the linear coefficient
+            cc = dx * dx + dy * dy - r2
+            disc = bb * bb - a * cc
+            if disc <= 0.0:
+                continue
+            root = math.sqrt(disc)
+            t_in, t_out = (-bb - root) / a, (-bb + root) / a
+            if t_out <= 0.0 or t_in >= t_line:
+                continue  # behind the ball, or beyond the goal line
+            if t_in <= 0.0:
+                return -math.inf  # in reach at the kick
+            t_end = min(t_out, t_line)
+            if t_end >= t_land:
+                margin = min(margin, -top - (t_end - t_land))  # lands in its reach (graded)
+                continue
+            z = vz * t_in - 0.5 * GRAVITY * t_in * t_in  # the lower end of the crossing
+            z_out = vz * t_end - 0.5 * GRAVITY * t_end * t_end
+            if z_out < z:
+                z = z_out
+            if z - top < margin:
+                margin = z - top
+        return None if margin == math.inf else margin
+
+    # coarse, then fine about the best: the margin rises with the speed while the ball clears
+    # the keeper and falls once it comes too high to the bar
+    best: ChipShot | None = None
+    coarse = 5.0 * p.speed_step
+    n = int(round((p.max_speed - p.min_speed) / coarse))
+    for k in range(n + 1):
+        ks = min(p.min_speed + k * coarse, p.max_speed)
+        m = margin_of(ks)
+        if m is not None and (best is None or m > best.margin):
+            best = ChipShot(ks, m)
+    if best is None:
+        return None
+    centre = best.speed
+    for k in (-3, -2, -1, 1, 2, 3):
+        ks = centre + k * p.speed_step
+        if p.min_speed <= ks <= p.max_speed:
+            m = margin_of(ks)
+            if m is not None and m > best.margin:
+                best = ChipShot(ks, m)
+    return best if best.margin >= p.min_margin else None
 
 
 # ----------------------------------------------------------------------------------------------

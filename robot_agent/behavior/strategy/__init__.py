@@ -77,7 +77,9 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |   `-- ScanForBall
      |   |-- Captain (highest priority first, when ball in the mouth)
      |   |   |-- ClearBall
+     |   |   |-- ChipOverKeeper
      |   |   |-- ShootNow
+     |   |   |-- TurnToChip
      |   |   |-- ShootAtOpenCorner
      |   |   |-- DribbleOnFreeWay
      |   |   |-- ShootAtGoal

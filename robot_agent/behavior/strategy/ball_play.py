@@ -9,6 +9,12 @@ behaviour                   invocation                                        co
 ==========================  ================================================  ======================
 ClearBall                   ball in the mouth in the own danger zone, a       ball in the mouth
                             free way forward
+ChipOverKeeper              ball in the mouth near the goal, a chip of the    the same
+                            heading now that drops in behind the keeper
+ShootNow (`attack`)         ball in the mouth, the heading and motion score   the same
+                            a flat shot past the keeper
+TurnToChip                  ball in the mouth near the goal, a chip now or    the same
+                            once turned to face the goal centre
 ShootAtOpenCorner           ball in the mouth, within shot reach, an aim the  the same
                             keeper cannot reach in time on a clear line
 DribbleOnFreeWay            ball in the mouth, nobody presses it nor stands   the same, with a
@@ -47,10 +53,11 @@ from robot_agent.behavior.skills import (
     Shoot,
     ShootParams,
     TurnWithBall,
+    TurnWithBallParams,
     choose_goal_aim,
     turn_with_ball_command,
 )
-from robot_agent.behavior.skills.kicks import KickPlan, plan_pass
+from robot_agent.behavior.skills.kicks import ChipShot, ChipShotParams, KickPlan, plan_chip_shot, plan_pass
 from robot_agent.behavior.skills.situation import Point, wrap
 from robot_agent.behavior.strategy.common import Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
 from robot_agent.behavior.strategy.situation import PlaySituation
@@ -59,6 +66,7 @@ from robot_agent.interfaces import DriveCommand
 from shared.geometry import FIELD, ROBOT
 
 __all__ = [
+    "ChipOverKeeper",
     "ClearBall",
     "DribbleOnFreeWay",
     "DribbleTowardsGoal",
@@ -89,6 +97,65 @@ def in_danger_zone(s: PlaySituation, x: float, y: float) -> bool:
 # ----------------------------------------------------------------------------------------------
 # with the ball
 # ----------------------------------------------------------------------------------------------
+
+
+CHIP_REACH = 5.5  # m from the goal centre: a chip at the kicker's 7 m/s lands 4.9 m away
+CHIP_MAX_OMEGA = 0.5  # rad/s: turning faster, the heading at the kick is not the one planned
+CHIP_MAX_SPEED = 1.5  # m/s: faster, the errors of the own motion's belief miss the window
+_CHIP_TURN = TurnWithBallParams(omega=2.0, alpha=4.0)
+
+
+class ChipOverKeeper(Play):
+    """With the ball in the mouth a few metres in front of the goal: chip it over the keeper so
+    that it drops behind it under the crossbar (`plan_chip_shot`). A keeper cannot reach a ball
+    above its height: where a flat shot from close in meets the keeper on its line, the chip
+    goes in (the finish drill: 9 of 12 chips scored, against 9-15 of 25-30 flat shots). It
+    kicks as soon as the heading and motion chip the ball in: neither turning
+    (`CHIP_MAX_OMEGA`) nor driving fast (`CHIP_MAX_SPEED`), as the ball leaves along the
+    heading with the robot's motion, which the plan takes from the belief.
+
+    `turn` False (``ChipOverKeeper``): invocation and commitment: pose known, ball in the mouth
+    within `CHIP_REACH` of the goal centre, a chip of the heading and motion now that scores.
+    `turn` True (``TurnToChip``): or one once turned on the spot to face the goal centre; until
+    the chip of the moment scores it turns with the ball (towards the goal centre). The plans
+    are made once a cycle, shared by both."""
+
+    def __init__(self, turn: bool = False, params: ChipShotParams = ChipShotParams(), name: str | None = None) -> None:
+        super().__init__(name)
+        self.turn = turn
+        self.params = params
+
+    def plan(self, s: PlaySituation) -> ChipShot | None:
+        """The chip of the heading and motion now (None: none scores, or turning, or fast)."""
+        return s.once("_chip_now", self._plan_now, s, self.params)
+
+    @staticmethod
+    def _plan_now(s: PlaySituation, p: ChipShotParams) -> ChipShot | None:
+        b = s.belief
+        if not _chip_near(s) or abs(b.omega) >= CHIP_MAX_OMEGA or math.hypot(b.vx, b.vy) >= CHIP_MAX_SPEED:
+            return None
+        return plan_chip_shot(s, p)
+
+    def turned_plan(self, s: PlaySituation) -> ChipShot | None:
+        """The chip once turned to the goal centre at rest."""
+        return s.once("_chip_turned", self._plan_turned, s, self.params)
+
+    @staticmethod
+    def _plan_turned(s: PlaySituation, p: ChipShotParams) -> ChipShot | None:
+        return plan_chip_shot(s, p, heading=s.direction_to(_HL, 0.0)) if _chip_near(s) else None
+
+    def invocation(self, s: PlaySituation) -> bool:
+        return self.plan(s) is not None or (self.turn and self.turned_plan(s) is not None)
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        plan = self.plan(s)
+        if plan is not None:
+            return kick_command(s, "chip", plan.speed)
+        return turn_with_ball_command(s, s.direction_to(_HL, 0.0), _CHIP_TURN)
+
+
+def _chip_near(s: PlaySituation) -> bool:
+    return s.pose_known and s.ball_in_mouth and s.goal_distance < CHIP_REACH
 
 
 class ShootAtGoal(Shoot):

@@ -25,6 +25,7 @@ from robot_agent.behavior.strategy.attack import (
     TakeBallToGoal,
 )
 from robot_agent.behavior.strategy.ball_play import (
+    ChipOverKeeper,
     ClearBall,
     DribbleOnFreeWay,
     DribbleTowardsGoal,
@@ -182,7 +183,9 @@ def make_captain() -> Play:
     """A field player with the ball in its mouth, whatever its role."""
     return Guarded(lambda s: s.role != "goalkeeper" and s.ball_in_mouth, [
         ClearBall("ClearBall"),
+        ChipOverKeeper(name="ChipOverKeeper"),
         ShootNow("ShootNow"),
+        ChipOverKeeper(turn=True, name="TurnToChip"),
         ShootAtOpenCorner("ShootAtOpenCorner"),
         DribbleOnFreeWay("DribbleOnFreeWay"),
         ShootAtGoal("ShootAtGoal"),

@@ -9,6 +9,7 @@ from robot_agent.behavior.framework import BehaviorTree
 from robot_agent.behavior.skills import (
     ChipKick,
     ChipParams,
+    ChipShotParams,
     Pass,
     PassParams,
     Shoot,
@@ -16,10 +17,12 @@ from robot_agent.behavior.skills import (
     chip_speed_for_range,
     choose_goal_aim,
     pass_speed,
+    plan_chip_shot,
     plan_pass,
 )
+from robot_agent.behavior.skills.kicks import beats_keeper
 from robot_agent.behavior.skills.testing import ball, mate, sit, step
-from shared.geometry import BALL, ROBOT
+from shared.geometry import BALL, FIELD, ROBOT
 
 
 def holding(x=0.0, y=0.0, phi=0.0, **kw):
@@ -175,3 +178,78 @@ def test_skills_compose_under_a_priority_arbitrator():
     assert tree.last_record.path[-1].name == "Dribble"  # too far to shoot
     cmd = tree.step(holding(5.0, 0.0, obstacles=[(8.6, 0.5)]))
     assert tree.last_record.path[-1].name == "Shoot"
+
+
+# --- chip shots over the keeper ------------------------------------------------------------------
+
+
+def _chip_in_simulator(x, y, phi, speed, keeper):
+    """Kick a chip of `speed` from the mouth of a robot at (x, y, phi), noise-free, against a keeper
+    standing at `keeper` facing it: the events up to a goal or the ball out."""
+    from sim.physics import Physics, PhysicsParams, RobotCommand
+
+    ph = Physics(2, params=PhysicsParams(kick_speed_noise=0.0, kick_angle_noise=0.0))
+    ph.place_robot(0, x, y, phi)
+    ph.place_robot(1, keeper[0], keeper[1], math.pi)
+    ph.place_ball(x + ROBOT.mouth_distance * math.cos(phi), y + ROBOT.mouth_distance * math.sin(phi))
+    ph.set_command(1, RobotCommand(dribbler=False))
+    ph.set_command(0, RobotCommand(kick="chip", kick_speed=speed, dribbler=False))
+    events = []
+    for k in range(90):
+        for e in ph.step():
+            if e.kind == "kick" or (e.kind == "touch" and e.robot == 0):
+                continue
+            events.append((e.kind, e.robot, e.info))
+            if e.kind in ("goal", "out"):
+                return events
+        if k == 0:
+            ph.set_command(0, RobotCommand(dribbler=False))
+    return events
+
+
+@pytest.mark.parametrize("d, keeper_y", [(2.5, 0.0), (3.0, 0.2), (3.5, -0.15), (4.0, 0.0)])
+def test_chip_shot_drops_behind_the_keeper_under_the_bar_in_the_simulator(d, keeper_y):
+    """The ball d m from the goal line, the keeper 0.6 m in front of it: the planned chip goes
+    in without touching the keeper or the crossbar (the simulator's physics, kicked noise-free)."""
+    hl = FIELD.half_length
+    keeper = (hl - 0.6, keeper_y)
+    x = hl - d - ROBOT.mouth_distance
+    plan = plan_chip_shot(holding(x, 0.0, 0.0, obstacles=[keeper]))
+    assert plan is not None and plan.margin >= ChipShotParams().min_margin
+    assert _chip_in_simulator(x, 0.0, 0.0, plan.speed, keeper) == [("goal", 0, "")]
+    # a flat shot at the same speed straight ahead hits the keeper: what the chip is for
+    assert beats_keeper((x + ROBOT.mouth_distance, 0.0), (hl, 0.0), plan.speed, keeper) == -math.inf
+
+
+def test_chip_shot_keeps_the_robots_own_motion():
+    """The ball leaves with the robot's motion: driving at the goal, the chip is softer."""
+    x = FIELD.half_length - 3.5 - ROBOT.mouth_distance
+    still = plan_chip_shot(holding(x, 0.0, 0.0, obstacles=[(FIELD.half_length - 0.6, 0.0)]))
+    moving = plan_chip_shot(holding(x, 0.0, 0.0, obstacles=[(FIELD.half_length - 0.6, 0.0)], v=(1.0, 0.0, 0.0)))
+    assert still is not None and moving is not None and moving.speed < still.speed - 0.3
+
+
+@pytest.mark.parametrize("case", ["keeper on its line", "opponent close ahead", "heading wide", "too far", "facing away"])
+def test_no_chip_shot_where_none_scores(case):
+    hl = FIELD.half_length
+    x, phi, obstacles = hl - 3.5 - ROBOT.mouth_distance, 0.0, [(hl - 0.6, 0.0)]
+    if case == "keeper on its line":  # no room between its top and the bar to drop the ball in
+        obstacles = [(hl - 0.3, 0.0)]
+    elif case == "opponent close ahead":  # the ball cannot rise over it
+        obstacles.append((x + ROBOT.mouth_distance + 0.6, 0.0))
+    elif case == "heading wide":  # crosses the goal line outside the posts
+        phi = math.atan2(1.3, 3.5)
+    elif case == "too far":  # beyond the kicker's 7 m/s
+        x = hl - 7.0
+    else:
+        phi = math.pi / 2
+    assert plan_chip_shot(holding(x, 0.0, phi, obstacles=obstacles)) is None
+
+
+def test_chip_shot_once_turned_to_a_heading():
+    """Facing the touch line, no chip now; turned on the spot to face the goal, one."""
+    hl = FIELD.half_length
+    s = holding(hl - 3.8, 0.3, math.pi / 2, obstacles=[(hl - 0.6, 0.0)], v=(0.0, 0.8, 0.0))
+    assert plan_chip_shot(s) is None
+    turned = plan_chip_shot(s, heading=math.atan2(-0.3, 3.8))
+    assert turned is not None

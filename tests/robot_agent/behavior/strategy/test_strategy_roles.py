@@ -94,10 +94,31 @@ def test_attacker_does_not_take_the_ball_from_the_captain():
 
 
 def test_captain_shoots_when_the_heading_scores():
-    bel = holding(5.0, 0.0, math.atan2(0.6, FIELD.half_length - 5.0))
+    # the keeper on its goal line at the far side: no chip drops in behind it, the flat shot at
+    # the open side beats it
+    bel = holding(5.0, 0.0, math.atan2(0.6, FIELD.half_length - 5.0), obstacles=[(FIELD.half_length - 0.3, -0.4)])
     cmd, path, _ = decide(bel, context("attacker"))
     assert path[-2:] == ["Captain", "ShootNow"]
     assert cmd.kick == "flat" and cmd.kick_speed == pytest.approx(7.0)
+
+
+def test_captain_chips_over_the_keeper_in_front_of_its_goal():
+    # 3.5 m out facing the goal, the keeper on the line of the shot 0.6 m out: a flat shot
+    # meets it, a chip drops behind it
+    hl = FIELD.half_length
+    bel = holding(hl - 3.5 - ROBOT.mouth_distance, 0.2, 0.0, obstacles=[(hl - 0.6, 0.15)])
+    cmd, path, _ = decide(bel, context("attacker"))
+    assert path[-2:] == ["Captain", "ChipOverKeeper"]
+    assert cmd.kick == "chip" and 5.5 < cmd.kick_speed <= 7.0
+
+
+def test_captain_turns_to_chip_when_facing_past_the_goal():
+    # facing the touch line 3.8 m out: it turns with the ball towards the goal (right turn)
+    hl = FIELD.half_length
+    bel = holding(hl - 3.8, 0.5, 1.2, obstacles=[(hl - 0.6, 0.1)])
+    cmd, path, _ = decide(bel, context("attacker", strategy={"pass_readiness": 0.0}))
+    assert path[-2:] == ["Captain", "TurnToChip"]
+    assert cmd.kick == "none" and cmd.dribbler and cmd.omega < 0.0
 
 
 def test_captain_dribbles_on_while_the_way_is_free():
