@@ -127,7 +127,7 @@ class ChipOverKeeper(Play):
 
     def plan(self, s: PlaySituation) -> ChipShot | None:
         """The chip of the heading and motion now (None: none scores, or turning, or fast)."""
-        return s.once("_chip_now", self._plan_now, s, self.params)
+        return s.once(("_chip_now", self.params), self._plan_now, s, self.params)
 
     @staticmethod
     def _plan_now(s: PlaySituation, p: ChipShotParams) -> ChipShot | None:
@@ -138,7 +138,7 @@ class ChipOverKeeper(Play):
 
     def turned_plan(self, s: PlaySituation) -> ChipShot | None:
         """The chip once turned to the goal centre at rest."""
-        return s.once("_chip_turned", self._plan_turned, s, self.params)
+        return s.once(("_chip_turned", self.params), self._plan_turned, s, self.params)
 
     @staticmethod
     def _plan_turned(s: PlaySituation, p: ChipShotParams) -> ChipShot | None:
