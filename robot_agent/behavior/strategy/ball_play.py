@@ -109,7 +109,7 @@ class ChipOverKeeper(Play):
     """With the ball in the mouth a few metres in front of the goal: chip it over the keeper so
     that it drops behind it under the crossbar (`plan_chip_shot`). A keeper cannot reach a ball
     above its height: where a flat shot from close in meets the keeper on its line, the chip
-    goes in (the finish drill: 9 of 12 chips scored, against 9-15 of 25-30 flat shots). It
+    goes in (the finish drill, seed 1: 9 of 12 chips scored, 9 of some 25 `ShootNow` shots). It
     kicks as soon as the heading and motion chip the ball in: neither turning
     (`CHIP_MAX_OMEGA`) nor driving fast (`CHIP_MAX_SPEED`), as the ball leaves along the
     heading with the robot's motion, which the plan takes from the belief.
