@@ -18,6 +18,15 @@ from typing import Any
 TEAMMATE_MAX_PREDICTION_S = 0.5  # s: an older team-mate is carried on this far at most
 
 
+def limit_change(vx: float, vy: float, tx: float, ty: float, dv_max: float) -> tuple[float, float]:
+    """(vx, vy) moved towards (tx, ty), by at most `dv_max` (the vector's length)."""
+    dx, dy = tx - vx, ty - vy
+    d = math.hypot(dx, dy)
+    if d > dv_max:
+        dx, dy = dx * dv_max / d, dy * dv_max / d
+    return vx + dx, vy + dy
+
+
 def own_motion(
     x: float, y: float, phi: float, v: tuple[float, float, float], cmd: tuple[float, float, float], h: float, steps: int, lag_s: float,
     max_accel: float = math.inf,
@@ -33,11 +42,8 @@ def own_motion(
     lag = math.exp(-dt / lag_s)
     dv_max = max_accel * dt
     for _ in range(steps):
-        dvx, dvy = (cx - vx) * (1.0 - lag), (cy - vy) * (1.0 - lag)
-        dv = math.hypot(dvx, dvy)
-        if dv > dv_max:
-            dvx, dvy = dvx * dv_max / dv, dvy * dv_max / dv
-        nvx, nvy, nom = vx + dvx, vy + dvy, cw + (om - cw) * lag
+        nvx, nvy = limit_change(vx, vy, cx + (vx - cx) * lag, cy + (vy - cy) * lag, dv_max)
+        nom = cw + (om - cw) * lag
         mvx, mvy, mom = 0.5 * (vx + nvx), 0.5 * (vy + nvy), 0.5 * (om + nom)
         ph = phi + 0.5 * mom * dt
         c, s = math.cos(ph), math.sin(ph)

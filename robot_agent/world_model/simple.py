@@ -67,7 +67,7 @@ from robot_agent.interfaces import (
     WorldModel,
 )
 from robot_agent.world_model.localization import LineLocalizer, goal_bearing_error
-from robot_agent.world_model.prediction import own_motion, predict_teammates, roll
+from robot_agent.world_model.prediction import limit_change, own_motion, predict_teammates, roll
 from shared.geometry import BALL, FIELD, ROBOT, FieldGeometry
 
 log = logging.getLogger(__name__)
@@ -541,10 +541,7 @@ class SimpleWorldModel(WorldModel):
         c, s = math.cos(self._phi), math.sin(self._phi)
         wx, wy = c * odo.vx - s * odo.vy, s * odo.vx + c * odo.vy
         if self._vw is not None and dt is not None:
-            dvx, dvy = wx - self._vw[0], wy - self._vw[1]
-            dv, lim = math.hypot(dvx, dvy), self.params.max_accel * dt
-            if dv > lim:
-                wx, wy = self._vw[0] + dvx * lim / dv, self._vw[1] + dvy * lim / dv
+            wx, wy = limit_change(self._vw[0], self._vw[1], wx, wy, self.params.max_accel * dt)
         self._vw = (wx, wy)
         return c * wx + s * wy, -s * wx + c * wy, odo.omega
 
@@ -558,15 +555,13 @@ class SimpleWorldModel(WorldModel):
             return
         dt = t - self._t
         if dt <= 0.0:
-            self._odo = (self._odo[0], self._odo[1], odo.omega) if self._vw is not None else self._body_velocity(odo, None)
+            self._odo = (self._odo[0], self._odo[1], odo.omega)
             return
-        if dt > 0.5:  # a gap in the encoder stream: trust the motion only for a cycle
+        gap = dt > 0.5
+        if gap:  # a gap in the encoder stream: trust the motion only for a cycle
             log.debug("odometry gap of %.2f s", dt)
             dt = min(dt, 0.1)
-            self._odo = self._body_velocity(odo, None)
-        else:
-            self._odo = self._body_velocity(odo, dt)
-        vx, vy, om = self._odo
+        self._odo = vx, vy, om = self._body_velocity(odo, None if gap else dt)
         ph = self._phi + 0.5 * om * dt  # heading in the middle of the step
         c, s = math.cos(ph), math.sin(ph)
         dx, dy = (c * vx - s * vy) * dt, (s * vx + c * vy) * dt

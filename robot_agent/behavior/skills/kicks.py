@@ -352,15 +352,14 @@ def plan_chip_shot(s: Situation, p: ChipShotParams = ChipShotParams(), heading: 
     bar_r = FIELD.post_radius + BALL.radius  # the ball's centre this close to its axis touches it
     top = ROBOT.height
     obstacles = list(s.obstacles)
-    keeper = opponent_keeper(s)
-    if not any(ox > hl - 1.5 and abs(oy) < FIELD.goal_width / 2.0 + 0.8 for ox, oy, _ in obstacles):
-        obstacles.append((keeper[0], keeper[1], ROBOT.radius))
+    if not any(in_front_of_goal(ox, oy) for ox, oy, _ in obstacles):  # a keeper is assumed
+        obstacles.append((*opponent_keeper(s), ROBOT.radius))
     ce, se = math.cos(p.elevation), math.sin(p.elevation)
     reaches = []
     way = (x_line - mx) / c  # along the heading to the goal line
     for ox, oy, r in obstacles:
         u = (ox - mx) * c + (oy - my) * sn
-        if ox > hl - 1.5 and abs(oy) < FIELD.goal_width / 2.0 + 0.8:
+        if in_front_of_goal(ox, oy):
             # a keeper steps into the ball's way along its line: taken as standing on the way
             # (along the heading) at its distance, grown by what it may step towards the ball
             ox, oy, r = mx + u * c, my + u * sn, r + p.keeper_growth
@@ -445,12 +444,18 @@ class ShootParams:
     turn: TurnWithBallParams = field(default_factory=TurnWithBallParams)
 
 
+def in_front_of_goal(x: float, y: float) -> bool:
+    """(x, y) is where a keeper stands: within 1.5 m of the opponent goal line, in front of the
+    goal (0.8 m beyond either post at most)."""
+    return x > FIELD.half_length - 1.5 and abs(y) < FIELD.goal_width / 2.0 + 0.8
+
+
 def opponent_keeper(s: Situation, p: ShootParams = ShootParams()) -> Point:
     """The opponent keeper: an opponent in front of the opponent goal, else where keepers stand
     (on the line from the ball to the goal centre, `keeper_radius` out)."""
     hl = FIELD.half_length
     for ox, oy, _ in s.opponents:
-        if ox > hl - 1.5 and abs(oy) < FIELD.goal_width / 2.0 + 0.8:
+        if in_front_of_goal(ox, oy):
             return (ox, oy)
     bx, by = s.mouth if s.ball_in_mouth else s.ball
     dx, dy = bx - hl, by
