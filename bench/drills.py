@@ -45,6 +45,15 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
   clearance out in their half counts as lost, though it is a restart far from the own goal:
   the drill measures keeping the ball, not territory.
 
+- ``kickoff``: blue's own kick-off, five against five with team frames, each robot placed within
+  1 m of its start spot (`shared.formation.start_pose`, where a half starts; after a goal
+  robots stand anywhere, so half the trials scatter them over their half instead); the
+  referee's KICKOFF, START once every robot stands where the rules allow (`REFEREE_DELAY_S`
+  after, at most `REFEREE_MAX_WAIT_S`). Kept as `kickin_attack` (`KeptJudge`), goals either way
+  within `KICKIN_HOLD_S` of the START. Three of the nineteen goals conceded in two tournaments
+  (session 17) came from the own kick-off: a pass back to a defender who let it bounce off,
+  and the taker running into the rebound towards its own goal.
+
 For each behaviour (`--behaviors`, default tribots and simple_play): the share of trials saved
 (scored, held, kept), with the time to the goal for `finish`.
 """
@@ -66,6 +75,7 @@ from robot_agent.interfaces import DriveCommand, GameContext, Odometry, TeamInfo
 from robot_agent.referee_state import RefereeState
 from robot_agent.vision.detections import DetectionVision
 from robot_agent.world_model.simple import SimpleWorldModel
+from shared.formation import start_pose
 from shared.geometry import BALL, FIELD, ROBOT
 from robot_agent.drivers.sim_driver import MAX_WHEEL_SPEED
 from shared.kinematics import KINEMATICS
@@ -80,7 +90,7 @@ _HL, _HW = FIELD.half_length, FIELD.half_width
 TEAM_BALL_HZ = 6.0  # the coach's exchange rate
 TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
 TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
-DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack", "pressed")
+DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack", "pressed", "kickoff")
 KICKIN_HOLD_S = 12.0  # s after START: a goal in this time came from the kick-in
 KICKIN_KEEP_S = 8.0  # s after START: the own kick-in kept if a team-mate gets the ball in this time
 PRESSED_S = 5.0  # s: the pressed captain's ball is still the team's this long after (`pressed`)
@@ -532,6 +542,58 @@ def pressed_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
     return judge.ours
 
 
+def kickoff_trial(behavior: str, opponent: str, seed: int, trial: int) -> KickinAttack:
+    """Blue's own kick-off (module docs), played out for `KICKIN_HOLD_S` after the START (or
+    until a goal or the ball out): kept, goals either way."""
+    rng = np.random.default_rng((seed, DRILLS.index("kickoff"), trial))
+    g = Ground((seed, DRILLS.index("kickoff"), trial), team_frames=True)
+    scatter = bool(rng.random() < 0.5)
+    roles = {1: "goalkeeper", 2: "attacker", 3: "supporter", 4: "defender_left", 5: "defender_right"}
+    for team, b in (("blue", behavior), ("yellow", opponent)):
+        s = 1.0 if team == "blue" else -1.0
+        for n, role in roles.items():
+            x, y, phi = start_pose(n)
+            if n > 1:
+                if scatter:
+                    x, y = float(rng.uniform(-_HL + 1.5, -0.5)), float(rng.uniform(-_HW + 0.5, _HW - 0.5))
+                else:
+                    x, y = x + float(rng.uniform(-1.0, 1.0)), y + float(rng.uniform(-1.0, 1.0))
+                phi = float(rng.uniform(-math.pi, math.pi))
+            g.add(team, n, role, b, (s * x, s * y, phi if s > 0 else phi + math.pi))
+    ph = g.build()
+    ph.place_ball(0.0, 0.0)
+    for p in g.players:
+        p.context.referee.on_command("KICKOFF", "own" if p.team == "blue" else "opponent", g.t)
+
+    def legal(p: Player) -> bool:  # the simulator referee's rules of a kick-off
+        x, y = float(ph.pose[p.index][0]), float(ph.pose[p.index][1])
+        if p.sign * x > 0.3:  # deep in the other half
+            return False
+        return p.team == "blue" or math.hypot(x, y) >= FIELD.centre_circle_radius - 0.2
+
+    legal_since: float | None = None
+    while g.t < REFEREE_MAX_WAIT_S:
+        g.step()
+        ph.place_ball(0.0, 0.0)
+        ok = all(legal(p) for p in g.players)
+        legal_since = (legal_since if legal_since is not None else g.t) if ok else None
+        if legal_since is not None and g.t - legal_since >= REFEREE_DELAY_S:
+            break
+    for p in g.players:
+        p.context.referee.on_command("START", "both", g.t)
+    judge = KeptJudge([p.team for p in g.players], "blue", KICKIN_KEEP_S)
+    start = g.t
+    for _ in range(int(KICKIN_HOLD_S / DT)):
+        events = g.step()
+        judge.see(events, g.t - start)
+        side = _goal_side(events)
+        if side is not None:
+            return KickinAttack(bool(judge.kept), side > 0, side < 0)
+        if any(e.kind == "out" for e in events):
+            break
+    return KickinAttack(bool(judge.kept), False, False)
+
+
 def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tuple[str, ...] = DRILLS) -> dict[str, Any]:
     out: dict[str, Any] = {"trials": trials, "seed": seed, "opponent": opponent, "behaviors": {}}
     for b in behaviors:
@@ -548,8 +610,9 @@ def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tup
                 res[kind] = {"held": round(sum(kickin_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
             elif kind == "pressed":
                 res[kind] = {"kept": round(sum(pressed_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
-            elif kind == "kickin_attack":
-                runs = [kickin_attack_trial(b, opponent, seed, k) for k in range(trials)]
+            elif kind in ("kickin_attack", "kickoff"):
+                trial_of = kickin_attack_trial if kind == "kickin_attack" else kickoff_trial
+                runs = [trial_of(b, opponent, seed, k) for k in range(trials)]
                 res[kind] = {"kept": round(sum(r.kept for r in runs) / trials, 3), "goals_for": round(sum(r.goal_for for r in runs) / trials, 3),
                              "goals_against": round(sum(r.goal_against for r in runs) / trials, 3)}
             else:

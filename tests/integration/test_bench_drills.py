@@ -74,6 +74,15 @@ def test_a_team_that_stands_still_at_its_own_kick_in_never_keeps_the_ball():
     assert not any(r.kept or r.goal_for for r in runs)
 
 
+def test_the_own_kick_off_is_kept_by_a_team_that_plays_it_and_never_by_one_that_stands():
+    """The kick-off drill: a team that stands still never plays the ball (nobody keeps it); the
+    strategy passes and a team-mate gets it (trials are seeded: the same each run)."""
+    still = [drills.kickoff_trial("stand_still_drill", "simple_play", 0, k) for k in range(2)]
+    assert not any(r.kept or r.goal_for for r in still)
+    playing = [drills.kickoff_trial("tribots", "simple_play", 0, k) for k in range(2, 5)]
+    assert any(r.kept for r in playing) and not any(r.goal_against for r in playing)
+
+
 def test_a_kick_in_kept_is_a_team_mate_first_at_the_ball_after_the_taker():
     """The outcome follows the physics' touches: the taker (blue's first at the ball), then
     whoever comes next decides."""
