@@ -54,6 +54,9 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
   (session 17) came from the own kick-off: a pass back to a defender who let it bounce off,
   and the taker running into the rebound towards its own goal.
 
+- ``corner``: blue's corner kick from either corner spot, otherwise as ``kickin_attack`` (the
+  same places relative to the ball, the referee's CORNER): kept, goals either way.
+
 For each behaviour (`--behaviors`, default tribots and simple_play): the share of trials saved
 (scored, held, kept), with the time to the goal for `finish`.
 """
@@ -90,7 +93,7 @@ _HL, _HW = FIELD.half_length, FIELD.half_width
 TEAM_BALL_HZ = 6.0  # the coach's exchange rate
 TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
 TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
-DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack", "pressed", "kickoff")
+DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack", "pressed", "kickoff", "corner")
 KICKIN_HOLD_S = 12.0  # s after START: a goal in this time came from the kick-in
 KICKIN_KEEP_S = 8.0  # s after START: the own kick-in kept if a team-mate gets the ball in this time
 PRESSED_S = 5.0  # s: the pressed captain's ball is still the team's this long after (`pressed`)
@@ -348,12 +351,14 @@ def _place_near(rng: Any, cx: float, cy: float, r0: float, r1: float, x_range: t
     return fallback
 
 
-def _kickin_ground(seed: int, drill: int, trial: int, taking: str, behaviors: dict[str, str | None], x_range: tuple[float, float]) -> Ground:
+def _kickin_ground(seed: int, drill: int, trial: int, taking: str, behaviors: dict[str, str | None], x_range: tuple[float, float],
+                   command: str = "THROWIN") -> Ground:
     """A kick-in of `taking` on a touch line (ball x in `x_range`), five against five with the
     coach's team frames and messages, up to the START: the taker's attacker 1-2.5 m from the
     ball, its supporter 2.5-6 m, its defenders in its half; the other team's attacker and
     supporter 2-6 m from the ball, its defenders between the ball and its goal; the keepers in
-    their goals. The referee's THROWIN, START once the other team keeps its distance (as the
+    their goals. The referee's THROWIN (or `command`: a CORNER from the corner spot, x_range
+    (8.75, 8.75)), START once the other team keeps its distance (as the
     simulator's referee: `REFEREE_DELAY_S` after, at most `REFEREE_MAX_WAIT_S`), the ball held
     still till then."""
     rng = np.random.default_rng((seed, drill, trial))
@@ -393,7 +398,7 @@ def _kickin_ground(seed: int, drill: int, trial: int, taking: str, behaviors: di
     ph = g.build()
     ph.place_ball(bx, by)
     for p in g.players:
-        p.context.referee.on_command("THROWIN", "own" if p.team == taking else "opponent", g.t)
+        p.context.referee.on_command(command, "own" if p.team == taking else "opponent", g.t)
     legal_since: float | None = None
     while g.t < REFEREE_MAX_WAIT_S:  # prepared: the ball held still, START once the other team keeps its distance
         g.step()
@@ -459,10 +464,14 @@ class KeptJudge:
                     self.kept = ours and since_start <= self.keep_s
 
 
-def kickin_attack_trial(behavior: str, opponent: str, seed: int, trial: int) -> KickinAttack:
-    """Blue's own kick-in anywhere on a touch line (`_kickin_ground`), played out for
-    `KICKIN_HOLD_S` after the START (or until a goal or the ball out)."""
-    g = _kickin_ground(seed, 5, trial, "blue", {"blue": behavior, "yellow": opponent}, (-_HL + 1.0, _HL - 1.0))
+def kickin_attack_trial(behavior: str, opponent: str, seed: int, trial: int, corner: bool = False) -> KickinAttack:
+    """Blue's own kick-in anywhere on a touch line (`_kickin_ground`), or its corner kick
+    (`corner`), played out for `KICKIN_HOLD_S` after the START (or until a goal or the ball out)."""
+    if corner:
+        spot = _HL - 0.25
+        g = _kickin_ground(seed, DRILLS.index("corner"), trial, "blue", {"blue": behavior, "yellow": opponent}, (spot, spot), "CORNER")
+    else:
+        g = _kickin_ground(seed, 5, trial, "blue", {"blue": behavior, "yellow": opponent}, (-_HL + 1.0, _HL - 1.0))
     judge = KeptJudge([p.team for p in g.players], "blue", KICKIN_KEEP_S)
     start = g.t
     for _ in range(int(KICKIN_HOLD_S / DT)):
@@ -610,9 +619,11 @@ def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tup
                 res[kind] = {"held": round(sum(kickin_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
             elif kind == "pressed":
                 res[kind] = {"kept": round(sum(pressed_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
-            elif kind in ("kickin_attack", "kickoff"):
-                trial_of = kickin_attack_trial if kind == "kickin_attack" else kickoff_trial
-                runs = [trial_of(b, opponent, seed, k) for k in range(trials)]
+            elif kind in ("kickin_attack", "kickoff", "corner"):
+                if kind == "kickoff":
+                    runs = [kickoff_trial(b, opponent, seed, k) for k in range(trials)]
+                else:
+                    runs = [kickin_attack_trial(b, opponent, seed, k, corner=kind == "corner") for k in range(trials)]
                 res[kind] = {"kept": round(sum(r.kept for r in runs) / trials, 3), "goals_for": round(sum(r.goal_for for r in runs) / trials, 3),
                              "goals_against": round(sum(r.goal_against for r in runs) / trials, 3)}
             else:

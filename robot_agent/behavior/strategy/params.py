@@ -133,7 +133,8 @@ class StrategyParams:
     dropball_distance: float = 1.0  # m (the simulator's referee wants 0.8)
     penalty_distance: float = 3.0
     taker_distance: float = 0.5  # m behind the ball before a set piece
-    set_piece_shot_distance: float = 6.0  # m: from this close a set piece is a shot
+    set_piece_shot_distance: float = 6.0  # m: from this close a set piece is a shot ...
+    set_piece_shot_angle: float = math.radians(12.0)  # ... if the goal's mouth is seen under this angle at least
     set_piece_pass_max: float = 6.0
     release_time: float = 4.5  # s after START the taker plays the ball at once (MSL: within 7 s)
     watch_distance: float = 3.0  # m from the ball at which the watcher wants to stand (<= camera range 5 m)

@@ -49,7 +49,7 @@ from robot_agent.behavior.strategy.roles import make_receiver
 from robot_agent.behavior.strategy.situation import PlaySituation
 from robot_agent.behavior.strategy.team import pass_message
 from robot_agent.interfaces import DriveCommand
-from shared.geometry import FIELD
+from shared.geometry import BALL, FIELD
 
 __all__ = ["make_drop_ball", "make_game_over", "make_opponent_set_play", "make_own_set_play", "make_stopped", "set_piece_target"]
 
@@ -103,9 +103,20 @@ def set_piece_pass_reach(s: PlaySituation, bx: float, by: float, x: float, y: fl
     return ahead and 1.5 <= math.hypot(x - bx, y - by) <= s.params.set_piece_pass_max
 
 
+def goal_opening(x: float, y: float) -> float:
+    """The angle (rad) under which the opponent goal's mouth, inside the posts by the ball, is
+    seen from (x, y): from a corner kick's spot 1 degree, 17 degrees 6 m straight out."""
+    w = FIELD.goal_width / 2.0 - BALL.radius
+    dx = _HL - x
+    if dx <= 0.0:
+        return 0.0
+    return abs(math.atan2(w - y, dx) - math.atan2(-w - y, dx))
+
+
 def set_piece_target(s: PlaySituation) -> Point:
-    """Where the taker plays the ball, the first with a free way: the goal from close (a
-    penalty always), a team-mate 1.5-6 m away (ahead preferred) that no opponent can reach on
+    """Where the taker plays the ball, the first with a free way: the goal from close, seen
+    under `set_piece_shot_angle` at least (a penalty always; from the corner spot, 5.9 m from
+    the goal centre, the shot ran along the goal line into the keeper), a team-mate 1.5-6 m away (ahead preferred) that no opponent can reach on
     the way (`pass_interceptable`; in the own half not behind the ball, deep in it `DEEP_AHEAD`
     up the field of it), open space forward;
     deep in the own half (short of `DEEP_X`) hard and far up the field instead of into the
@@ -117,7 +128,8 @@ def set_piece_target(s: PlaySituation) -> Point:
     if s.set_piece == "penalty":
         return aim
     p = s.params
-    if s.set_piece != "kickoff" and math.hypot(_HL - bx, by) < p.set_piece_shot_distance and s.clear_line((bx, by), aim):
+    if (s.set_piece != "kickoff" and math.hypot(_HL - bx, by) < p.set_piece_shot_distance and goal_opening(bx, by) >= p.set_piece_shot_angle
+            and s.clear_line((bx, by), aim)):
         return aim
     mates = [(m.x - bx - 0.5 * math.hypot(m.x - bx, m.y - by), m.x, m.y) for m in s.field_mates if set_piece_pass_reach(s, bx, by, m.x, m.y)]
     for _, mx, my in sorted(mates, reverse=True):

@@ -521,3 +521,17 @@ def test_a_deep_kick_in_without_a_free_mate_is_cleared_not_played_into_the_space
     up = ball(2.0, -FIELD.half_width + 0.25)  # up the field: into the space ahead, 4 m
     t = _target(belief(1.5, -5.2, b=up), context("attacker", number=2, ref=ref))
     assert math.hypot(t[0] - 2.0, t[1] - up.y) == pytest.approx(4.0, abs=0.6)
+
+
+def test_a_set_piece_close_to_the_goal_is_a_shot_only_where_the_goal_is_seen_wide_enough():
+    """A free kick 4.5 m straight out is a shot; a corner kick, 5.9 m from the goal centre but
+    seeing the goal's mouth under 1 degree, is not (the shot ran along the goal line into the
+    keeper)."""
+    from robot_agent.behavior.strategy.set_plays import goal_opening
+
+    hl, hw = FIELD.half_length, FIELD.half_width
+    assert math.degrees(goal_opening(hl - 0.25, hw - 0.25)) < 2.0 < 12.0 < math.degrees(goal_opening(hl - 4.5, 0.5))
+    free = _target(belief(hl - 5.0, 0.5, b=ball(hl - 4.5, 0.5)), context("attacker", number=2, ref=referee(("FREEKICK", "own"))))
+    assert free[0] == pytest.approx(hl)
+    corner = _target(belief(hl - 0.5, hw - 0.5, b=ball(hl - 0.25, hw - 0.25)), context("attacker", number=2, ref=referee(("CORNER", "own"))))
+    assert corner[0] < hl - 0.1  # not the goal
