@@ -40,7 +40,7 @@ from robot_agent.behavior.framework import FinishPlanArbitrator
 from robot_agent.behavior.skills import ApproachBall, ApproachParams, drive, turn_with_ball_command
 from robot_agent.behavior.skills.kicks import aim_heading_ok
 from robot_agent.behavior.skills.situation import Point, clip, wrap
-from robot_agent.behavior.strategy.ball_play import pass_interceptable, pass_margin
+from robot_agent.behavior.strategy.ball_play import OPPONENT_REACTION, OPPONENT_SPEED, pass_interceptable, pass_margin
 from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, clear_direction, dosed_kick, kick_command, opponent_nearest_own_goal, towards_own_goal
 from robot_agent.behavior.strategy.formation import block_place, keeper_place, support_place
 from robot_agent.behavior.strategy.params import StrategyParams
@@ -140,6 +140,10 @@ def set_piece_target(s: PlaySituation) -> Point:
         a = clear_direction(s, bx, by, forward)
         if a is not None:
             return (bx + 15.0 * math.cos(a), by + 15.0 * math.sin(a))
+    if s.set_piece != "kickoff":
+        space = space_for_mate(s, bx, by, forward)
+        if space is not None:
+            return space[0]
     for k in (0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5):
         a = forward + k
         tx = clip(bx + 4.0 * math.cos(a), -_HL + 0.5, _HL - 0.5)
@@ -147,6 +151,49 @@ def set_piece_target(s: PlaySituation) -> Point:
         if math.hypot(tx - bx, ty - by) > 2.0 and s.clear_line((bx, by), (tx, ty)):
             return (tx, ty)
     return s.opponent_goal
+
+
+PASS_ARRIVE = 1.5  # m/s a set piece's pass to a team-mate arrives with
+SPACE_RADII = (2.5, 3.5, 4.5, 5.5)  # m from the ball: places a set piece may be played into ...
+SPACE_ANGLES = (0.0, 0.4, -0.4, 0.8, -0.8, 1.2, -1.2, 1.6, -1.6)  # rad off the way to the goal
+SPACE_ARRIVE = 2.0  # m/s the ball arrives there with (the team-mate's fingers take it: the ball bounces off them at a tenth)
+MATE_SPEED, MATE_REACTION = 2.0, 0.3  # a team-mate runs so, after the pass is announced
+SPACE_MARGIN = 0.3  # s the team-mate is there before the nearest opponent at least
+
+
+def space_for_mate(s: PlaySituation, bx: float, by: float, forward: float) -> tuple[Point, int] | None:
+    """A place to play the set piece into (`SPACE_RADII` x `SPACE_ANGLES` about the way to the
+    goal, `forward`) that a team-mate reaches about with the ball (within 0.5 s after it) and
+    `SPACE_MARGIN` before any opponent (`OPPONENT_REACTION`, `OPPONENT_SPEED`), on a way no
+    opponent gets into first (`pass_margin`): the best margin, a little more for a place up the
+    field; with the team-mate, who is told the pass. None: no such place. Played into the space
+    4 m towards the goal, the ball went to the opponent waiting 2 m from it (the kick-in drill:
+    the first touch after the taker was the team's in 17 % of the trials)."""
+    mates = s.field_mates
+    if not mates:
+        return None
+    decel = s.params.rolling_decel
+    best: tuple[float, Point, int] | None = None
+    for r in SPACE_RADII:
+        v0 = math.sqrt(SPACE_ARRIVE**2 + 2.0 * decel * r)
+        t_ball = (v0 - SPACE_ARRIVE) / decel
+        for k in SPACE_ANGLES:
+            a = forward + k
+            x, y = bx + r * math.cos(a), by + r * math.sin(a)
+            if abs(x) > _HL - 0.7 or abs(y) > _HW - 0.7:
+                continue
+            t_mate, mate = min((max(math.hypot(m.x - x, m.y - y) - 0.4, 0.0) / MATE_SPEED + MATE_REACTION, m.number) for m in mates)
+            if t_mate > t_ball + 0.5:
+                continue
+            t_opp = min((OPPONENT_REACTION + max(math.hypot(ox - x, oy - y) - 0.4, 0.0) / OPPONENT_SPEED for ox, oy, _ in s.opponents),
+                        default=math.inf)
+            margin = t_opp - max(t_ball, t_mate)
+            if margin < SPACE_MARGIN or not s.clear_line((bx, by), (x, y)) or pass_margin(s, (bx, by), (x, y)) < 0.0:
+                continue
+            score = min(margin, 1.5) + 0.05 * (x - bx)
+            if best is None or score > best[0]:
+                best = (score, (x, y), mate)
+    return None if best is None else (best[1], best[2])
 
 
 class SetPieceMemory:
@@ -157,6 +204,7 @@ class SetPieceMemory:
         self.target: Point | None = None
         self.receiver: int | None = None
         self.target_for: float | None = None  # START time of the set piece the target is for
+        self.arrive = PASS_ARRIVE  # m/s a pass to the receiver arrives with
         self.played_at: float | None = None
 
     def choose_target(self, s: PlaySituation) -> None:
@@ -166,7 +214,14 @@ class SetPieceMemory:
         if self.target is None or self.target_for != start:
             self.target = tx, ty = set_piece_target(s)
             self.target_for = start
+            self.arrive = PASS_ARRIVE
             self.receiver = next((m.number for m in s.field_mates if math.hypot(m.x - tx, m.y - ty) < 0.3), None)
+            if self.receiver is None and s.set_piece != "kickoff":
+                bx, by = s.set_piece_ball
+                space = space_for_mate(s, bx, by, math.atan2(-by, _HL - bx))
+                if space is not None and math.hypot(space[0][0] - tx, space[0][1] - ty) < 1e-6:
+                    self.receiver = space[1]  # played into the space a team-mate runs to
+                    self.arrive = SPACE_ARRIVE
 
     def played(self, s: PlaySituation) -> bool:
         ref = s.context.referee
@@ -236,7 +291,7 @@ class PlaySetPiece(Play):
             to_mate = self.memory.receiver is not None
             if to_mate:
                 s.context.outbox.append(("all", pass_message(self.memory.receiver, tx, ty)))
-            arrive = 1.5 if to_mate else 0.5
+            arrive = self.memory.arrive if to_mate else 0.5
             speed = clip(math.sqrt(arrive**2 + 2.0 * s.params.rolling_decel * d), 1.5, 5.0)
             return kick_command(s, "flat", speed)
         return turn_with_ball_command(s, heading)

@@ -535,3 +535,31 @@ def test_a_set_piece_close_to_the_goal_is_a_shot_only_where_the_goal_is_seen_wid
     assert free[0] == pytest.approx(hl)
     corner = _target(belief(hl - 0.5, hw - 0.5, b=ball(hl - 0.25, hw - 0.25)), context("attacker", number=2, ref=referee(("CORNER", "own"))))
     assert corner[0] < hl - 0.1  # not the goal
+
+
+def test_a_kick_in_without_a_free_mate_goes_into_the_space_a_mate_reaches_first():
+    """Kick-in at (3, 5.75): the supporter at (4, 3) is marked (an opponent 0.7 m from it, goal
+    side), another opponent keeps its 2 m from the ball on the way towards the goal. The ball
+    goes into a place the supporter gets to with it and well before the opponents (the taker's
+    target), and the supporter is the receiver; with opponents all about, into none."""
+    from robot_agent.behavior.strategy.ball_play import OPPONENT_REACTION, OPPONENT_SPEED
+    from robot_agent.behavior.strategy.set_plays import SPACE_MARGIN, space_for_mate
+
+    hw = FIELD.half_width
+    bx, by = 3.0, hw - 0.25
+    ref = referee(("THROWIN", "own"))
+    mates = [mate(3, 4.0, 3.0, "supporter")]
+    opps = [(4.6, 4.6), (4.5, 2.5)]
+    bel = belief(2.6, hw - 0.6, b=ball(bx, by), mates=mates, obstacles=opps)
+    s = _situation(bel, context("attacker", number=2, ref=ref))
+    space = space_for_mate(s, bx, by, math.atan2(-by, FIELD.half_length - bx))
+    assert space is not None and space[1] == 3
+    (x, y), _ = space
+    t_mate = max(math.hypot(4.0 - x, 3.0 - y) - 0.4, 0.0) / 2.0
+    t_opp = min(OPPONENT_REACTION + max(math.hypot(ox - x, oy - y) - 0.4, 0.0) / OPPONENT_SPEED for ox, oy in opps)
+    assert t_opp - t_mate > SPACE_MARGIN
+    target = _target(bel, context("attacker", number=2, ref=ref))
+    assert target == pytest.approx((x, y))  # the taker's choice
+    crowded = belief(2.6, hw - 0.6, b=ball(bx, by), mates=mates, obstacles=opps + [(1.5, 3.5), (2.5, 2.2), (0.5, 4.5)])
+    s = _situation(crowded, context("attacker", number=2, ref=ref))
+    assert space_for_mate(s, bx, by, math.atan2(-by, FIELD.half_length - bx)) is None
