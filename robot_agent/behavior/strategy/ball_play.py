@@ -211,9 +211,9 @@ OPPONENT_REACTION = 0.4  # s ... after this long (seeing the kick)
 MARKED = 1.2  # m (plus the radius): an opponent this close to a team-mate marks it
 
 
-def pass_margin(s: PlaySituation, start: Point, end: Point) -> float:
+def pass_margin(s: PlaySituation, start: Point, end: Point, arrive: float = 1.2) -> float:
     """How much sooner the ball of a pass from `start` to `end` (a flat kick dosed to arrive at
-    ~1.2 m/s, slowing by rolling friction) passes the opponents than they can get into its way,
+    `arrive` m/s, slowing by rolling friction) passes the opponents than they can get into its way,
     the least over the opponents beside the way (s; negative: one gets there first; inf: none
     ahead of `start`): for each, the ball's time to the nearest point of the way against the
     opponent's (`OPPONENT_REACTION`, then `OPPONENT_SPEED`, reaching with its body)."""
@@ -224,7 +224,7 @@ def pass_margin(s: PlaySituation, start: Point, end: Point) -> float:
         return math.inf
     ux, uy = dx / ln, dy / ln
     decel = s.params.rolling_decel
-    v0 = math.sqrt(1.2**2 + 2.0 * decel * ln)
+    v0 = math.sqrt(arrive**2 + 2.0 * decel * ln)
     reach = ROBOT.radius + 0.11
     least = math.inf
     for ox, oy, r in s.opponents:
@@ -240,11 +240,11 @@ def pass_margin(s: PlaySituation, start: Point, end: Point) -> float:
     return least
 
 
-def pass_interceptable(s: PlaySituation, start: Point, end: Point) -> bool:
+def pass_interceptable(s: PlaySituation, start: Point, end: Point, arrive: float = 1.2) -> bool:
     """Whether an opponent can get into the way of a pass from `start` to `end` before the ball
     passes (`pass_margin` below zero). Only a clear line is too little: most passes were lost
     to opponents that stepped into them."""
-    return pass_margin(s, start, end) < 0.0
+    return pass_margin(s, start, end, arrive) < 0.0
 
 
 def choose_receiver(s: PlaySituation) -> tuple[int, Point] | None:

@@ -133,7 +133,7 @@ def set_piece_target(s: PlaySituation) -> Point:
         return aim
     mates = [(m.x - bx - 0.5 * math.hypot(m.x - bx, m.y - by), m.x, m.y) for m in s.field_mates if set_piece_pass_reach(s, bx, by, m.x, m.y)]
     for _, mx, my in sorted(mates, reverse=True):
-        if s.clear_line((bx, by), (mx, my), end_margin=0.6) and (s.set_piece == "kickoff" or not pass_interceptable(s, (bx, by), (mx, my))):
+        if s.clear_line((bx, by), (mx, my), end_margin=0.6) and (s.set_piece == "kickoff" or not pass_interceptable(s, (bx, by), (mx, my), PASS_ARRIVE)):
             return (mx, my)
     forward = math.atan2(-by, _HL - bx)
     if bx < DEEP_X and s.set_piece != "kickoff":
@@ -153,10 +153,11 @@ def set_piece_target(s: PlaySituation) -> Point:
     return s.opponent_goal
 
 
-PASS_ARRIVE = 1.5  # m/s a set piece's pass to a team-mate arrives with
+PASS_ARRIVE = 2.5  # m/s a set piece's pass to a team-mate arrives with (its fingers take it) ...
+KICKOFF_ARRIVE = 1.5  # ... a kick-off's
 SPACE_RADII = (2.5, 3.5, 4.5, 5.5)  # m from the ball: places a set piece may be played into ...
 SPACE_ANGLES = (0.0, 0.4, -0.4, 0.8, -0.8, 1.2, -1.2, 1.6, -1.6)  # rad off the way to the goal
-SPACE_ARRIVE = 2.0  # m/s the ball arrives there with (the team-mate's fingers take it: the ball bounces off them at a tenth)
+SPACE_ARRIVE = 2.5  # m/s the ball arrives there with (the team-mate's fingers take it: the ball bounces off them at a tenth)
 MATE_SPEED, MATE_REACTION = 2.0, 0.3  # a team-mate runs so, after the pass is announced
 SPACE_MARGIN = 0.3  # s the team-mate is there before the nearest opponent at least
 
@@ -188,7 +189,7 @@ def space_for_mate(s: PlaySituation, bx: float, by: float, forward: float) -> tu
             t_opp = min((OPPONENT_REACTION + max(math.hypot(ox - x, oy - y) - 0.4, 0.0) / OPPONENT_SPEED for ox, oy, _ in s.opponents),
                         default=math.inf)
             margin = t_opp - max(t_ball, t_mate)
-            if margin < SPACE_MARGIN or not s.clear_line((bx, by), (x, y)) or pass_margin(s, (bx, by), (x, y)) < 0.0:
+            if margin < SPACE_MARGIN or not s.clear_line((bx, by), (x, y)) or pass_margin(s, (bx, by), (x, y), SPACE_ARRIVE) < 0.0:
                 continue
             score = min(margin, 1.5) + 0.05 * (x - bx)
             if best is None or score > best[0]:
@@ -214,7 +215,9 @@ class SetPieceMemory:
         if self.target is None or self.target_for != start:
             self.target = tx, ty = set_piece_target(s)
             self.target_for = start
-            self.arrive = PASS_ARRIVE
+            # a kick-off's pass (no opponent in the circle) goes gently: a fast one that bounced
+            # off a team-mate's body rolled on towards the own goal
+            self.arrive = KICKOFF_ARRIVE if s.set_piece == "kickoff" else PASS_ARRIVE
             self.receiver = next((m.number for m in s.field_mates if math.hypot(m.x - tx, m.y - ty) < 0.3), None)
             if self.receiver is None and s.set_piece != "kickoff":
                 bx, by = s.set_piece_ball
@@ -269,7 +272,10 @@ class GetSetPieceBall(ApproachBall):
 
 class PlaySetPiece(Play):
     """With the ball after START: turn with it to the target and kick, a shot at full speed, a
-    pass arriving at ~1.5 m/s, a ball into space stopping soon after (dosed). A pass is
+    pass arriving at `PASS_ARRIVE` (`KICKOFF_ARRIVE` at a kick-off, `SPACE_ARRIVE` into the space
+    a team-mate runs to: a slow pass gave the opponents the time to step into it; the
+    team-mate's fingers hold a ball of 2-4 m/s), a ball into space without a team-mate stopping
+    soon after (dosed). A pass is
     announced to the team as it is kicked (``pass <receiver> <x> <y>``): the receiver meets the
     ball (`make_receiver`) instead of standing at its place, where passes rolled past it."""
 
@@ -488,7 +494,7 @@ class OfferSetPiecePass(Position):
         if not set_piece_pass_reach(s, bx, by, x, y) or not s.clear_line((bx, by), (x, y), end_margin=0.6):
             return None
         me = s.position
-        score = min(pass_margin(s, (bx, by), (x, y)), self.MARGIN_CAP) + self.PROGRESS * (x - bx)
+        score = min(pass_margin(s, (bx, by), (x, y), PASS_ARRIVE), self.MARGIN_CAP) + self.PROGRESS * (x - bx)
         score -= self.TRAVEL * math.hypot(x - me[0], y - me[1]) / self.SPEED
         if any((x - m.x) ** 2 + (y - m.y) ** 2 < self.CROWD**2 for m in s.field_mates):
             score -= self.CROWD_COST
