@@ -243,13 +243,25 @@ class PrepareSetPiece(Position):
 
     keeper = True  # a goal kick is taken from inside the goal area
     avoid_ball = True
+    TARGET_EVERY = 0.25  # s: the target it faces is looked for afresh this often (`set_piece_target` costs 0.35 ms)
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(name)
+        self._target: tuple[float, Point, Point] | None = None  # (time, ball, target)
 
     def applies(self, s: PlaySituation) -> bool:
         return s.referee_phase == "pre_set_piece" and s.taker
 
+    def _target_of(self, s: PlaySituation) -> Point:
+        bx, by = s.set_piece_ball
+        kept = self._target
+        if kept is None or not 0.0 <= s.time - kept[0] < self.TARGET_EVERY or math.hypot(kept[1][0] - bx, kept[1][1] - by) > 0.3:
+            self._target = kept = (s.time, (bx, by), set_piece_target(s))
+        return kept[2]
+
     def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
         bx, by = s.set_piece_ball
-        tx, ty = set_piece_target(s)
+        tx, ty = self._target_of(s)
         gx, gy = tx - bx, ty - by
         gn = math.hypot(gx, gy) or 1.0
         d = s.params.taker_distance
