@@ -51,7 +51,7 @@ from robot_agent.behavior.strategy.team import pass_message
 from robot_agent.interfaces import DriveCommand
 from shared.geometry import BALL, FIELD
 
-__all__ = ["make_drop_ball", "make_game_over", "make_opponent_set_play", "make_own_set_play", "make_stopped", "set_piece_target"]
+__all__ = ["make_drop_ball", "make_game_over", "make_opponent_set_play", "make_own_set_play", "make_stopped", "set_piece_plan", "set_piece_target", "space_for_mate"]
 
 _HL, _HW = FIELD.half_length, FIELD.half_width
 DEEP_RECEIVE_AHEAD = 5.0  # m ahead of a deep set piece's ball the attacker waits for it
@@ -114,11 +114,18 @@ def goal_opening(x: float, y: float) -> float:
 
 
 def set_piece_target(s: PlaySituation) -> Point:
-    """Where the taker plays the ball, the first with a free way: the goal from close, seen
-    under `set_piece_shot_angle` at least (a penalty always; from the corner spot, 5.9 m from
-    the goal centre, the shot ran along the goal line into the keeper), a team-mate 1.5-6 m away (ahead preferred) that no opponent can reach on
-    the way (`pass_interceptable`; in the own half not behind the ball, deep in it `DEEP_AHEAD`
-    up the field of it), open space forward;
+    """Where the taker plays the ball (`set_piece_plan`)."""
+    return set_piece_plan(s)[0]
+
+
+def set_piece_plan(s: PlaySituation) -> tuple[Point, int | None]:
+    """Where the taker plays the ball, the first with a free way, and the team-mate who runs
+    there if the place is space (`space_for_mate`; else None): the goal from close, seen under
+    `set_piece_shot_angle` at least (a penalty always; from the corner spot, 5.9 m from the goal
+    centre, the shot ran along the goal line into the keeper), a team-mate 1.5-6 m away (ahead
+    preferred) that no opponent can reach on the way (`pass_interceptable`; in the own half not
+    behind the ball, deep in it `DEEP_AHEAD` up the field of it), the space a team-mate reaches
+    first, open space forward;
     deep in the own half (short of `DEEP_X`) hard and far up the field instead of into the
     space 4 m away (`clear_direction`: a target that far up that the kick is at full pass
     speed); else the goal. Set pieces short into space or to a mate within an opponent's reach
@@ -126,31 +133,31 @@ def set_piece_target(s: PlaySituation) -> Point:
     bx, by = s.set_piece_ball
     aim = s.goal_aim
     if s.set_piece == "penalty":
-        return aim
+        return aim, None
     p = s.params
     if (s.set_piece != "kickoff" and math.hypot(_HL - bx, by) < p.set_piece_shot_distance and goal_opening(bx, by) >= p.set_piece_shot_angle
             and s.clear_line((bx, by), aim)):
-        return aim
+        return aim, None
     mates = [(m.x - bx - 0.5 * math.hypot(m.x - bx, m.y - by), m.x, m.y) for m in s.field_mates if set_piece_pass_reach(s, bx, by, m.x, m.y)]
     for _, mx, my in sorted(mates, reverse=True):
         if s.clear_line((bx, by), (mx, my), end_margin=0.6) and (s.set_piece == "kickoff" or not pass_interceptable(s, (bx, by), (mx, my), PASS_ARRIVE)):
-            return (mx, my)
+            return (mx, my), None
     forward = math.atan2(-by, _HL - bx)
     if bx < DEEP_X and s.set_piece != "kickoff":
         a = clear_direction(s, bx, by, forward)
         if a is not None:
-            return (bx + 15.0 * math.cos(a), by + 15.0 * math.sin(a))
+            return (bx + 15.0 * math.cos(a), by + 15.0 * math.sin(a)), None
     if s.set_piece != "kickoff":
         space = space_for_mate(s, bx, by, forward)
         if space is not None:
-            return space[0]
+            return space
     for k in (0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5):
         a = forward + k
         tx = clip(bx + 4.0 * math.cos(a), -_HL + 0.5, _HL - 0.5)
         ty = clip(by + 4.0 * math.sin(a), -_HW + 0.5, _HW - 0.5)
         if math.hypot(tx - bx, ty - by) > 2.0 and s.clear_line((bx, by), (tx, ty)):
-            return (tx, ty)
-    return s.opponent_goal
+            return (tx, ty), None
+    return s.opponent_goal, None
 
 
 PASS_ARRIVE = 2.5  # m/s a set piece's pass to a team-mate arrives with (its fingers take it) ...
@@ -213,18 +220,16 @@ class SetPieceMemory:
         ref = s.context.referee
         start = None if ref is None else ref.set_piece_start_time
         if self.target is None or self.target_for != start:
-            self.target = tx, ty = set_piece_target(s)
+            (tx, ty), runner = set_piece_plan(s)
+            self.target = (tx, ty)
             self.target_for = start
             # a kick-off's pass (no opponent in the circle) goes gently: a fast one that bounced
             # off a team-mate's body rolled on towards the own goal
             self.arrive = KICKOFF_ARRIVE if s.set_piece == "kickoff" else PASS_ARRIVE
             self.receiver = next((m.number for m in s.field_mates if math.hypot(m.x - tx, m.y - ty) < 0.3), None)
-            if self.receiver is None and s.set_piece != "kickoff":
-                bx, by = s.set_piece_ball
-                space = space_for_mate(s, bx, by, math.atan2(-by, _HL - bx))
-                if space is not None and math.hypot(space[0][0] - tx, space[0][1] - ty) < 1e-6:
-                    self.receiver = space[1]  # played into the space a team-mate runs to
-                    self.arrive = SPACE_ARRIVE
+            if self.receiver is None and runner is not None:
+                self.receiver = runner  # played into the space a team-mate runs to
+                self.arrive = SPACE_ARRIVE
 
     def played(self, s: PlaySituation) -> bool:
         ref = s.context.referee

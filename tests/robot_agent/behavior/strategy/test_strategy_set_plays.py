@@ -566,6 +566,12 @@ def test_a_kick_in_without_a_free_mate_goes_into_the_space_a_mate_reaches_first(
     assert t_opp - t_mate > SPACE_MARGIN
     target = _target(bel, context("attacker", number=2, ref=ref))
     assert target == pytest.approx((x, y))  # the taker's choice
+    # after START the taker's memory has the supporter as the receiver, the ball to arrive fast
+    from robot_agent.behavior.strategy.set_plays import SPACE_ARRIVE, SetPieceMemory
+
+    memory = SetPieceMemory()
+    memory.choose_target(_situation(bel, context("attacker", number=2, ref=referee(("THROWIN", "own"), "START"))))
+    assert memory.target == pytest.approx((x, y)) and memory.receiver == 3 and memory.arrive == SPACE_ARRIVE
     crowded = belief(2.6, hw - 0.6, b=ball(bx, by), mates=mates, obstacles=opps + [(1.5, 3.5), (2.5, 2.2), (0.5, 4.5)])
     s = _situation(crowded, context("attacker", number=2, ref=ref))
     assert space_for_mate(s, bx, by, math.atan2(-by, FIELD.half_length - bx)) is None
