@@ -140,14 +140,14 @@ def set_piece_plan(s: PlaySituation) -> tuple[Point, int | None]:
         return aim, None
     mates = [(m.x - bx - 0.5 * math.hypot(m.x - bx, m.y - by), m.x, m.y) for m in s.field_mates if set_piece_pass_reach(s, bx, by, m.x, m.y)]
     for _, mx, my in sorted(mates, reverse=True):
-        if s.clear_line((bx, by), (mx, my), end_margin=0.6) and (s.set_piece == "kickoff" or not pass_interceptable(s, (bx, by), (mx, my), PASS_ARRIVE)):
+        if s.clear_line((bx, by), (mx, my), end_margin=0.6) and (s.set_piece == "kickoff" or not pass_interceptable(s, (bx, by), (mx, my), pass_arrive(bx)[1])):
             return (mx, my), None
     forward = math.atan2(-by, _HL - bx)
     if bx < DEEP_X and s.set_piece != "kickoff":
         a = clear_direction(s, bx, by, forward)
         if a is not None:
             return (bx + 15.0 * math.cos(a), by + 15.0 * math.sin(a)), None
-    if s.set_piece != "kickoff":
+    if s.set_piece != "kickoff" and bx >= 0.0:
         space = space_for_mate(s, bx, by, forward)
         if space is not None:
             return space
@@ -161,7 +161,19 @@ def set_piece_plan(s: PlaySituation) -> tuple[Point, int | None]:
 
 
 PASS_ARRIVE = 2.5  # m/s a set piece's pass to a team-mate arrives with (its fingers take it) ...
-KICKOFF_ARRIVE = 1.5  # ... a kick-off's
+KICKOFF_ARRIVE = 1.5  # ... a kick-off's, and one in the own half (`pass_arrive`)
+
+
+OWN_HALF_MARGIN_ARRIVE = 1.2  # m/s: the ball the pass margin of a set piece in the own half reckons with
+
+
+def pass_arrive(bx: float) -> tuple[float, float]:
+    """(the arrival speed a set piece's pass from x = `bx` is dosed to, the one its pass margin
+    reckons with): `PASS_ARRIVE` in the opponent half; in the own half `KICKOFF_ARRIVE` and
+    `OWN_HALF_MARGIN_ARRIVE`, as before the fast passes: there a pass lost is a chance for the
+    opponents (a tournament with fast passes in the own half too conceded six of twelve goals
+    within 13 s of own kick-ins, goal kicks and kick-offs)."""
+    return (PASS_ARRIVE, PASS_ARRIVE) if bx >= 0.0 else (KICKOFF_ARRIVE, OWN_HALF_MARGIN_ARRIVE)
 SPACE_RADII = (2.5, 3.5, 4.5, 5.5)  # m from the ball: places a set piece may be played into ...
 SPACE_ANGLES = (0.0, 0.4, -0.4, 0.8, -0.8, 1.2, -1.2, 1.6, -1.6)  # rad off the way to the goal
 SPACE_ARRIVE = 2.5  # m/s the ball arrives there with (the team-mate's fingers take it: the ball bounces off them at a tenth)
@@ -225,7 +237,7 @@ class SetPieceMemory:
             self.target_for = start
             # a kick-off's pass (no opponent in the circle) goes gently: a fast one that bounced
             # off a team-mate's body rolled on towards the own goal
-            self.arrive = KICKOFF_ARRIVE if s.set_piece == "kickoff" else PASS_ARRIVE
+            self.arrive = KICKOFF_ARRIVE if s.set_piece == "kickoff" else pass_arrive(s.set_piece_ball[0])[0]
             self.receiver = next((m.number for m in s.field_mates if math.hypot(m.x - tx, m.y - ty) < 0.3), None)
             if self.receiver is None and runner is not None:
                 self.receiver = runner  # played into the space a team-mate runs to
@@ -511,7 +523,7 @@ class OfferSetPiecePass(Position):
         if not set_piece_pass_reach(s, bx, by, x, y) or not s.clear_line((bx, by), (x, y), end_margin=0.6):
             return None
         me = s.position
-        score = min(pass_margin(s, (bx, by), (x, y), PASS_ARRIVE), self.MARGIN_CAP) + self.PROGRESS * (x - bx)
+        score = min(pass_margin(s, (bx, by), (x, y), pass_arrive(bx)[1]), self.MARGIN_CAP) + self.PROGRESS * (x - bx)
         score -= self.TRAVEL * math.hypot(x - me[0], y - me[1]) / self.SPEED
         if any((x - m.x) ** 2 + (y - m.y) ** 2 < self.CROWD**2 for m in s.field_mates):
             score -= self.CROWD_COST

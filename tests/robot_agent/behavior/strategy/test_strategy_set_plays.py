@@ -103,12 +103,13 @@ def test_own_set_piece_pass_is_announced_and_the_receiver_meets_it():
     to, text = ctx.outbox[-1]
     words = text.split()
     assert to == "all" and words[:2] == ["pass", "3"] and float(words[2]) == pytest.approx(2.5, abs=0.05)
-    # dosed to arrive at PASS_ARRIVE (the receiver's fingers hold a ball of 2-4 m/s): from the
-    # mouth 3.3 m away
-    from robot_agent.behavior.strategy.set_plays import PASS_ARRIVE
+    # dosed by the distance (3.5 m from the robot) to arrive as `pass_arrive` says: in the own
+    # half gently, as before; in the opponent half at PASS_ARRIVE (the receiver's fingers hold a
+    # ball of 2-4 m/s)
+    from robot_agent.behavior.strategy.set_plays import KICKOFF_ARRIVE, PASS_ARRIVE, pass_arrive
 
-    d = 2.5 - (-1.0 + ROBOT.mouth_distance)
-    assert PASS_ARRIVE >= 2.0 and cmd.kick_speed == pytest.approx(math.sqrt(PASS_ARRIVE**2 + 2.0 * 0.4 * (d + ROBOT.mouth_distance)), abs=0.15)
+    assert pass_arrive(-1.0)[0] == KICKOFF_ARRIVE < 2.0 <= PASS_ARRIVE == pass_arrive(1.0)[0]
+    assert cmd.kick_speed == pytest.approx(math.sqrt(KICKOFF_ARRIVE**2 + 2.0 * 0.4 * 3.5), abs=0.15)
     # the supporter hears it while the set piece is still on: it waits for the ball, not at its place
     bel = belief(2.5, 0.0, math.pi, b=ball(-0.5, 0.0), mates=[mate(2, -1.0, 0.0, "attacker")])
     _, path2, _ = decide(bel, context("supporter", number=3, ref=ref, messages=[(2, text)]))
