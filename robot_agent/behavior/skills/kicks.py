@@ -39,13 +39,11 @@ __all__ = [
     "chip_height",
     "chip_speed_for_range",
     "choose_goal_aim",
-    "goal_line_crossing",
     "line_blockers",
     "pass_speed",
     "plan_chip",
     "plan_chip_shot",
     "plan_pass",
-    "shot_window",
 ]
 
 GRAVITY = 9.81
@@ -196,14 +194,10 @@ class _Kick(Behavior[Situation, DriveCommand]):
     def commitment(self, s: Situation) -> bool:
         return self.invocation(s)
 
-    def ready(self, s: Situation, plan: KickPlan) -> bool:
-        """Whether the heading sends the ball well enough at the plan's aim to kick now."""
-        return aim_heading_ok(s, plan.aim, self.lateral_tolerance, self.max_angle)
-
     def output(self, s: Situation) -> DriveCommand:
         plan = self.plan(s)
         assert plan is not None  # inside the domain
-        if not self.ready(s, plan):
+        if not aim_heading_ok(s, plan.aim, self.lateral_tolerance, self.max_angle):
             return turn_with_ball_command(s, s.direction_to(*plan.aim), self.turn)
         speed = plan.speed
         if plan.kind == "flat" and self.dose_motion:  # the ball keeps the robot's motion along the heading
@@ -448,29 +442,6 @@ class ShootParams:
     lateral_tolerance: float = 0.2  # m at the goal line by which the heading may miss the aim
     max_angle: float = math.radians(6.0)
     turn: TurnWithBallParams = field(default_factory=TurnWithBallParams)
-    # the ball crosses the goal line inside the posts by its radius and this margin ...
-    post_margin: float = 0.08  # m
-    # ... and what the heading's error (the world model's and the kicker's) makes of the way there
-    aim_error: float = math.tan(math.radians(1.5))  # m per m (the simple world model's heading errs by 1-2 degrees)
-
-
-def shot_window(distance: float, p: ShootParams = ShootParams()) -> float:
-    """How far from the goal centre a shot from `distance` m may cross the goal line (`post_margin`
-    and `aim_error` inside the posts by the ball)."""
-    return FIELD.goal_width / 2.0 - BALL.radius - p.post_margin - p.aim_error * distance
-
-
-def goal_line_crossing(s: Situation, speed: float) -> float | None:
-    """Where a flat kick of `speed` now (from the mouth along the heading, the ball keeping the
-    robot's motion) crosses the opponent goal line (y); None: it does not go towards it."""
-    b = s.belief
-    c, sn = math.cos(b.phi), math.sin(b.phi)
-    mx, my = s.mouth
-    vx, vy = speed * c + b.vx, speed * sn + b.vy
-    dx = FIELD.half_length - mx
-    if vx < 0.5 or dx <= 0.0:
-        return None
-    return my + vy / vx * dx
 
 
 def in_front_of_goal(x: float, y: float) -> bool:
@@ -518,12 +489,9 @@ def choose_goal_aim(s: Situation, p: ShootParams = ShootParams()) -> tuple[Point
         return None
     keeper = opponent_keeper(s, p)
     others = [o for o in s.obstacles if (o[0] - keeper[0]) ** 2 + (o[1] - keeper[1]) ** 2 > 0.09]
-    # an aim no farther out than the shot can be sure to cross inside the posts (a post hit
-    # rebounds into the field), with a margin that leaves room to the aim tolerance
-    window = max(shot_window(math.hypot(hl - start[0], start[1]), p) - 0.05, 0.0)
     best = None
     for ay in p.aims:
-        aim = (hl, clip(ay, -window, window))
+        aim = (hl, ay)
         if line_blockers(s, start, aim, obstacles=others):
             continue
         m = beats_keeper(start, aim, p.kick_speed, keeper, p)
@@ -553,12 +521,3 @@ class Shoot(_Kick):
         if a is None:
             return None
         return KickPlan("flat", self.params.kick_speed, a[0])
-
-    def ready(self, s: Situation, plan: KickPlan) -> bool:
-        """Aimed (`aim_heading_ok`), and the ball crosses the goal line inside `shot_window`:
-        the aim tolerance alone let shots from the side hit the post (the finish drill, seed 1:
-        all six shots at the open corner that went out had hit a post)."""
-        if not super().ready(s, plan):
-            return False
-        yc = goal_line_crossing(s, plan.speed)
-        return yc is not None and abs(yc) <= shot_window(s.distance_to(FIELD.half_length, yc), self.params)

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 from robot_agent.behavior.skills import InterceptParams, meet_point
-from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, opponent_keeper, shot_window
+from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, opponent_keeper
 from robot_agent.behavior.skills.situation import Point, Situation, clip
 from robot_agent.behavior.strategy.params import StrategyParams, TeamStrategy
 from robot_agent.behavior.strategy.team import PassAnnouncement, TeamMemory
@@ -36,6 +36,7 @@ _HL, _HW = FIELD.half_length, FIELD.half_width
 _GOAL_AIMS = (0.6, -0.6, 0.3, -0.3, 0.0)  # m from the goal centre, scaled down for far shots
 BLOCK_SPEED = 2.0  # m/s a field opponent steps sideways into a shot's way (`PlaySituation.block_margin`)
 BLOCK_CAP = 1.0  # s: a margin this large is as good as any
+AIM_TOLERANCE = math.tan(math.radians(1.5))  # the heading's error at a shot (the simple world model's is 1-2 degrees), per m to the goal
 
 
 BALL_INTO_GOAL_MARGIN = 0.3  # m beyond the posts
@@ -300,8 +301,8 @@ class PlaySituation(Situation):
         speed = self.team.kick_speed
         best, best_y, prev, mem_y = (False, -math.inf), 0.0, (False, -math.inf), None
         mem = self.aim_memory
-        # the outer aims as far out as a shot from here may go (`shot_window`, less 0.1 m)
-        side = clip(shot_window(math.hypot(_HL - x0, y0)) - 0.1, 0.25, _GOAL_AIMS[0])
+        # the outer aims as far out as a shot from here may go (`attack.shot_window`, less 0.1 m)
+        side = clip(FIELD.goal_width / 2.0 - BALL.radius - 0.18 - AIM_TOLERANCE * math.hypot(_HL - x0, y0), 0.25, _GOAL_AIMS[0])
         aims = tuple(a * side / _GOAL_AIMS[0] for a in _GOAL_AIMS)
         for ay in aims:
             margin = min(beats_keeper((x0, y0), (_HL, ay), speed, keeper), self.block_margin((x0, y0), (_HL, ay), speed, keeper))

@@ -143,28 +143,6 @@ def test_shot_aims_at_the_far_side_from_the_keeper(keeper_y, aim_sign):
     assert cmd.kick == "none" and aim_sign * cmd.omega > 0.0
 
 
-@pytest.mark.parametrize("x, y", [(5.0, 0.0), (6.5, -3.5), (4.0, 3.0), (1.5, 0.5)])
-def test_shot_aims_and_kicks_only_inside_the_shot_window(x, y):
-    """The aims lie inside `shot_window` (inside the posts by the ball, a margin and the
-    heading's error over the distance); from the side the aim tolerance alone let shots hit the
-    post. Aimed beyond the window, it turns on; aimed inside it, it kicks."""
-    from robot_agent.behavior.skills.kicks import KickPlan, goal_line_crossing, shot_window
-
-    hl = FIELD.half_length
-    window = shot_window(math.hypot(hl - x, y))
-    assert 0.4 < window < FIELD.goal_width / 2.0 - BALL.radius
-    keeper = [(hl - 0.3, math.copysign(0.9, y if y else 1.0))]  # on the near post: the far corner open
-    aim, _ = choose_goal_aim(holding(x, y, math.atan2(-y, hl - x), obstacles=keeper))
-    assert abs(aim[1]) <= window
-    for side in (-1.0, 1.0):
-        plan = KickPlan("flat", ROBOT.max_kick_speed, (hl, side * (window - 0.05)))
-        for off, kicks in ((-0.03, True), (0.1, False)):
-            h = holding(x, y, math.atan2(side * (window + off) - y, hl - x), obstacles=keeper)
-            cross = goal_line_crossing(h, ROBOT.max_kick_speed)
-            assert (abs(cross) <= window) == kicks  # the mouth's line lies close to the centre's
-            assert Shoot().ready(h, plan) == kicks
-
-
 def test_shot_avoids_an_obstacle_on_one_side():
     # the keeper in the middle; a defender blocks the lines to the right-hand side
     s = holding(5.0, 0.0, obstacles=[(8.6, 0.0), (7.0, -0.4)])
