@@ -399,18 +399,26 @@ def _kickin_ground(seed: int, drill: int, trial: int, taking: str, behaviors: di
     ph.place_ball(bx, by)
     for p in g.players:
         p.context.referee.on_command(command, "own" if p.team == taking else "opponent", g.t)
+    _start_when_legal(g, (bx, by), lambda p: p.team != other
+                      or math.hypot(ph.pose[p.index][0] - bx, ph.pose[p.index][1] - by) >= KICKIN_DISTANCE - 0.2)
+    return g
+
+
+def _start_when_legal(g: Ground, ball: tuple[float, float], legal: Any) -> None:
+    """The referee's START once every player stands where `legal(player)` allows, for
+    `REFEREE_DELAY_S` (at most `REFEREE_MAX_WAIT_S` in all), the ball held still at `ball` till
+    then, as the simulator's referee."""
+    ph = g.physics
     legal_since: float | None = None
-    while g.t < REFEREE_MAX_WAIT_S:  # prepared: the ball held still, START once the other team keeps its distance
+    while g.t < REFEREE_MAX_WAIT_S:
         g.step()
-        ph.place_ball(bx, by)
-        legal = all(math.hypot(ph.pose[p.index][0] - bx, ph.pose[p.index][1] - by) >= KICKIN_DISTANCE - 0.2
-                    for p in g.players if p.team == other)
-        legal_since = (legal_since if legal_since is not None else g.t) if legal else None
+        ph.place_ball(*ball)
+        ok = all(legal(p) for p in g.players)
+        legal_since = (legal_since if legal_since is not None else g.t) if ok else None
         if legal_since is not None and g.t - legal_since >= REFEREE_DELAY_S:
             break
     for p in g.players:
         p.context.referee.on_command("START", "both", g.t)
-    return g
 
 
 def kickin_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
@@ -464,14 +472,9 @@ class KeptJudge:
                     self.kept = ours and since_start <= self.keep_s
 
 
-def kickin_attack_trial(behavior: str, opponent: str, seed: int, trial: int, corner: bool = False) -> KickinAttack:
-    """Blue's own kick-in anywhere on a touch line (`_kickin_ground`), or its corner kick
-    (`corner`), played out for `KICKIN_HOLD_S` after the START (or until a goal or the ball out)."""
-    if corner:
-        spot = _HL - 0.25
-        g = _kickin_ground(seed, DRILLS.index("corner"), trial, "blue", {"blue": behavior, "yellow": opponent}, (spot, spot), "CORNER")
-    else:
-        g = _kickin_ground(seed, 5, trial, "blue", {"blue": behavior, "yellow": opponent}, (-_HL + 1.0, _HL - 1.0))
+def _play_own_set_piece(g: Ground) -> KickinAttack:
+    """Blue's set piece after the START, played out for `KICKIN_HOLD_S` (or until a goal or the
+    ball out): kept (`KeptJudge`), goals either way."""
     judge = KeptJudge([p.team for p in g.players], "blue", KICKIN_KEEP_S)
     start = g.t
     for _ in range(int(KICKIN_HOLD_S / DT)):
@@ -483,6 +486,17 @@ def kickin_attack_trial(behavior: str, opponent: str, seed: int, trial: int, cor
         if any(e.kind == "out" for e in events):
             break
     return KickinAttack(bool(judge.kept), False, False)
+
+
+def kickin_attack_trial(behavior: str, opponent: str, seed: int, trial: int, corner: bool = False) -> KickinAttack:
+    """Blue's own kick-in anywhere on a touch line (`_kickin_ground`), or its corner kick
+    (`corner`), played out for `KICKIN_HOLD_S` after the START (or until a goal or the ball out)."""
+    if corner:
+        spot = _HL - 0.25
+        g = _kickin_ground(seed, DRILLS.index("corner"), trial, "blue", {"blue": behavior, "yellow": opponent}, (spot, spot), "CORNER")
+    else:
+        g = _kickin_ground(seed, 5, trial, "blue", {"blue": behavior, "yellow": opponent}, (-_HL + 1.0, _HL - 1.0))
+    return _play_own_set_piece(g)
 
 
 class RestartJudge:
@@ -580,27 +594,8 @@ def kickoff_trial(behavior: str, opponent: str, seed: int, trial: int) -> Kickin
             return False
         return p.team == "blue" or math.hypot(x, y) >= FIELD.centre_circle_radius - 0.2
 
-    legal_since: float | None = None
-    while g.t < REFEREE_MAX_WAIT_S:
-        g.step()
-        ph.place_ball(0.0, 0.0)
-        ok = all(legal(p) for p in g.players)
-        legal_since = (legal_since if legal_since is not None else g.t) if ok else None
-        if legal_since is not None and g.t - legal_since >= REFEREE_DELAY_S:
-            break
-    for p in g.players:
-        p.context.referee.on_command("START", "both", g.t)
-    judge = KeptJudge([p.team for p in g.players], "blue", KICKIN_KEEP_S)
-    start = g.t
-    for _ in range(int(KICKIN_HOLD_S / DT)):
-        events = g.step()
-        judge.see(events, g.t - start)
-        side = _goal_side(events)
-        if side is not None:
-            return KickinAttack(bool(judge.kept), side > 0, side < 0)
-        if any(e.kind == "out" for e in events):
-            break
-    return KickinAttack(bool(judge.kept), False, False)
+    _start_when_legal(g, (0.0, 0.0), legal)
+    return _play_own_set_piece(g)
 
 
 def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tuple[str, ...] = DRILLS) -> dict[str, Any]:
