@@ -39,6 +39,7 @@ __all__ = [
     "chip_height",
     "chip_speed_for_range",
     "choose_goal_aim",
+    "goal_line_crossing",
     "line_blockers",
     "pass_speed",
     "plan_chip",
@@ -194,10 +195,14 @@ class _Kick(Behavior[Situation, DriveCommand]):
     def commitment(self, s: Situation) -> bool:
         return self.invocation(s)
 
+    def ready(self, s: Situation, plan: KickPlan) -> bool:
+        """Whether the heading sends the ball well enough at the plan's aim to kick now."""
+        return aim_heading_ok(s, plan.aim, self.lateral_tolerance, self.max_angle)
+
     def output(self, s: Situation) -> DriveCommand:
         plan = self.plan(s)
         assert plan is not None  # inside the domain
-        if not aim_heading_ok(s, plan.aim, self.lateral_tolerance, self.max_angle):
+        if not self.ready(s, plan):
             return turn_with_ball_command(s, s.direction_to(*plan.aim), self.turn)
         speed = plan.speed
         if plan.kind == "flat" and self.dose_motion:  # the ball keeps the robot's motion along the heading
@@ -442,6 +447,20 @@ class ShootParams:
     lateral_tolerance: float = 0.2  # m at the goal line by which the heading may miss the aim
     max_angle: float = math.radians(6.0)
     turn: TurnWithBallParams = field(default_factory=TurnWithBallParams)
+    post_margin: float = 0.04  # m: the ball crosses the goal line at least this far inside a post
+
+
+def goal_line_crossing(s: Situation, speed: float) -> float | None:
+    """Where a flat kick of `speed` now (from the mouth along the heading, the ball keeping the
+    robot's motion) crosses the opponent goal line (y); None: it does not go towards it."""
+    b = s.belief
+    c, sn = math.cos(b.phi), math.sin(b.phi)
+    mx, my = s.mouth
+    vx, vy = speed * c + b.vx, speed * sn + b.vy
+    dx = FIELD.half_length - mx
+    if vx < 0.5 or dx <= 0.0:
+        return None
+    return my + vy / vx * dx
 
 
 def in_front_of_goal(x: float, y: float) -> bool:
@@ -504,6 +523,12 @@ class Shoot(_Kick):
     """Shoot at the goal's free corner: the aim `choose_goal_aim` picks (away from the keeper,
     past the obstacles); turns with the ball until aimed, then a flat kick at `kick_speed`.
 
+    It kicks once the heading is within the aim tolerance and the ball, kicked now (keeping the
+    robot's motion), crosses the goal line inside the posts by `post_margin`
+    (`goal_line_crossing`): the tolerance alone (0.2 m about aims 0.7 m out) let shots from the
+    side meet the post; in the finish drill (seed 0) five of ten shots at the open corner went
+    out. The aims stay where they are: aims clipped nearer to the keeper were stopped more often.
+
     invocation and commitment: pose known, ball in the mouth, within `max_distance` of the goal,
     an aim that beats the keeper."""
 
@@ -521,3 +546,9 @@ class Shoot(_Kick):
         if a is None:
             return None
         return KickPlan("flat", self.params.kick_speed, a[0])
+
+    def ready(self, s: Situation, plan: KickPlan) -> bool:
+        if not super().ready(s, plan):
+            return False
+        yc = goal_line_crossing(s, plan.speed)
+        return yc is not None and abs(yc) <= FIELD.goal_width / 2.0 - BALL.radius - self.params.post_margin

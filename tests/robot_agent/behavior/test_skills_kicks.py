@@ -13,6 +13,7 @@ from robot_agent.behavior.skills import (
     Pass,
     PassParams,
     Shoot,
+    ShootParams,
     chip_height,
     chip_speed_for_range,
     choose_goal_aim,
@@ -20,7 +21,7 @@ from robot_agent.behavior.skills import (
     plan_chip_shot,
     plan_pass,
 )
-from robot_agent.behavior.skills.kicks import beats_keeper
+from robot_agent.behavior.skills.kicks import aim_heading_ok, beats_keeper, goal_line_crossing
 from robot_agent.behavior.skills.testing import ball, mate, sit, step
 from shared.geometry import BALL, FIELD, ROBOT
 
@@ -141,6 +142,25 @@ def test_shot_aims_at_the_far_side_from_the_keeper(keeper_y, aim_sign):
     # facing the keeper: it turns towards the aim instead
     cmd = step(Shoot(), holding(5.0, 0.0, math.atan2(keeper_y, 3.6), obstacles=[(8.6, keeper_y)], dt=1.0))
     assert cmd.kick == "none" and aim_sign * cmd.omega > 0.0
+
+
+def test_shot_waits_while_the_heading_would_hit_the_post():
+    # the keeper to the right: the aim is the left corner, 0.7 m out; a heading within the aim
+    # tolerance of it that sends the ball 0.88 m out would meet the post (radius 0.0625 at
+    # 1 m): the skill turns on instead of kicking
+    keeper = [(8.6, -0.5)]
+    aim, _ = choose_goal_aim(holding(5.0, 0.0, obstacles=keeper))
+    assert aim[1] == pytest.approx(0.7)
+    wide = holding(5.0, 0.0, math.atan2(0.88, 4.0), obstacles=keeper, dt=1.0)
+    assert aim_heading_ok(wide, aim, ShootParams().lateral_tolerance, ShootParams().max_angle)
+    cmd = step(Shoot(), wide)
+    assert cmd.kick == "none" and cmd.omega < 0.0
+    # the same heading, the ball inside the post: the shot goes
+    assert step(Shoot(), holding(5.0, 0.0, math.atan2(0.8, 4.0), obstacles=keeper)).kick == "flat"
+    # aimed, but driving sideways out: the ball keeps the robot's motion and would meet the post
+    drifting = holding(5.0, 0.0, math.atan2(0.7, 4.0), obstacles=keeper, v=(0.0, 1.5, 0.0))
+    assert goal_line_crossing(drifting, ROBOT.max_kick_speed) > 0.85
+    assert step(Shoot(), drifting).kick == "none"
 
 
 def test_shot_avoids_an_obstacle_on_one_side():
