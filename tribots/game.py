@@ -140,8 +140,10 @@ class Game:
         return error
 
 
-def wait_listening(ports: list[int], procs: list[subprocess.Popen], timeout: float = 60.0) -> bool:
-    """Wait until every TCP port on loopback accepts connections (the dashboards are up)."""
+def wait_listening(ports: list[int], procs: list[subprocess.Popen], timeout: float = 100.0) -> bool:
+    """Wait until every TCP port on loopback accepts connections (the dashboards are up). On a
+    machine running five tournaments on two cores the coaches took longer than 60 s: the
+    addresses printed before their servers listened, and a browser opening them was refused."""
     deadline = time.monotonic() + timeout
     pending = list(ports)
     while pending and time.monotonic() < deadline:
