@@ -37,7 +37,7 @@ from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, opponen
 from robot_agent.behavior.skills.situation import Point, clip, wrap
 from robot_agent.behavior.strategy.ball_play import in_danger_zone
 from robot_agent.behavior.strategy.common import Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
-from robot_agent.behavior.strategy.situation import AIM_TOLERANCE, PlaySituation
+from robot_agent.behavior.strategy.situation import PlaySituation, shot_window
 from robot_agent.interfaces import DriveCommand
 from shared.geometry import BALL, FIELD, ROBOT
 
@@ -79,7 +79,6 @@ KICK_TOLERANCE = math.radians(15.0)
 COMMIT_DISTANCE = 1.2
 TURN_DISTANCE = 1.0
 FOLLOW_GAIN = 0.7
-SHOT_MARGIN = 0.08
 SHOT_TIME_MARGIN = -0.1
 PRESSURE_TIME_MARGIN = 0.15
 # close in, the keeper tracks the ball on its line: it is in the way after this reaction already,
@@ -110,13 +109,6 @@ class ApproachMemory:
     def committed(self, s: PlaySituation) -> bool:
         """Taking the ball, close to it: the way is kept."""
         return self.taking and self.commit_g is not None and s.ball_known and s.ball_distance < COMMIT_DISTANCE
-
-
-def shot_window(d: float) -> float:
-    """How far from the goal centre a shot from `d` m may be predicted to cross the goal line:
-    inside the posts by the ball, `SHOT_MARGIN` and what the heading's error (`AIM_TOLERANCE`,
-    the world model's and the kicker's) makes of the way there."""
-    return FIELD.goal_width / 2.0 - BALL.radius - SHOT_MARGIN - AIM_TOLERANCE * d
 
 
 def shot_ok(s: PlaySituation, speed: float, reach: float, from_ball: Point | None = None) -> bool:

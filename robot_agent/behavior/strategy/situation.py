@@ -26,7 +26,7 @@ from shared.lazy import cached_property
 
 T = TypeVar("T")
 
-__all__ = ["PlaySituation", "FIELD_ROLES", "ROLES", "DEFAULT_PARAMS"]
+__all__ = ["PlaySituation", "FIELD_ROLES", "ROLES", "DEFAULT_PARAMS", "shot_window"]
 
 FIELD_ROLES = ("attacker", "supporter", "defender_left", "defender_right", "defender")
 ROLES = ("goalkeeper",) + FIELD_ROLES
@@ -37,6 +37,15 @@ _GOAL_AIMS = (0.6, -0.6, 0.3, -0.3, 0.0)  # m from the goal centre, scaled down 
 BLOCK_SPEED = 2.0  # m/s a field opponent steps sideways into a shot's way (`PlaySituation.block_margin`)
 BLOCK_CAP = 1.0  # s: a margin this large is as good as any
 AIM_TOLERANCE = math.tan(math.radians(1.5))  # the heading's error at a shot (the simple world model's is 1-2 degrees), per m to the goal
+SHOT_MARGIN = 0.08  # m inside the posts (and the ball) a shot is predicted to cross the goal line at least
+AIM_MARGIN = 0.18  # m: the outer goal aims lie inside the posts by `SHOT_MARGIN` and 0.1 m to spare
+
+
+def shot_window(d: float, margin: float = SHOT_MARGIN) -> float:
+    """How far from the goal centre a shot from `d` m may be predicted to cross the goal line:
+    inside the posts by the ball, `margin` and what the heading's error (`AIM_TOLERANCE`, the
+    world model's and the kicker's) makes of the way there."""
+    return FIELD.goal_width / 2.0 - BALL.radius - margin - AIM_TOLERANCE * d
 
 
 BALL_INTO_GOAL_MARGIN = 0.3  # m beyond the posts
@@ -301,8 +310,8 @@ class PlaySituation(Situation):
         speed = self.team.kick_speed
         best, best_y, prev, mem_y = (False, -math.inf), 0.0, (False, -math.inf), None
         mem = self.aim_memory
-        # the outer aims as far out as a shot from here may go (`attack.shot_window`, less 0.1 m)
-        side = clip(FIELD.goal_width / 2.0 - BALL.radius - 0.18 - AIM_TOLERANCE * math.hypot(_HL - x0, y0), 0.25, _GOAL_AIMS[0])
+        # the outer aims as far out as a shot from here may go, less 0.1 m
+        side = clip(shot_window(math.hypot(_HL - x0, y0), AIM_MARGIN), 0.25, _GOAL_AIMS[0])
         aims = tuple(a * side / _GOAL_AIMS[0] for a in _GOAL_AIMS)
         for ay in aims:
             margin = min(beats_keeper((x0, y0), (_HL, ay), speed, keeper), self.block_margin((x0, y0), (_HL, ay), speed, keeper))
