@@ -149,6 +149,8 @@ class TreeAssembler:
 
 REFEREE_RTO_S = 0.03  # referee commands are retransmitted sooner than other reliable messages ...
 REFEREE_STEADY = 7  # ... and eight times at that pace before any backoff (at 30 % loss all nine tries fail once in 50,000)
+REFEREE_FLUSH_S = 2.0  # s at most a stopping coach goes on retransmitting unacknowledged referee commands ...
+REFEREE_FLUSH_MIN_S = 0.05  # ... and at least this long reading what the RefBox sent last
 
 
 def api_token_for(tc: Any, team: str) -> tuple[str, bool]:
@@ -934,6 +936,7 @@ class CoachServer:
                     await self._wait_for_truth(0.01)
                 else:
                     await asyncio.sleep(0.01)
+            await self._flush_referee()
         finally:
             summary = self.summary()
             if self.stats_path:
@@ -955,6 +958,24 @@ class CoachServer:
             if mon_transport is not None:
                 mon_transport.close()
         return summary
+
+    async def _flush_referee(self, limit: float = REFEREE_FLUSH_S) -> None:
+        """Asked to stop: the referee commands the robots have not acknowledged yet are still
+        retransmitted (and those the RefBox sent last still read and forwarded), for at most
+        `limit` s of wall time. A game ends with STOP and END_GAME sent as the simulator exits;
+        stopped at once, the coach took them with it when the one datagram was lost."""
+        end = time.monotonic() + limit
+        first = time.monotonic() + REFEREE_FLUSH_MIN_S
+        while True:
+            self._take_messages()
+            self.link.tick()
+            waiting = self.link.unacked_peers("referee")
+            now = time.monotonic()
+            if (not waiting and now >= first) or now >= end:
+                break
+            await asyncio.sleep(0.01)
+        if waiting:
+            log.warning("stopping with referee commands not acknowledged by robots %s", waiting)
 
     def summary(self) -> dict[str, Any]:
         robots = {}

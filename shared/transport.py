@@ -511,6 +511,11 @@ class LinkEndpoint(SecureEndpoint):
             if link.unacked or link.ack_due:
                 self._flush_link(link)
 
+    def unacked_peers(self, typ: str) -> list[int]:
+        """The peers (heard from: with an address) that have not acknowledged a reliable
+        message of type `typ` yet."""
+        return sorted(p for p, link in self.peers.items() if link.addr is not None and any(m.type == typ for m in link.unacked.values()))
+
     def counters(self) -> dict[int, LinkCounters]:
         return {p: link.counters for p, link in self.peers.items()}
 

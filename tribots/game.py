@@ -134,6 +134,10 @@ class Game:
             if sim.poll() is not None and sim.returncode not in (0, -signal.SIGTERM):
                 error = f"the simulator failed (exit {sim.returncode}); see {self.run_dir / 'sim.log'}"
             self.stop(["sim"])
+            # the coaches first: a stopping coach still retransmits the referee commands the
+            # robots have not acknowledged (the game's last, STOP and END_GAME, go out as the
+            # simulator exits), so the robots must still be there to receive them
+            self.stop([n for n, _ in self.procs if n.startswith("coach-")])
             self.stop()
         finally:
             self.stop(grace=2.0)

@@ -1,11 +1,17 @@
 """The coach's hub logic, driven through its link's inbox: roles, captaincy, the team's ball,
 relay of untyped messages, referee forwarding, and bad messages counted."""
 
+import asyncio
+import logging
+
 import pytest
 
+from shared.clock import WallClock
 from shared.config import TribotsConfig
+from shared.impairment import ImpairmentConfig
 from shared.messages import BallMsg, RobotStateMsg, TextMsg, dump
-from shared.transport import Message
+from shared.transport import LinkEndpoint, Message, open_endpoint
+from shared.wire import key_bytes
 from coach_server.server import CoachServer
 
 
@@ -256,3 +262,41 @@ def test_at_start_up_roles_wait_for_every_robot_or_the_grace_time():
     feed(d, 2, "robot_state", state(2, 0.0, 0.0))
     d.exchange()
     assert set(d.roles.roles) == {2}
+
+
+async def test_a_stopping_coach_still_delivers_the_referee_commands_not_yet_acknowledged(caplog):
+    """A game ends with STOP and END_GAME sent as the simulator exits: the coach, asked to stop,
+    goes on retransmitting them until the robots acknowledge (at most its limit), and says which
+    robots it gave up on."""
+    c = coach()
+    ct, caddr = await open_endpoint(c.link, "127.0.0.1", 0)
+    robot = LinkEndpoint(key_bytes(c.tc.key), 1, WallClock(), accepted_senders=range(0, 1))
+    rt, _ = await open_endpoint(robot, "127.0.0.1", 0)
+    try:
+        robot.add_peer(0, caddr)
+        for _ in range(100):  # the coach learns the robot's address from its state
+            robot.send_latest(0, "state", "robot_state", state(1, -8.0, 0.0))
+            await asyncio.sleep(0.01)
+            if c.link.peers[1].addr is not None:
+                break
+        down = c.link.peers[1].impairment
+        down.configure(ImpairmentConfig(loss=1.0))  # the first tries are lost
+        c.on_referee("END_GAME", "both", None)
+        assert c.link.unacked_peers("referee") == [1]
+        flush = asyncio.create_task(c._flush_referee(limit=30.0))
+        await asyncio.sleep(0.2)
+        assert not flush.done()  # still retransmitting
+        down.configure(ImpairmentConfig())
+        await asyncio.wait_for(flush, 30.0)
+        assert [m.payload["command"] for m in robot.inbox if m.type == "referee"] == ["END_GAME"]
+        assert c.link.unacked_peers("referee") == []
+        # a robot that never answers: the coach gives up after its limit and says so
+        down.configure(ImpairmentConfig(loss=1.0))
+        c.on_referee("STOP", "both", None)
+        with caplog.at_level(logging.WARNING, logger="coach_server.server"):
+            await asyncio.wait_for(c._flush_referee(limit=0.2), 30.0)
+        assert c.link.unacked_peers("referee") == [1]
+        assert "not acknowledged by robots [1]" in caplog.text
+    finally:
+        ct.close()
+        rt.close()
