@@ -964,14 +964,13 @@ class CoachServer:
         retransmitted (and those the RefBox sent last still read and forwarded), for at most
         `limit` s of wall time. A game ends with STOP and END_GAME sent as the simulator exits;
         stopped at once, the coach took them with it when the one datagram was lost."""
-        end = time.monotonic() + limit
-        first = time.monotonic() + REFEREE_FLUSH_MIN_S
+        start = time.monotonic()
         while True:
             self._take_messages()
             self.link.tick()
             waiting = self.link.unacked_peers("referee")
-            now = time.monotonic()
-            if (not waiting and now >= first) or now >= end:
+            elapsed = time.monotonic() - start
+            if elapsed >= (REFEREE_FLUSH_MIN_S if not waiting else limit):
                 break
             await asyncio.sleep(0.01)
         if waiting:

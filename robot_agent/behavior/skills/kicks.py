@@ -40,6 +40,7 @@ __all__ = [
     "chip_speed_for_range",
     "choose_goal_aim",
     "goal_line_crossing",
+    "inside_posts",
     "line_blockers",
     "pass_speed",
     "plan_chip",
@@ -351,7 +352,7 @@ def plan_chip_shot(s: Situation, p: ChipShotParams = ChipShotParams(), heading: 
     x_line = hl + FIELD.line_width / 2.0 + BALL.radius  # the ball's centre beyond: in
     if x_line - mx < 0.5 or c < 0.3 or abs(math.atan2(my, hl - mx)) > p.max_angle:
         return None
-    post = FIELD.goal_width / 2.0 - BALL.radius - p.post_margin
+    post = inside_posts(p.post_margin)
     # the crossbar: a cylinder along y over the goal line, which the ball must pass under
     bar_z = FIELD.goal_height + FIELD.post_radius - BALL.radius  # its axis, in the ball bottom's height
     bar_r = FIELD.post_radius + BALL.radius  # the ball's centre this close to its axis touches it
@@ -448,6 +449,12 @@ class ShootParams:
     max_angle: float = math.radians(6.0)
     turn: TurnWithBallParams = field(default_factory=TurnWithBallParams)
     post_margin: float = 0.04  # m: the ball crosses the goal line at least this far inside a post
+
+
+def inside_posts(margin: float = 0.0) -> float:
+    """How far from the goal centre (|y|) the ball's centre may cross the opponent goal line
+    to pass inside the posts by `margin`."""
+    return FIELD.goal_width / 2.0 - BALL.radius - margin
 
 
 def goal_line_crossing(s: Situation, speed: float) -> float | None:
@@ -551,4 +558,4 @@ class Shoot(_Kick):
         if not super().ready(s, plan):
             return False
         yc = goal_line_crossing(s, plan.speed)
-        return yc is not None and abs(yc) <= FIELD.goal_width / 2.0 - BALL.radius - self.params.post_margin
+        return yc is not None and abs(yc) <= inside_posts(self.params.post_margin)

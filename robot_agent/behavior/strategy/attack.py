@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 
 from robot_agent.behavior.skills import drive
-from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, opponent_keeper
+from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, inside_posts, opponent_keeper
 from robot_agent.behavior.skills.situation import Point, clip, wrap
 from robot_agent.behavior.strategy.ball_play import in_danger_zone
 from robot_agent.behavior.strategy.common import Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
@@ -198,7 +198,7 @@ def approach_ball(s: PlaySituation, mem: ApproachMemory, tx: float, ty: float, m
     direct = dist < PUSH_DISTANCE and math.hypot(_HL - bx, by) > PRECISE_DISTANCE
     if mode == "shot" and dist < PUSH_DISTANCE and dist > 1e-6 and -rx > 0.05:
         yc = by + (-ry) / (-rx) * (_HL - bx)
-        direct = direct or (abs(yc) < FIELD.goal_width / 2.0 - BALL.radius - 0.1 and math.hypot(_HL - bx, by) < 4.5)
+        direct = direct or (abs(yc) < inside_posts(0.1) and math.hypot(_HL - bx, by) < 4.5)
     if mem.taking and mem.commit_g is not None and dist < COMMIT_DISTANCE:
         gx, gy = mem.commit_g
         along = -(rx * gx + ry * gy)

@@ -38,7 +38,7 @@ import math
 
 from robot_agent.behavior.framework import FinishPlanArbitrator
 from robot_agent.behavior.skills import ApproachBall, ApproachParams, drive, turn_with_ball_command
-from robot_agent.behavior.skills.kicks import aim_heading_ok
+from robot_agent.behavior.skills.kicks import aim_heading_ok, inside_posts
 from robot_agent.behavior.skills.situation import Point, clip, wrap
 from robot_agent.behavior.strategy.ball_play import OPPONENT_REACTION, OPPONENT_SPEED, pass_interceptable, pass_margin
 from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, clear_direction, dosed_kick, kick_command, opponent_nearest_own_goal, towards_own_goal
@@ -49,7 +49,7 @@ from robot_agent.behavior.strategy.roles import make_receiver
 from robot_agent.behavior.strategy.situation import PlaySituation
 from robot_agent.behavior.strategy.team import pass_message
 from robot_agent.interfaces import DriveCommand
-from shared.geometry import BALL, FIELD
+from shared.geometry import FIELD
 
 __all__ = ["make_drop_ball", "make_game_over", "make_opponent_set_play", "make_own_set_play", "make_stopped", "set_piece_plan", "set_piece_target", "space_for_mate"]
 
@@ -106,7 +106,7 @@ def set_piece_pass_reach(s: PlaySituation, bx: float, by: float, x: float, y: fl
 def goal_opening(x: float, y: float) -> float:
     """The angle (rad) under which the opponent goal's mouth, inside the posts by the ball, is
     seen from (x, y): from a corner kick's spot 1 degree, 17 degrees 6 m straight out."""
-    w = FIELD.goal_width / 2.0 - BALL.radius
+    w = inside_posts()
     dx = _HL - x
     if dx <= 0.0:
         return 0.0

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 from robot_agent.behavior.skills import InterceptParams, meet_point
-from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, opponent_keeper
+from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, inside_posts, opponent_keeper
 from robot_agent.behavior.skills.situation import Point, Situation, clip
 from robot_agent.behavior.strategy.params import StrategyParams, TeamStrategy
 from robot_agent.behavior.strategy.team import PassAnnouncement, TeamMemory
@@ -45,7 +45,7 @@ def shot_window(d: float, margin: float = SHOT_MARGIN) -> float:
     """How far from the goal centre a shot from `d` m may be predicted to cross the goal line:
     inside the posts by the ball, `margin` and what the heading's error (`AIM_TOLERANCE`, the
     world model's and the kicker's) makes of the way there."""
-    return FIELD.goal_width / 2.0 - BALL.radius - margin - AIM_TOLERANCE * d
+    return inside_posts(margin) - AIM_TOLERANCE * d
 
 
 BALL_INTO_GOAL_MARGIN = 0.3  # m beyond the posts
