@@ -367,6 +367,10 @@ class RobotAgent:
             else:
                 await self._run_realtime()
         finally:
+            # what the coach sent after the last frame (the game's last referee commands, as the
+            # simulator exits) is in the link's inbox but no cycle took it: take it, so that the
+            # robot's record of referee commands shows all that reached it
+            self.coach.poll()
             summary = self.summary()
             if self.stats_path:
                 Path(self.stats_path).write_text(json.dumps(summary, indent=1))
