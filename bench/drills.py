@@ -57,6 +57,20 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
 - ``corner``: blue's corner kick from either corner spot, otherwise as ``kickin_attack`` (the
   same places relative to the ball, the referee's CORNER): kept, goals either way.
 
+- ``kickin_late``: blue's own kick-in as ``kickin_attack``, but its taker is still on its way
+  at the START: it starts 3.5-7 m from the ball, and the referee gives the START once yellow
+  keeps its distance, whether blue's taker is in place or not (as the simulator's referee).
+  In games about a third of the own set pieces start so (session 20's strategy traces), and
+  those were the set pieces that ended without a kick: the taker, arriving from afar, bumped
+  the ball away with its body or let it bounce out of the mouth.
+
+The own set pieces (``kickin_attack``, ``kickin_late``, ``kickoff``, ``corner``) also give
+``kicked``: the share of trials in which the set piece was played with a kick by blue before
+the ball had moved `SET_PIECE_MOVED_M` from its spot (the distance at which the referee takes
+the set piece as taken). A set piece that is not kicked was nudged: the taker (or an opponent)
+moved the ball without playing it, the set piece is over, and the taker may not touch the
+ball again before another robot has.
+
 For each behaviour (`--behaviors`, default tribots and simple_play): the share of trials saved
 (scored, held, kept), with the time to the goal for `finish`.
 """
@@ -93,11 +107,13 @@ _HL, _HW = FIELD.half_length, FIELD.half_width
 TEAM_BALL_HZ = 6.0  # the coach's exchange rate
 TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
 TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
-DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack", "pressed", "kickoff", "corner")
+DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack", "pressed", "kickoff", "corner",
+          "kickin_late")
 KICKIN_HOLD_S = 12.0  # s after START: a goal in this time came from the kick-in
 KICKIN_KEEP_S = 8.0  # s after START: the own kick-in kept if a team-mate gets the ball in this time
 PRESSED_S = 5.0  # s: the pressed captain's ball is still the team's this long after (`pressed`)
 KICKIN_DISTANCE = 2.0  # m: the rules' distance to the ball at an opponent set piece (the referee allows 0.2 less)
+SET_PIECE_MOVED_M = 0.5  # m the ball moves before a set piece counts as taken (`RefereeState.ball_moved`)
 REFEREE_DELAY_S, REFEREE_MAX_WAIT_S = 2.0, 10.0  # the simulator's referee: START this long after all are in place, at most
 TRACE: list | None = None  # set to a list: the next trials append their frames to it (debugging)
 
@@ -352,10 +368,10 @@ def _place_near(rng: Any, cx: float, cy: float, r0: float, r1: float, x_range: t
 
 
 def _kickin_ground(seed: int, drill: int, trial: int, taking: str, behaviors: dict[str, str | None], x_range: tuple[float, float],
-                   command: str = "THROWIN") -> Ground:
+                   command: str = "THROWIN", taker_range: tuple[float, float] = (1.0, 2.5)) -> Ground:
     """A kick-in of `taking` on a touch line (ball x in `x_range`), five against five with the
     coach's team frames and messages, up to the START: the taker's attacker 1-2.5 m from the
-    ball, its supporter 2.5-6 m, its defenders in its half; the other team's attacker and
+    ball (`taker_range`), its supporter 2.5-6 m, its defenders in its half; the other team's attacker and
     supporter 2-6 m from the ball, its defenders between the ball and its goal; the keepers in
     their goals. The referee's THROWIN (or `command`: a CORNER from the corner spot, x_range
     (8.75, 8.75)), START once the other team keeps its distance (as the
@@ -382,7 +398,7 @@ def _kickin_ground(seed: int, drill: int, trial: int, taking: str, behaviors: di
 
     b = behaviors[taking]
     g.add(taking, 1, "goalkeeper", b, (math.copysign(_HL - 0.6, goal_x(taking)), 0.0, facing(taking)))
-    g.add(taking, 2, "attacker", b, (*near(1.0, 2.5, -_HL + 0.5, _HL - 0.5), heading()))
+    g.add(taking, 2, "attacker", b, (*near(*taker_range, -_HL + 0.5, _HL - 0.5), heading()))
     g.add(taking, 3, "supporter", b, (*near(2.5, 6.0, -_HL + 1.0, _HL - 1.0), heading()))
     for k, role in ((4, "defender_left"), (5, "defender_right")):
         x = math.copysign(float(rng.uniform(1.0, 5.0)), goal_x(taking))
@@ -436,11 +452,33 @@ def kickin_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
 class KickinAttack:
     """The course of one own kick-in: kept (the first robot other than the taker - blue's first
     at the ball - to touch it is blue's, within `KICKIN_KEEP_S` of the START and before the
-    ball goes out), and a goal either way within `KICKIN_HOLD_S` of the START."""
+    ball goes out), a goal either way within `KICKIN_HOLD_S` of the START, and kicked
+    (`KickedJudge`)."""
 
     kept: bool
     goal_for: bool
     goal_against: bool
+    kicked: bool = False
+
+
+class KickedJudge:
+    """Whether a set piece was played with a kick: True once a robot of `team` kicks before the
+    ball has moved `SET_PIECE_MOVED_M` from `spot`; False once it has moved that far first (a
+    nudge: a push by the body, a ball bounced out of the mouth, or an opponent's touch).
+    `kicked` stays None while undecided."""
+
+    def __init__(self, teams: list[str], team: str, spot: tuple[float, float]) -> None:
+        self.teams, self.team, self.spot = teams, team, spot
+        self.kicked: bool | None = None
+
+    def see(self, events: list, ball: tuple[float, float]) -> None:
+        """The events of a step and where the ball is after it."""
+        if self.kicked is not None:
+            return
+        if any(e.kind == "kick" and e.robot is not None and self.teams[e.robot] == self.team for e in events):
+            self.kicked = True
+        elif math.hypot(ball[0] - self.spot[0], ball[1] - self.spot[1]) >= SET_PIECE_MOVED_M:
+            self.kicked = False
 
 
 class KeptJudge:
@@ -475,23 +513,32 @@ class KeptJudge:
 def _play_own_set_piece(g: Ground) -> KickinAttack:
     """Blue's set piece after the START, played out for `KICKIN_HOLD_S` (or until a goal or the
     ball out): kept (`KeptJudge`), goals either way."""
-    judge = KeptJudge([p.team for p in g.players], "blue", KICKIN_KEEP_S)
+    teams = [p.team for p in g.players]
+    judge = KeptJudge(teams, "blue", KICKIN_KEEP_S)
+    ball = g.physics.ball_pos
+    kicked = KickedJudge(teams, "blue", (float(ball[0]), float(ball[1])))
     start = g.t
     for _ in range(int(KICKIN_HOLD_S / DT)):
         events = g.step()
         judge.see(events, g.t - start)
+        ball = g.physics.ball_pos
+        kicked.see(events, (float(ball[0]), float(ball[1])))
         side = _goal_side(events)
         if side is not None:
-            return KickinAttack(bool(judge.kept), side > 0, side < 0)
+            return KickinAttack(bool(judge.kept), side > 0, side < 0, bool(kicked.kicked))
         if any(e.kind == "out" for e in events):
             break
-    return KickinAttack(bool(judge.kept), False, False)
+    return KickinAttack(bool(judge.kept), False, False, bool(kicked.kicked))
 
 
-def kickin_attack_trial(behavior: str, opponent: str, seed: int, trial: int, corner: bool = False) -> KickinAttack:
+def kickin_attack_trial(behavior: str, opponent: str, seed: int, trial: int, corner: bool = False, late: bool = False) -> KickinAttack:
     """Blue's own kick-in anywhere on a touch line (`_kickin_ground`), or its corner kick
-    (`corner`), played out for `KICKIN_HOLD_S` after the START (or until a goal or the ball out)."""
-    if corner:
+    (`corner`), played out for `KICKIN_HOLD_S` after the START (or until a goal or the ball out).
+    `late`: the taker starts 3.5-7 m from the ball (``kickin_late``)."""
+    if late:
+        g = _kickin_ground(seed, DRILLS.index("kickin_late"), trial, "blue", {"blue": behavior, "yellow": opponent}, (-_HL + 1.0, _HL - 1.0),
+                           taker_range=(3.5, 7.0))
+    elif corner:
         spot = _HL - 0.25
         g = _kickin_ground(seed, DRILLS.index("corner"), trial, "blue", {"blue": behavior, "yellow": opponent}, (spot, spot), "CORNER")
     else:
@@ -614,13 +661,14 @@ def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tup
                 res[kind] = {"held": round(sum(kickin_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
             elif kind == "pressed":
                 res[kind] = {"kept": round(sum(pressed_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
-            elif kind in ("kickin_attack", "kickoff", "corner"):
+            elif kind in ("kickin_attack", "kickoff", "corner", "kickin_late"):
                 if kind == "kickoff":
                     runs = [kickoff_trial(b, opponent, seed, k) for k in range(trials)]
                 else:
-                    runs = [kickin_attack_trial(b, opponent, seed, k, corner=kind == "corner") for k in range(trials)]
+                    runs = [kickin_attack_trial(b, opponent, seed, k, corner=kind == "corner", late=kind == "kickin_late") for k in range(trials)]
                 res[kind] = {"kept": round(sum(r.kept for r in runs) / trials, 3), "goals_for": round(sum(r.goal_for for r in runs) / trials, 3),
-                             "goals_against": round(sum(r.goal_against for r in runs) / trials, 3)}
+                             "goals_against": round(sum(r.goal_against for r in runs) / trials, 3),
+                             "kicked": round(sum(r.kicked for r in runs) / trials, 3)}
             else:
                 saved = [keeper_trial(b, seed, k, kind) for k in range(trials)]
                 res[kind] = {"saved": round(sum(saved) / trials, 3)}

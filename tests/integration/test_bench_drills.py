@@ -2,6 +2,7 @@
 figures follow the skill: a keeper that stands still saves less than a keeper that plays."""
 
 import json
+import math
 import subprocess
 import sys
 
@@ -60,7 +61,7 @@ def test_cli_prints_one_json_object():
     r = json.loads(proc.stdout)
     res = r["behaviors"]["simple_play"]
     assert set(res) == {"keeper_roll", "finish", "defend", "kickin_attack", "pressed"} and r["trials"] == 2
-    assert set(res["kickin_attack"]) == {"kept", "goals_for", "goals_against", "wall_s"}
+    assert set(res["kickin_attack"]) == {"kept", "goals_for", "goals_against", "kicked", "wall_s"}
     assert 0.0 <= res["pressed"]["kept"] <= 1.0
     assert 0.0 <= res["keeper_roll"]["saved"] <= 1.0 and 0.0 <= res["finish"]["scored"] <= 1.0 and 0.0 <= res["defend"]["held"] <= 1.0
 
@@ -100,6 +101,39 @@ def test_a_kick_in_kept_is_a_team_mate_first_at_the_ball_after_the_taker():
     assert course([("kick", 1), ("out", None), ("touch", 2)]) is False
     assert course([("kick", 1), ("touch", 2)], at=drills.KICKIN_KEEP_S + 1.0) is False
     assert course([("kick", 1)]) is None
+
+
+def test_a_set_piece_is_kicked_when_the_team_kicks_before_the_ball_has_moved_half_a_metre():
+    """`KickedJudge`: blue's kick decides it while the ball lies within `SET_PIECE_MOVED_M` of
+    its spot; a ball pushed that far first (by the taker's body, or an opponent) is a nudge."""
+    from sim.physics import PhysicsEvent
+
+    def course(steps):
+        judge = drills.KickedJudge(["blue"] * 5 + ["yellow"] * 5, "blue", (1.0, 5.75))  # blue 0-4, yellow 5-9
+        for kind, i, ball in steps:
+            judge.see([PhysicsEvent(kind, 0.0, robot=i, x=0.0, y=0.0)] if kind else [], ball)
+        return judge.kicked
+
+    moved = (1.0 + drills.SET_PIECE_MOVED_M, 5.75)
+    assert course([("touch", 1, (1.1, 5.75)), ("kick", 1, (1.2, 5.75))]) is True  # pushed a little, then kicked
+    assert course([("touch", 1, (1.3, 5.75)), (None, None, moved), ("kick", 1, moved)]) is False  # pushed away
+    assert course([("touch", 6, moved), ("kick", 1, moved)]) is False  # an opponent first
+    assert course([("kick", 6, (1.2, 5.75))]) is None  # an opponent's kick is none of blue's
+    assert course([("touch", 1, (1.2, 5.75))]) is None  # undecided
+
+
+def test_a_late_taker_starts_far_from_the_ball_and_the_start_does_not_wait_for_it():
+    """`kickin_late`: blue's taker starts 3.5-7 m from the ball; a team that stands still
+    never kicks the set piece, the strategy does in some trials (seeded)."""
+    g = drills._kickin_ground(0, drills.DRILLS.index("kickin_late"), 0, "blue", {"blue": "stand_still_drill", "yellow": "simple_play"},
+                              (-8.0, 8.0), taker_range=(3.5, 7.0))
+    ball, taker = g.physics.ball_pos, g.physics.pose[1]
+    assert 3.5 - 1e-6 <= math.hypot(taker[0] - ball[0], taker[1] - ball[1]) <= 7.0 + 1e-6  # it stood still: where it started
+    assert g.t < drills.REFEREE_MAX_WAIT_S  # the START came once yellow kept its distance
+    still = [drills.kickin_attack_trial("stand_still_drill", "simple_play", 0, k, late=True) for k in range(2)]
+    assert not any(r.kicked or r.kept for r in still)
+    playing = [drills.kickin_attack_trial("tribots", "simple_play", 0, k, late=True) for k in range(3)]
+    assert any(r.kicked for r in playing)
 
 
 def test_whose_ball_follows_the_last_touch_and_where_it_goes_out():

@@ -54,6 +54,11 @@ class ApproachParams:
     turn_distance: float = 1.0  # m: closer, face the way the ball is to go, else face the ball
     dribbler_distance: float = 1.5  # m: the dribbler runs this close to the ball
     watch_distance: float = 2.0  # m: out of control, the lane memory is kept only this close to the ball
+    # taking a ball at rest, the robot does not close in while the ball lies more than
+    # `align_width` beside the mouth's axis: it brakes to stop `align_gap` short of the contact
+    # and steps sideways onto the line first (None: never; for a set piece, which has the time)
+    align_width: float | None = None  # m
+    align_gap: float = 0.12  # m between the ball and the mouth where it waits
     motion: MotionParams = field(default_factory=MotionParams)
 
 
@@ -65,7 +70,8 @@ class ApproachBall(Behavior[Situation, DriveCommand]):
     invocation and commitment: pose and ball known, the ball not in the mouth.
     Memory: whether the robot is taking the ball (in the lane behind it), with hysteresis,
     updated in `transition`: in control always, out of control only within `watch_distance` of
-    the ball (farther it is forgotten). A strategy's tree holds several approaches with a
+    the ball (farther it is forgotten); and whether it steps sideways to the line before the
+    contact (`ApproachParams.align_width`), updated in `output`. A strategy's tree holds several approaches with a
     target that costs a shot's geometry (the goal aim); every robot paid for each of them every
     cycle, for a memory that matters only once the robot takes the ball."""
 
@@ -74,6 +80,7 @@ class ApproachBall(Behavior[Situation, DriveCommand]):
         self.target = target
         self.params = params
         self.taking = False
+        self.aligning = False  # stepping sideways to the line before the contact (`align_width`)
         self._in_control = False
 
     def invocation(self, s: Situation) -> bool:
@@ -82,10 +89,12 @@ class ApproachBall(Behavior[Situation, DriveCommand]):
     def gain_control(self, s: Situation) -> None:
         self._in_control = True
         self.taking = self._in_lane(s, self.taking)
+        self.aligning = False
 
     def lose_control(self, s: Situation) -> None:
         self._in_control = False
         self.taking = False
+        self.aligning = False
 
     def transition(self, s: Situation) -> None:
         if s.ball_known and (self._in_control or s.ball_distance < self.params.watch_distance):
@@ -122,13 +131,29 @@ class ApproachBall(Behavior[Situation, DriveCommand]):
         dribbler = dist < p.dribbler_distance
         md = ROBOT.mouth_distance
         if self.taking:
+            contact, stop_at = p.contact_speed, md
+            if p.align_width is not None and s.ball_speed < 0.3:
+                b = s.belief
+                c, sn = math.cos(b.phi), math.sin(b.phi)
+                fy = -sn * (bx - b.x) + c * (by - b.y)  # the ball beside the mouth's axis
+                self.aligning = abs(fy) > (0.5 if self.aligning else 1.0) * p.align_width
+                if self.aligning:
+                    # the mouth's edge would meet the ball, and the body's side push it away:
+                    # brake to stop `align_gap` short of it, on the line through it, facing the
+                    # target, until the ball lies within half the width of the axis
+                    hold = md + p.align_gap
+                    if along < hold + 0.1:
+                        return drive(s, (bx - gx * hold, by - gy * hold), heading_g, p.motion, speed_limit=0.6, omega_limit=1.5,
+                                     dribbler=dribbler)
+                    contact, stop_at = 0.0, hold
             # a point on the line through the ball, `lookahead` ahead of the robot
             k = along - p.lookahead
             T = (bx - gx * k, by - gy * k)
             away = max(s.belief.ball.vx * gx + s.belief.ball.vy * gy, 0.0)  # catch up with a ball rolling away
-            limit = math.sqrt(p.contact_speed**2 + 2.0 * p.take_accel * max(along - md, 0.0)) + away
+            limit = math.sqrt(contact**2 + 2.0 * p.take_accel * max(along - stop_at, 0.0)) + away
             omega_limit = 1.5 if along < md + 0.4 else None
             return drive(s, T, heading_g, p.motion, speed_limit=limit, cruise=True, omega_limit=omega_limit, dribbler=dribbler)
+        self.aligning = False
         # round the ball: to the tangent point of a circle about it, at least `circle_step` ahead
         R = p.behind_distance
         Rt = clip(0.5 * dist, R, 1.2)

@@ -607,7 +607,7 @@ class KeepGoalAtSetPlay(Position):
 
 
 def make_own_set_play(p: StrategyParams) -> Play:
-    approach = ApproachParams(motion=p.motion, contact_speed=0.6)
+    approach = ApproachParams(motion=p.motion, contact_speed=0.6, align_width=0.05)
     memory = SetPieceMemory()
     penalty = Guarded(lambda s: s.set_piece == "penalty" and s.referee_phase == "set_piece" and s.taker, [
         FinishPlanArbitrator([ShootCorner(1.0, approach, "ShootLeftCorner"), ShootCorner(-1.0, approach, "ShootRightCorner")], "PenaltyKick"),

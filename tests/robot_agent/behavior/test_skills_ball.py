@@ -8,6 +8,7 @@ import pytest
 from robot_agent.behavior.framework import BehaviorTree
 from robot_agent.behavior.skills import (
     ApproachBall,
+    ApproachParams,
     Dribble,
     DribbleParams,
     InterceptBall,
@@ -117,6 +118,85 @@ def test_approach_on_an_ideal_robot_ends_with_the_ball_in_the_mouth_facing_the_g
     assert cmd is None, "did not get the ball"
     assert sit(x, y, phi, b=b).ball_in_mouth
     assert x < 0.0 and angle_between(phi, 0.0) < math.radians(15.0)
+
+
+def _taking(params, x, y, phi=0.0):
+    """An approach in the lane behind a ball at rest at the origin (to the opponent goal), the
+    robot at (x, y, phi): its command, team-frame velocity, and whether it aligns."""
+    a = ApproachBall(params=params)
+    s = sit(x, y, phi, b=ball(0.0, 0.0), dt=1.0)
+    a.gain_control(s)
+    assert a.taking
+    cmd = a.output(s)
+    return cmd, team_velocity(s, cmd), a.aligning
+
+
+def test_an_aligned_take_of_a_ball_at_rest_steps_sideways_before_the_contact():
+    """0.1 m beside the line, close behind the ball, the mouth would meet the ball with its edge:
+    with `align_width` the robot stops closing in and steps onto the line; without, or with the
+    ball on the mouth's axis, it drives on at the ball; farther off it closes in, braking to stop
+    `align_gap` short of the ball."""
+    aligned = ApproachParams(align_width=0.05)
+    x = -(ROBOT.mouth_distance + aligned.align_gap)
+    cmd, (vx, vy), aligning = _taking(aligned, x, 0.1)
+    assert aligning and vy < -0.1 and abs(vx) < 0.05  # to the line, not at the ball
+    assert cmd.kick == "none"
+    _, (vx, vy), aligning = _taking(ApproachParams(), x, 0.1)
+    assert not aligning and vx > 0.3  # the default drives on
+    _, (vx, _), aligning = _taking(aligned, x, 0.01)
+    assert not aligning and vx > 0.3  # on the axis: on at the ball
+    _, (far, _), aligning = _taking(aligned, -1.0, 0.1)
+    _, (default, _), _ = _taking(ApproachParams(), -1.0, 0.1)
+    assert aligning and 0.3 < far < default  # far off: closing in, more slowly
+    # the heading counts too: square behind the ball but turned 15 degrees, the ball lies
+    # beside the mouth's axis
+    _, _, aligning = _taking(aligned, x, 0.0, math.radians(15.0))
+    assert aligning
+
+
+def test_an_aligning_approach_goes_on_only_once_well_inside_the_width():
+    """Hysteresis: aligning, the robot waits until the ball lies within half of `align_width`
+    of the axis; not aligning, it goes on up to the full width."""
+    p = ApproachParams(align_width=0.06)
+    a = ApproachBall(params=p)
+    x = -(ROBOT.mouth_distance + 0.12)
+    s = sit(x, 0.1, 0.0, b=ball(0.0, 0.0), dt=1.0)
+    a.gain_control(s)
+    a.output(s)
+    assert a.aligning
+    a.output(sit(x, 0.04, 0.0, b=ball(0.0, 0.0), dt=1.0))
+    assert a.aligning  # 0.04 < 0.06, but not within 0.03 yet
+    a.output(sit(x, 0.02, 0.0, b=ball(0.0, 0.0), dt=1.0))
+    assert not a.aligning
+    a.output(sit(x, 0.04, 0.0, b=ball(0.0, 0.0), dt=1.0))
+    assert not a.aligning  # going on: up to the full width
+    a.output(sit(x, 0.1, 0.0, b=ball(0.0, 0.0, vx=1.0), dt=1.0))
+    assert not a.aligning  # a rolling ball is taken as it comes
+    a.lose_control(s)
+    assert not a.aligning
+
+
+@pytest.mark.parametrize("y, phi", [(0.2, 0.0), (0.2, 0.3), (-0.3, -0.3)])
+def test_an_aligned_approach_on_an_ideal_robot_takes_the_ball_on_the_mouth_centre(y, phi):
+    """From beside the line, or turned, an ideal robot takes the ball within a few centimetres
+    of the mouth's axis with `align_width`; without, the ball comes into the mouth off its centre
+    (the mouth's edge: on a real body, its side)."""
+
+    def take(params):
+        tree = BehaviorTree(ApproachBall(params=params), debug=True)
+        x, yy, ph, v, dt = -0.9, y, phi, (0.0, 0.0, 0.0), 1.0 / 30.0
+        for _ in range(int(8.0 / dt)):
+            s = sit(x, yy, ph, b=ball(0.0, 0.0), v=v, dt=dt)
+            cmd = tree.step(s)
+            if cmd is None:  # the ball in the mouth: how far beside its axis
+                return abs(s.ball_rel[1])
+            vx, vy = team_velocity(s, cmd)
+            x, yy, ph = x + vx * dt, yy + vy * dt, ph + cmd.omega * dt
+            v = (vx, vy, cmd.omega)
+        raise AssertionError("did not get the ball")
+
+    assert take(ApproachParams(align_width=0.05)) <= 0.025
+    assert take(ApproachParams()) > 0.05
 
 
 # --- InterceptBall -------------------------------------------------------------------------------

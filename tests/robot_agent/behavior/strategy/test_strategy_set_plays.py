@@ -130,6 +130,39 @@ def test_own_set_piece_after_start_the_taker_takes_the_ball():
     assert cmd.dribbler
 
 
+def test_own_set_piece_taker_beside_the_line_steps_onto_it_before_the_contact():
+    """After START, close behind the ball but 0.1 m beside its line to the target, the mouth's
+    edge would meet the ball and push it away (a nudge: the set piece over without a kick):
+    the taker steps sideways onto the line and does not close in; on the line it drives on."""
+    from robot_agent.behavior.framework.introspection import walk
+    from robot_agent.behavior.strategy.set_plays import GetSetPieceBall
+
+    bx, by = 4.0, -5.75
+    ref = referee(("THROWIN", "own"), "START")
+    first = belief(3.0, -5.75, phi=0.0, b=ball(bx, by))
+    _, path, strat = decide(first, context("attacker", ref=ref))
+    assert path[-1] == "GetSetPieceBall"
+    take = next(b for b in walk(strat.tree.root) if isinstance(b, GetSetPieceBall))
+    tx, ty = take.memory.target
+    a = math.atan2(ty - by, tx - bx)
+    ux, uy, back = math.cos(a), math.sin(a), ROBOT.mouth_distance + 0.12
+
+    def at(side):  # a fresh taker there (it chooses the same target)
+        x, y = bx - back * ux - side * uy, by - back * uy + side * ux
+        bel = belief(x, y, phi=a, b=ball(bx, by))
+        cmd, path, strat = decide(bel, context("attacker", ref=ref))
+        assert path[-1] == "GetSetPieceBall"
+        take = next(b for b in walk(strat.tree.root) if isinstance(b, GetSetPieceBall))
+        assert take.memory.target == (tx, ty)
+        vx, vy = team_velocity(bel, cmd)
+        return vx * ux + vy * uy, -(vx * -uy + vy * ux) * math.copysign(1.0, side)  # (at the ball, to the line)
+
+    forward, to_line = at(0.1)
+    assert to_line > 0.1 and abs(forward) < 0.05
+    forward, _ = at(0.01)
+    assert forward > 0.08  # from rest, in one cycle
+
+
 def test_own_set_piece_with_the_ball_it_is_played_once_aimed():
     ref = referee(("FREEKICK", "own"), "START")
     # the ball in the mouth, facing a corner of the goal from 4 m: a shot
