@@ -266,6 +266,10 @@ class DribbleParams:
     alpha: float = 3.0  # rad/s^2
     k_phi: float = 3.5
     brake_accel: float = 1.5  # m/s^2 braking into the target
+    # m in front of the centre: the robot turns about this point (`sim.physics`: taken at
+    # 1.2-1.6 m/s towards a target behind, braking and turning about its centre at 1.5 rad/s,
+    # the robot swept the ball out of the mouth within 0.7 s; turning about this point, it keeps it)
+    pivot_distance: float = 0.15
     tolerance: float = 0.3  # m: arrived (invocation false) ...
     finish: float = 0.5  # ... the commitment holds until within this fraction of it
     clearance: float = 0.25  # m kept from obstacles (steering round them)
@@ -274,7 +278,8 @@ class DribbleParams:
 def dribble_command(s: Situation, target: Point, p: DribbleParams = DribbleParams()) -> DriveCommand:
     """Forward only towards `target` with the ball: the robot steers (turns) towards the way to
     the target round the obstacles and drives the slower the more that way deviates from its
-    heading (cos^2); gentle acceleration and turning; dribbler on."""
+    heading (cos^2); gentle acceleration and turning, about a point `pivot_distance` in front
+    of the centre; dribbler on."""
     b = s.belief
     ex, ey = target[0] - b.x, target[1] - b.y
     dist = math.hypot(ex, ey)
@@ -291,7 +296,7 @@ def dribble_command(s: Situation, target: Point, p: DribbleParams = DribbleParam
     om = clip(p.k_phi * err, -p.omega, p.omega)
     if not (abs(om) < abs(rom0) and om * rom0 >= 0.0):
         om = clip(om, rom0 - p.alpha * s.dt, rom0 + p.alpha * s.dt)
-    return DriveCommand(v, 0.0, om, "none", 0.0, True)
+    return DriveCommand(v, -om * p.pivot_distance, om, "none", 0.0, True)
 
 
 class Dribble(Behavior[Situation, DriveCommand]):
@@ -329,19 +334,25 @@ class TurnWithBallParams:
     alpha: float = 3.0  # rad/s^2
     k_phi: float = 3.5
     pivot_distance: float = 0.15  # m in front of the centre: the robot turns about this point
+    # m/s^2: the forward motion the robot comes with is braked this gently. The fingers hold the
+    # ball against some 2.7 m/s^2: a robot that stops dead from 1 m/s as it turns loses the ball
+    # (`sim.physics`: a ball taken at 0.9-1.5 m/s rolls out of the mouth; braked at 2 m/s^2 it stays)
+    brake_accel: float = 2.0
     tolerance: float = math.radians(6.0)  # invocation: the heading error exceeds this ...
     finish: float = 0.5  # ... commitment: exceeds this fraction of it
 
 
 def turn_with_ball_command(s: Situation, heading: float, p: TurnWithBallParams = TurnWithBallParams()) -> DriveCommand:
     """Turn to `heading` with the ball in the mouth: limited turn rate and acceleration, about a
-    point `pivot_distance` in front (the robot moves sideways against the turn), dribbler on."""
+    point `pivot_distance` in front (the robot moves sideways against the turn), dribbler on;
+    forward motion the robot still has is braked at `brake_accel`."""
     b = s.belief
     om = clip(p.k_phi * wrap(heading - b.phi), -p.omega, p.omega)
-    rom0 = s.motion_reference()[2]
+    rvx0, rvy0, rom0 = s.motion_reference()
     if not (abs(om) < abs(rom0) and om * rom0 >= 0.0):
         om = clip(om, rom0 - p.alpha * s.dt, rom0 + p.alpha * s.dt)
-    return DriveCommand(0.0, -om * p.pivot_distance, om, "none", 0.0, True)
+    forward = max(s.vector_to_robot(rvx0, rvy0)[0] - p.brake_accel * s.dt, 0.0)
+    return DriveCommand(forward, -om * p.pivot_distance, om, "none", 0.0, True)
 
 
 class TurnWithBall(Behavior[Situation, DriveCommand]):

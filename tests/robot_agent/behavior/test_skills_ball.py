@@ -199,6 +199,98 @@ def test_an_aligned_approach_on_an_ideal_robot_takes_the_ball_on_the_mouth_centr
     assert take(ApproachParams()) > 0.05
 
 
+@pytest.mark.parametrize("speed, target", [(1.2, (-3.0, 0.5)), (1.6, (-1.0, 3.0)), (1.6, (-2.0, -2.0))])
+def test_a_ball_taken_at_speed_stays_in_the_mouth_dribbling_to_a_target_behind(speed, target):
+    """In the simulator's physics: taken at `speed`, dribbled towards a target behind the
+    robot (braking to turn): the ball stays in the mouth. Turning about the centre swept it out
+    within 0.7 s."""
+    import dataclasses
+
+    import numpy as np
+
+    from robot_agent.behavior.skills import dribble_command
+    from shared.kinematics import KINEMATICS
+    from sim.physics import Physics, RobotCommand
+
+    ph = Physics(1, rng=np.random.default_rng(0))
+    ph.place_robot(0, -1.5, 0.0, 0.0)
+    ph.place_ball(0.0, 0.0)
+    dt, taken, commanded = 1.0 / 30.0, None, (speed, 0.0, 0.0)
+    for k in range(int(6.0 / dt)):
+        x, y, phi = (float(q) for q in ph.pose[0])
+        if taken is None:
+            command = (speed, 0.0, 0.0)
+            taken = k if ph.ball_in_mouth(0) else None
+        else:
+            assert ph.ball_in_mouth(0), f"the ball rolled out after {(k - taken) * dt:.2f} s"
+            if (k - taken) * dt > 3.0:
+                break
+            bx, by = (float(q) for q in ph.ball_pos[:2])
+            s = sit(x, y, phi, b=ball(bx, by), possession=True, v=tuple(float(q) for q in ph.vel[0]), dt=dt)
+            cmd = dribble_command(dataclasses.replace(s, commanded=commanded), target)
+            command = (cmd.vx, cmd.vy, cmd.omega)
+            c, sn = math.cos(phi), math.sin(phi)
+            commanded = (c * cmd.vx - sn * cmd.vy, sn * cmd.vx + c * cmd.vy, cmd.omega)
+        ph.set_command(0, RobotCommand(wheels=tuple(KINEMATICS.inverse(*command)), kick="none", kick_speed=0.0, dribbler=True))
+        ph.step(dt)
+    assert taken is not None
+
+
+# --- TurnWithBall: braking the forward motion ------------------------------------------------------
+
+
+def test_turning_with_the_ball_brakes_the_forward_motion_gently():
+    """Coming with 1.2 m/s, the turn slows the robot by `brake_accel` a cycle, not to a dead
+    stop; at rest it turns on the spot."""
+    from robot_agent.behavior.skills import turn_with_ball_command
+    p = TurnWithBallParams()
+    dt = 1.0 / 30.0
+    moving = sit(0.0, 0.0, 0.0, b=ball(ROBOT.mouth_distance, 0.0), possession=True, v=(1.2, 0.0, 0.0), dt=dt)
+    cmd = turn_with_ball_command(moving, math.pi / 2)
+    assert cmd.vx == pytest.approx(1.2 - p.brake_accel * dt) and cmd.omega > 0.0 and cmd.dribbler
+    turned = sit(0.0, 0.0, math.pi / 2, b=ball(0.0, ROBOT.mouth_distance), possession=True, v=(0.0, 1.2, 0.0), dt=dt)
+    assert turn_with_ball_command(turned, math.pi).vx == pytest.approx(1.2 - p.brake_accel * dt)  # forward is the robot's
+    still = sit(0.0, 0.0, 0.0, b=ball(ROBOT.mouth_distance, 0.0), possession=True, dt=dt)
+    assert turn_with_ball_command(still, math.pi / 2).vx == 0.0
+
+
+@pytest.mark.parametrize("speed", [0.9, 1.5])
+def test_a_ball_taken_at_speed_stays_in_the_mouth_through_a_turn(speed):
+    """In the simulator's physics: the robot takes a ball at rest at `speed` and turns with it
+    by 90 degrees (`TurnWithBall`, the belief taken from the truth): the ball stays in the
+    mouth. A dead stop at the contact (the turn before the braking) lost it."""
+    import numpy as np
+
+    from shared.kinematics import KINEMATICS
+    from sim.physics import Physics, RobotCommand
+
+    ph = Physics(1, rng=np.random.default_rng(0))
+    ph.place_robot(0, -1.5, 0.0, 0.0)
+    ph.place_ball(0.0, 0.0)
+    turn = TurnWithBall(heading=math.pi / 2)
+    tree = BehaviorTree(turn, debug=True)
+    dt, taken = 1.0 / 30.0, None
+    for k in range(int(5.0 / dt)):
+        x, y, phi = (float(q) for q in ph.pose[0])
+        vx, vy = (float(q) for q in ph.vel[0][:2])
+        bx, by = (float(q) for q in ph.ball_pos[:2])
+        if taken is None:
+            command = (speed, 0.0, 0.0)
+            if ph.ball_in_mouth(0):
+                taken = k
+        else:
+            s = sit(x, y, phi, b=ball(bx, by), possession=bool(ph.ball_in_mouth(0)), v=(vx, vy, float(ph.vel[0][2])), dt=dt)
+            cmd = tree.step(s)
+            if cmd is None:
+                break  # turned (or lost it: checked below)
+            command = (cmd.vx, cmd.vy, cmd.omega)
+        ph.set_command(0, RobotCommand(wheels=tuple(KINEMATICS.inverse(*command)), kick="none", kick_speed=0.0, dribbler=True))
+        ph.step(dt)
+    assert taken is not None
+    assert ph.ball_in_mouth(0), "the ball rolled out of the mouth"
+    assert angle_between(float(ph.pose[0][2]), math.pi / 2) < 2.0 * TurnWithBallParams().tolerance
+
+
 # --- InterceptBall -------------------------------------------------------------------------------
 
 
@@ -250,9 +342,10 @@ def test_dribble_accelerates_gently():
 
 
 @pytest.mark.parametrize("ty, omega_sign", [(4.0, 1.0), (-4.0, -1.0)])
-def test_dribble_to_the_side_turns_without_driving_sideways(ty, omega_sign):
+def test_dribble_to_the_side_turns_about_a_point_in_front(ty, omega_sign):
     cmd = step(Dribble((0.0, ty)), sit(possession=True, dt=1.0))
-    assert cmd.vy == 0.0 and cmd.vx == pytest.approx(0.0, abs=1e-9)  # 90 degrees off: no speed
+    assert cmd.vx == pytest.approx(0.0, abs=1e-9)  # 90 degrees off: no speed
+    assert cmd.vy == pytest.approx(-cmd.omega * DribbleParams().pivot_distance)  # sideways only against the turn
     assert omega_sign * cmd.omega == pytest.approx(DribbleParams().omega)
     half = step(Dribble((3.0, 3.0)), sit(possession=True, dt=1.0))
     assert half.vx == pytest.approx(0.5 * DribbleParams().speed)  # 45 degrees: cos^2 = 0.5
@@ -260,7 +353,7 @@ def test_dribble_to_the_side_turns_without_driving_sideways(ty, omega_sign):
 
 def test_dribble_never_backwards():
     cmd = step(Dribble((-4.0, 0.1)), sit(possession=True, dt=1.0))
-    assert cmd.vx == 0.0 and cmd.vy == 0.0 and cmd.omega > 0.0
+    assert cmd.vx == 0.0 and cmd.omega > 0.0 and cmd.vy == pytest.approx(-cmd.omega * DribbleParams().pivot_distance)
 
 
 def test_dribble_steers_round_an_obstacle():
