@@ -113,7 +113,7 @@ KICKIN_HOLD_S = 12.0  # s after START: a goal in this time came from the kick-in
 KICKIN_KEEP_S = 8.0  # s after START: the own kick-in kept if a team-mate gets the ball in this time
 PRESSED_S = 5.0  # s: the pressed captain's ball is still the team's this long after (`pressed`)
 KICKIN_DISTANCE = 2.0  # m: the rules' distance to the ball at an opponent set piece (the referee allows 0.2 less)
-SET_PIECE_MOVED_M = 0.5  # m the ball moves before a set piece counts as taken (`RefereeState.ball_moved`)
+SET_PIECE_MOVED_M = RefereeState().ball_moved  # m the ball moves before a set piece counts as taken (0.5)
 REFEREE_DELAY_S, REFEREE_MAX_WAIT_S = 2.0, 10.0  # the simulator's referee: START this long after all are in place, at most
 TRACE: list | None = None  # set to a list: the next trials append their frames to it (debugging)
 

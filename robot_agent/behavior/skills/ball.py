@@ -133,10 +133,8 @@ class ApproachBall(Behavior[Situation, DriveCommand]):
         if self.taking:
             contact, stop_at = p.contact_speed, md
             if p.align_width is not None and s.ball_speed < 0.3:
-                b = s.belief
-                c, sn = math.cos(b.phi), math.sin(b.phi)
-                fy = -sn * (bx - b.x) + c * (by - b.y)  # the ball beside the mouth's axis
-                self.aligning = abs(fy) > (0.5 if self.aligning else 1.0) * p.align_width
+                beside = s.ball_rel[1]  # the ball beside the mouth's axis
+                self.aligning = abs(beside) > (0.5 if self.aligning else 1.0) * p.align_width
                 if self.aligning:
                     # the mouth's edge would meet the ball, and the body's side push it away:
                     # brake to stop `align_gap` short of it, on the line through it, facing the
@@ -284,7 +282,7 @@ def dribble_command(s: Situation, target: Point, p: DribbleParams = DribbleParam
     ex, ey = target[0] - b.x, target[1] - b.y
     dist = math.hypot(ex, ey)
     if dist < 1e-6:
-        return turn_with_ball_command(s, b.phi, TurnWithBallParams(omega=p.omega, alpha=p.alpha, k_phi=p.k_phi))
+        return turn_with_ball_command(s, b.phi, TurnWithBallParams(omega=p.omega, alpha=p.alpha, k_phi=p.k_phi, pivot_distance=p.pivot_distance))
     dx, dy = avoid_direction(b.x, b.y, ex / dist, ey / dist, dist, s.obstacles, p.clearance)
     err = wrap(math.atan2(dy, dx) - b.phi)
     k = max(0.0, math.cos(err))

@@ -199,6 +199,44 @@ def test_an_aligned_approach_on_an_ideal_robot_takes_the_ball_on_the_mouth_centr
     assert take(ApproachParams()) > 0.05
 
 
+def _take_then(speed, act, seconds):
+    """In the simulator's physics: a robot drives at `speed` into a ball at rest 1.5 m ahead,
+    then acts: `act(situation, last)` (the belief taken from the truth; `last` the previous
+    command in the team frame) gives a robot-frame command, or None to stop, for at most
+    `seconds`. Returns (physics, whether the ball was taken, seconds after the take at which it
+    first was out of the mouth, or None)."""
+    import numpy as np
+
+    from shared.kinematics import KINEMATICS
+    from sim.physics import Physics, RobotCommand
+
+    ph = Physics(1, rng=np.random.default_rng(0))
+    ph.place_robot(0, -1.5, 0.0, 0.0)
+    ph.place_ball(0.0, 0.0)
+    dt, taken, lost, last = 1.0 / 30.0, None, None, (speed, 0.0, 0.0)
+    for k in range(int((seconds + 2.0) / dt)):
+        x, y, phi = (float(q) for q in ph.pose[0])
+        if taken is None:
+            command = (speed, 0.0, 0.0)
+            taken = k if ph.ball_in_mouth(0) else None
+        else:
+            if lost is None and not ph.ball_in_mouth(0):
+                lost = (k - taken) * dt
+            if (k - taken) * dt > seconds:
+                break
+            bx, by = (float(q) for q in ph.ball_pos[:2])
+            s = sit(x, y, phi, b=ball(bx, by), possession=bool(ph.ball_in_mouth(0)), v=tuple(float(q) for q in ph.vel[0]), dt=dt)
+            cmd = act(s, last)
+            if cmd is None:
+                break
+            command = (cmd.vx, cmd.vy, cmd.omega)
+            c, sn = math.cos(phi), math.sin(phi)
+            last = (c * cmd.vx - sn * cmd.vy, sn * cmd.vx + c * cmd.vy, cmd.omega)
+        ph.set_command(0, RobotCommand(wheels=tuple(KINEMATICS.inverse(*command)), kick="none", kick_speed=0.0, dribbler=True))
+        ph.step(dt)
+    return ph, taken is not None, lost
+
+
 @pytest.mark.parametrize("speed, target", [(1.2, (-3.0, 0.5)), (1.6, (-1.0, 3.0)), (1.6, (-2.0, -2.0))])
 def test_a_ball_taken_at_speed_stays_in_the_mouth_dribbling_to_a_target_behind(speed, target):
     """In the simulator's physics: taken at `speed`, dribbled towards a target behind the
@@ -206,34 +244,11 @@ def test_a_ball_taken_at_speed_stays_in_the_mouth_dribbling_to_a_target_behind(s
     within 0.7 s."""
     import dataclasses
 
-    import numpy as np
-
     from robot_agent.behavior.skills import dribble_command
-    from shared.kinematics import KINEMATICS
-    from sim.physics import Physics, RobotCommand
 
-    ph = Physics(1, rng=np.random.default_rng(0))
-    ph.place_robot(0, -1.5, 0.0, 0.0)
-    ph.place_ball(0.0, 0.0)
-    dt, taken, commanded = 1.0 / 30.0, None, (speed, 0.0, 0.0)
-    for k in range(int(6.0 / dt)):
-        x, y, phi = (float(q) for q in ph.pose[0])
-        if taken is None:
-            command = (speed, 0.0, 0.0)
-            taken = k if ph.ball_in_mouth(0) else None
-        else:
-            assert ph.ball_in_mouth(0), f"the ball rolled out after {(k - taken) * dt:.2f} s"
-            if (k - taken) * dt > 3.0:
-                break
-            bx, by = (float(q) for q in ph.ball_pos[:2])
-            s = sit(x, y, phi, b=ball(bx, by), possession=True, v=tuple(float(q) for q in ph.vel[0]), dt=dt)
-            cmd = dribble_command(dataclasses.replace(s, commanded=commanded), target)
-            command = (cmd.vx, cmd.vy, cmd.omega)
-            c, sn = math.cos(phi), math.sin(phi)
-            commanded = (c * cmd.vx - sn * cmd.vy, sn * cmd.vx + c * cmd.vy, cmd.omega)
-        ph.set_command(0, RobotCommand(wheels=tuple(KINEMATICS.inverse(*command)), kick="none", kick_speed=0.0, dribbler=True))
-        ph.step(dt)
-    assert taken is not None
+    _, taken, lost = _take_then(speed, lambda s, last: dribble_command(dataclasses.replace(s, commanded=last), target), 3.0)
+    assert taken
+    assert lost is None, f"the ball rolled out after {lost:.2f} s"
 
 
 # --- TurnWithBall: braking the forward motion ------------------------------------------------------
@@ -259,34 +274,9 @@ def test_a_ball_taken_at_speed_stays_in_the_mouth_through_a_turn(speed):
     """In the simulator's physics: the robot takes a ball at rest at `speed` and turns with it
     by 90 degrees (`TurnWithBall`, the belief taken from the truth): the ball stays in the
     mouth. A dead stop at the contact (the turn before the braking) lost it."""
-    import numpy as np
-
-    from shared.kinematics import KINEMATICS
-    from sim.physics import Physics, RobotCommand
-
-    ph = Physics(1, rng=np.random.default_rng(0))
-    ph.place_robot(0, -1.5, 0.0, 0.0)
-    ph.place_ball(0.0, 0.0)
-    turn = TurnWithBall(heading=math.pi / 2)
-    tree = BehaviorTree(turn, debug=True)
-    dt, taken = 1.0 / 30.0, None
-    for k in range(int(5.0 / dt)):
-        x, y, phi = (float(q) for q in ph.pose[0])
-        vx, vy = (float(q) for q in ph.vel[0][:2])
-        bx, by = (float(q) for q in ph.ball_pos[:2])
-        if taken is None:
-            command = (speed, 0.0, 0.0)
-            if ph.ball_in_mouth(0):
-                taken = k
-        else:
-            s = sit(x, y, phi, b=ball(bx, by), possession=bool(ph.ball_in_mouth(0)), v=(vx, vy, float(ph.vel[0][2])), dt=dt)
-            cmd = tree.step(s)
-            if cmd is None:
-                break  # turned (or lost it: checked below)
-            command = (cmd.vx, cmd.vy, cmd.omega)
-        ph.set_command(0, RobotCommand(wheels=tuple(KINEMATICS.inverse(*command)), kick="none", kick_speed=0.0, dribbler=True))
-        ph.step(dt)
-    assert taken is not None
+    tree = BehaviorTree(TurnWithBall(heading=math.pi / 2), debug=True)
+    ph, taken, _ = _take_then(speed, lambda s, last: tree.step(s), 3.0)  # None once turned (or lost: checked below)
+    assert taken
     assert ph.ball_in_mouth(0), "the ball rolled out of the mouth"
     assert angle_between(float(ph.pose[0][2]), math.pi / 2) < 2.0 * TurnWithBallParams().tolerance
 
