@@ -64,6 +64,22 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
   those were the set pieces that ended without a kick: the taker, arriving from afar, bumped
   the ball away with its body or let it bounce out of the mouth.
 
+- ``loose``: a loose ball rolling (1-2.5 m/s, any way but into the goal by itself) in front of
+  the opponent goal (1.5-6.5 m from its line, within 3 m of the axis): blue's attacker 1-3 m from
+  it, its supporter behind the play; yellow's keeper, a defender 0.6-2 m from the ball
+  contesting it, the other between the ball and the goal, its attacker coming back; team
+  frames. Scored: a blue goal within `LOOSE_S`; kept, as `pressed`, whose ball it is at the
+  end. In games the ball is in this zone some 50 s a game, loose and rolling most of that time
+  (rebounds, clearances, passes cut out; session 21's traces), and the attacker seldom met it
+  behind it facing the goal.
+
+- ``cross``: blue's attacker on a ball at rest wide by yellow's goal line (0.3-1.5 m from it,
+  2.2-5 m beside the goal's axis), where the goal is too narrow to shoot at and the team plays
+  the ball back in front of the goal; its supporter waits for it 2-3.5 m out from the goal line
+  on the far side of the goal; yellow's keeper in its goal, a defender 1.5-3 m from the ball on
+  the goal side, the other in front of the goal; team frames. Scored: a blue goal within
+  `CROSS_S`, kept as `loose`.
+
 The own set pieces (``kickin_attack``, ``kickin_late``, ``kickoff``, ``corner``) also give
 ``kicked``: the share of trials in which the set piece was played with a kick by blue before
 the ball had moved `SET_PIECE_MOVED_M` from its spot (the distance at which the referee takes
@@ -108,10 +124,13 @@ TEAM_BALL_HZ = 6.0  # the coach's exchange rate
 TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
 TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
 DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack", "pressed", "kickoff", "corner",
-          "kickin_late")
+          "kickin_late", "loose", "cross")
 KICKIN_HOLD_S = 12.0  # s after START: a goal in this time came from the kick-in
 KICKIN_KEEP_S = 8.0  # s after START: the own kick-in kept if a team-mate gets the ball in this time
 PRESSED_S = 5.0  # s: the pressed captain's ball is still the team's this long after (`pressed`)
+LOOSE_S = 8.0  # s: a goal from the loose ball in this time (`loose`)
+CROSS_S = 6.0  # s: a goal from the cross in this time (`cross`)
+ROLLING_DECEL = 0.4  # m/s^2: the physics' rolling friction, as the robots' models take it
 KICKIN_DISTANCE = 2.0  # m: the rules' distance to the ball at an opponent set piece (the referee allows 0.2 less)
 SET_PIECE_MOVED_M = RefereeState().ball_moved  # m the ball moves before a set piece counts as taken (0.5)
 REFEREE_DELAY_S, REFEREE_MAX_WAIT_S = 2.0, 10.0  # the simulator's referee: START this long after all are in place, at most
@@ -645,6 +664,90 @@ def kickoff_trial(behavior: str, opponent: str, seed: int, trial: int) -> Kickin
     return _play_own_set_piece(g)
 
 
+def _loose_ground(behavior: str, opponent: str, seed: int, trial: int) -> Ground:
+    """The `loose` drill's ground: the ball rolling, the players in place (module docs)."""
+    k = DRILLS.index("loose")
+    rng = np.random.default_rng((seed, k, trial))
+    bx, by = float(_HL - rng.uniform(1.5, 6.5)), float(rng.uniform(-3.0, 3.0))
+    speed = float(rng.uniform(1.0, 2.5))
+    reach = speed * speed / (2.0 * ROLLING_DECEL)
+    for _ in range(50):  # not into the goal by itself
+        a = float(rng.uniform(-math.pi, math.pi))
+        ux, uy = math.cos(a), math.sin(a)
+        if ux <= 0.0 or abs(by + uy / ux * (_HL - bx)) > FIELD.goal_width / 2.0 + 0.3 or reach * ux < _HL - bx:
+            break
+    g = Ground((seed, k, trial), team_frames=True)
+
+    def near(r0: float, r1: float, x0: float, x1: float, base: float = 0.0, spread: float = math.pi) -> tuple[float, float]:
+        return _place_near(rng, bx, by, r0, r1, (x0, x1), (float(np.clip(bx - r0, x0, x1)), by), base, spread)
+
+    ax, ay = near(1.0, 3.0, -_HL + 1.0, _HL - 0.4)
+    g.add("blue", 1, "goalkeeper", behavior, (-_HL + 0.6, 0.0, 0.0))
+    g.add("blue", 2, "attacker", behavior, (ax, ay, math.atan2(by - ay, bx - ax) + float(rng.uniform(-1.0, 1.0))))
+    g.add("blue", 3, "supporter", behavior, (*near(3.0, 6.0, -_HL + 1.0, bx - 1.0, math.pi, 1.2), 0.0))
+    g.add("blue", 4, "defender_left", behavior, (-4.0, float(rng.uniform(-2.0, 2.0)), 0.0))
+    g.add("yellow", 1, "goalkeeper", opponent, (_HL - 0.6, 0.0, math.pi))
+    dx, dy = near(0.6, 2.0, -_HL + 1.0, _HL - 0.4)
+    g.add("yellow", 4, "defender_left", opponent, (dx, dy, math.atan2(by - dy, bx - dx)))
+    u = float(rng.uniform(0.3, 0.7))
+    g.add("yellow", 5, "defender_right", opponent, (bx + u * (_HL - 0.8 - bx), by * (1 - u) + float(rng.uniform(-1.0, 1.0)), math.pi))
+    g.add("yellow", 2, "attacker", opponent, (*near(2.5, 5.0, -_HL + 1.0, bx, math.pi, 1.0), 0.0))
+    g.build().place_ball(bx, by, vx=speed * ux, vy=speed * uy)
+    return g
+
+
+def _cross_ground(behavior: str, opponent: str, seed: int, trial: int) -> Ground:
+    """The `cross` drill's ground: the ball at rest wide by yellow's goal line (module docs)."""
+    k = DRILLS.index("cross")
+    rng = np.random.default_rng((seed, k, trial))
+    side = float(rng.choice([-1.0, 1.0]))
+    bx, by = float(_HL - rng.uniform(0.3, 1.5)), side * float(rng.uniform(2.2, 5.0))
+    g = Ground((seed, k, trial), team_frames=True)
+    ax, ay = _place_near(rng, bx, by, 0.8, 1.8, (_HL - 4.0, _HL - 0.4), (bx - 1.0, by), math.pi, 1.0)
+    g.add("blue", 1, "goalkeeper", behavior, (-_HL + 0.6, 0.0, 0.0))
+    g.add("blue", 2, "attacker", behavior, (ax, ay, math.atan2(by - ay, bx - ax)))
+    sx, sy = float(_HL - rng.uniform(2.0, 3.5)), -side * float(rng.uniform(0.5, 2.5))
+    g.add("blue", 3, "supporter", behavior, (sx, sy, math.atan2(by - sy, bx - sx)))
+    g.add("blue", 4, "defender_left", behavior, (-4.0, float(rng.uniform(-2.0, 2.0)), 0.0))
+    g.add("yellow", 1, "goalkeeper", opponent, (_HL - 0.6, 0.0, math.pi))
+    dx, dy = _place_near(rng, bx, by, 1.5, 3.0, (_HL - 4.0, _HL - 0.4), (bx - 1.5, by - side * 1.0), math.atan2(-by, 0.0), 0.8)
+    g.add("yellow", 4, "defender_left", opponent, (dx, dy, math.atan2(by - dy, bx - dx)))
+    g.add("yellow", 5, "defender_right", opponent, (float(_HL - rng.uniform(1.5, 3.5)), float(rng.uniform(-1.5, 1.5)), math.pi))
+    g.add("yellow", 2, "attacker", opponent, (float(rng.uniform(0.0, 4.0)), float(rng.uniform(-3.0, 3.0)), 0.0))
+    g.build().place_ball(bx, by)
+    return g
+
+
+@dataclass
+class Loose:
+    """The course of one `loose` or `cross` trial: scored (a blue goal), conceded, and whose
+    ball it is at the end (`RestartJudge.ours`)."""
+
+    scored: bool
+    conceded: bool
+    ours: bool
+
+
+def _play_out_loose(g: Ground, seconds: float) -> Loose:
+    """Play `g` for `seconds` (or until a goal or the ball out): scored, conceded, whose ball."""
+    judge = RestartJudge([p.team for p in g.players], "blue")
+    for _ in range(int(seconds / DT)):
+        judge.see(g.step())
+        if judge.over:
+            break
+    return Loose(judge.goal is not None and judge.goal > 0, judge.goal is not None and judge.goal < 0, judge.ours)
+
+
+def loose_trial(behavior: str, opponent: str, seed: int, trial: int) -> Loose:
+    """A loose ball rolling in front of yellow's goal, played for `LOOSE_S` (module docs)."""
+    return _play_out_loose(_loose_ground(behavior, opponent, seed, trial), LOOSE_S)
+
+
+def cross_trial(behavior: str, opponent: str, seed: int, trial: int) -> Loose:
+    """A ball to be played back from yellow's goal line, played for `CROSS_S` (module docs)."""
+    return _play_out_loose(_cross_ground(behavior, opponent, seed, trial), CROSS_S)
+
+
 def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tuple[str, ...] = DRILLS) -> dict[str, Any]:
     out: dict[str, Any] = {"trials": trials, "seed": seed, "opponent": opponent, "behaviors": {}}
     for b in behaviors:
@@ -661,6 +764,10 @@ def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tup
                 res[kind] = {"held": round(sum(kickin_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
             elif kind == "pressed":
                 res[kind] = {"kept": round(sum(pressed_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
+            elif kind in ("loose", "cross"):
+                runs = [(loose_trial if kind == "loose" else cross_trial)(b, opponent, seed, k) for k in range(trials)]
+                res[kind] = {"scored": round(sum(r.scored for r in runs) / trials, 3), "kept": round(sum(r.ours for r in runs) / trials, 3),
+                             "conceded": round(sum(r.conceded for r in runs) / trials, 3)}
             elif kind in ("kickin_attack", "kickoff", "corner", "kickin_late"):
                 if kind == "kickoff":
                     runs = [kickoff_trial(b, opponent, seed, k) for k in range(trials)]

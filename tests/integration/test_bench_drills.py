@@ -191,3 +191,49 @@ def test_team_frames_relay_team_mates_and_messages_within_the_team():
     assert set(mates) == {3} and mates[3].role == "supporter" and mates[3].x == pytest.approx(-4.0, abs=0.1)
     yellow_mates = y.behavior.beliefs[-1].teammates
     assert yellow_mates == ()  # yellow's only robot: no team-mates (the team frame is its own team's)
+
+
+def test_the_loose_ball_rolls_in_front_of_the_goal_and_not_into_it_by_itself():
+    """`loose`: the ball 1.5-6.5 m from yellow's goal line within 3 m of the axis, rolling at
+    1-2.5 m/s on a way that does not end in the goal; blue's attacker 1-3 m from it, a yellow
+    defender contesting it 0.6-2 m from it."""
+    for k in range(12):
+        g = drills._loose_ground("stand_still_drill", "stand_still_drill", 0, k)
+        ph = g.physics
+        (bx, by, _), (vx, vy, _) = ph.ball_pos.tolist(), ph.ball_vel.tolist()
+        assert 2.5 <= bx <= 7.5 and abs(by) <= 3.0 and 1.0 <= math.hypot(vx, vy) <= 2.5
+        sp = math.hypot(vx, vy)
+        reach = sp * sp / (2.0 * drills.ROLLING_DECEL)
+        if vx > 0.0 and (bx + reach * vx / sp) >= 9.0:  # reaches the goal line: beside the goal
+            assert abs(by + vy / vx * (9.0 - bx)) > 1.0
+        att = next(p for p in g.players if p.team == "blue" and p.role == "attacker")
+        opp = next(p for p in g.players if p.team == "yellow" and p.role == "defender_left")
+        d = lambda p: math.hypot(ph.pose[p.index][0] - bx, ph.pose[p.index][1] - by)  # noqa: E731
+        assert 0.99 <= d(att) <= 3.01 and 0.59 <= d(opp) <= 2.01
+
+
+def test_a_cross_starts_wide_by_the_goal_line_with_the_supporter_in_front_of_the_goal():
+    for k in range(8):
+        g = drills._cross_ground("stand_still_drill", "stand_still_drill", 0, k)
+        ph = g.physics
+        bx, by, _ = ph.ball_pos.tolist()
+        assert 7.5 <= bx <= 8.7 and 2.2 <= abs(by) <= 5.0 and ph.ball_vel.tolist() == [0.0, 0.0, 0.0]
+        sup = next(p for p in g.players if p.team == "blue" and p.role == "supporter")
+        sx, sy = ph.pose[sup.index][0], ph.pose[sup.index][1]
+        assert 5.5 <= sx <= 7.0 and abs(sy) <= 2.5 and sy * by <= 0.0  # the far side
+
+
+def test_a_team_that_stands_still_scores_neither_from_a_loose_ball_nor_from_a_cross():
+    loose = [drills.loose_trial("stand_still_drill", "simple_play", 0, k) for k in range(2)]
+    cross = [drills.cross_trial("stand_still_drill", "simple_play", 0, k) for k in range(2)]
+    assert not any(r.scored for r in loose + cross)
+    assert not all(r.ours for r in cross)  # the defence clears the ball lying by its goal line
+
+
+def test_the_drills_cli_gives_the_loose_ball_and_the_cross():
+    proc = subprocess.run([sys.executable, "-m", "tribots.cli", "bench", "drills", "--trials", "1", "--behaviors", "simple_play",
+                           "--drills", "loose", "cross", "--json"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    res = json.loads(proc.stdout)["behaviors"]["simple_play"]
+    assert set(res) == {"loose", "cross"}
+    assert all(set(r) == {"scored", "kept", "conceded", "wall_s"} for r in res.values())
