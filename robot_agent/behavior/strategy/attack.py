@@ -36,7 +36,7 @@ from robot_agent.behavior.skills import drive
 from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, inside_posts, opponent_keeper
 from robot_agent.behavior.skills.situation import Point, clip, wrap
 from robot_agent.behavior.strategy.ball_play import in_danger_zone
-from robot_agent.behavior.strategy.common import Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
+from robot_agent.behavior.strategy.common import HARD_X, Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
 from robot_agent.behavior.strategy.situation import PlaySituation, shot_window
 from robot_agent.interfaces import DriveCommand
 from shared.geometry import BALL, FIELD, ROBOT
@@ -85,7 +85,6 @@ PRESSURE_TIME_MARGIN = 0.15
 # so a scramble shot must pass it by what it covers in the rest of the ball's flight
 CLOSE_KEEPER = ShootParams(keeper_reaction=0.15)
 CLEAR_SHOT_DISTANCE = 3.0  # m: farther out, even a scramble shot needs a way clear of the field players
-HARD_X = -3.0  # m: a ball played past an opponent short of this (deep in the own half) is played hard and far
 
 
 class ApproachMemory:

@@ -59,7 +59,7 @@ from robot_agent.behavior.skills import (
 )
 from robot_agent.behavior.skills.kicks import ChipShot, ChipShotParams, KickPlan, plan_chip_shot, plan_pass
 from robot_agent.behavior.skills.situation import Point, wrap
-from robot_agent.behavior.strategy.common import Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
+from robot_agent.behavior.strategy.common import HARD_X, Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
 from robot_agent.behavior.strategy.situation import PlaySituation
 from robot_agent.behavior.strategy.team import PASS_OFF, pass_message
 from robot_agent.interfaces import DriveCommand
@@ -432,9 +432,10 @@ class ClearBall(_KickWithBall):
 
 class EscapePressure(_KickWithBall):
     """Pressed by an opponent (or held for `hold_time` with an obstacle ahead): turn with the ball
-    to a free way forward and play it there, dosed to stay on the field; in the own half hard
-    and far up the field (`clear_direction`). Memory: since when the robot holds the ball
-    (updated in `transition`)."""
+    to a free way forward that passes the opponents out of their reach (`free_direction` with a
+    block margin) and play it there, dosed to stay on the field; deep in the own half (short of
+    `HARD_X`) hard and far up the field (`clear_direction`). Memory: since when the robot holds
+    the ball (updated in `transition`)."""
 
     def __init__(self, name: str | None = None) -> None:
         super().__init__(name)
@@ -455,13 +456,13 @@ class EscapePressure(_KickWithBall):
 
     def direction(self, s: PlaySituation) -> tuple[float, float] | None:
         mx, my = s.mouth
-        if mx < 0.0:
+        if mx < HARD_X:
             a = clear_direction(s, mx, my, s.heading)
             if a is not None:
                 return (a, -1.0)
         aim = s.goal_aim
         base = math.atan2(aim[1] - my, aim[0] - mx)
-        free = free_direction(s, mx, my, base, s.heading)
+        free = free_direction(s, mx, my, base, s.heading, block=(s.params.forward_kick_speed, 0.0))
         if free is None:
             return None
         return (free[0], min(free[1], s.params.forward_kick_speed))

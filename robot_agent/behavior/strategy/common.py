@@ -17,6 +17,7 @@ from robot_agent.interfaces import DriveCommand
 from shared.geometry import FIELD, ROBOT
 
 __all__ = [
+    "HARD_X",
     "Guarded",
     "Play",
     "Position",
@@ -163,14 +164,19 @@ def set_play_target(s: PlaySituation, x: float, y: float, keep: tuple[float, flo
     return (tx, ty)
 
 
+HARD_X = -3.0  # m: a ball played away from an opponent short of this (deep in the own half) is played hard and far
+
 _FREE_TURNS = tuple(math.radians(a) for a in (0.0, 25.0, -25.0, 50.0, -50.0, 75.0, -75.0))
 
 
-def free_direction(s: PlaySituation, x0: float, y0: float, base: float, prefer: float, length: float = 2.5) -> tuple[float, float] | None:
+def free_direction(s: PlaySituation, x0: float, y0: float, base: float, prefer: float, length: float = 2.5,
+                   block: tuple[float, float] | None = None) -> tuple[float, float] | None:
     """A direction to play the ball forward from (x0, y0) past the obstacles: `base` turned by
     up to 75 degrees, not backwards, a clear way for `length` and room on the field; of those
-    the nearest to `prefer`. Returns the direction and a kick speed at which the ball stops on
-    the field, or None."""
+    the nearest to `prefer`. `block` (speed, margin): the ball at that speed also passes every
+    opponent beside the way at least `margin` s before it can step into it
+    (`PlaySituation.block_margin`): a ball played past an opponent a metre away is in its reach.
+    Returns the direction and a kick speed at which the ball stops on the field, or None."""
     best = None
     decel = s.params.rolling_decel
     for k in _FREE_TURNS:
@@ -186,7 +192,10 @@ def free_direction(s: PlaySituation, x0: float, y0: float, base: float, prefer: 
         room -= 0.3
         if room < length:
             continue
-        if not s.clear_line((x0, y0), (x0 + c * length, y0 + sn * length)):
+        end = (x0 + c * length, y0 + sn * length)
+        if not s.clear_line((x0, y0), end):
+            continue
+        if block is not None and s.block_margin((x0, y0), end, block[0]) < block[1]:
             continue
         cost = abs(wrap(a - prefer)) + 0.3 * abs(k)
         if best is None or cost < best[0]:

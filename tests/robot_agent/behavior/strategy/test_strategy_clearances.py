@@ -1,12 +1,15 @@
-"""Clearances and escapes in the own half go hard and far up the field, so that a ball that
+"""Clearances and escapes deep in the own half go hard and far up the field, so that a ball that
 rolls out goes out in the opponent half (never over the own goal line or a touch line in the
-own half); pressed near the opponent goal the captain shoots rather than losing the ball."""
+own half); farther up, a pressed captain plays the ball forward on a way the opponents cannot
+step into; pressed near the opponent goal it shoots rather than losing the ball."""
 
 import math
 
+import pytest
 from strategy_helpers import ball, belief, context, decide, holding, mate
 
-from robot_agent.behavior.strategy.common import clear_direction, exit_x
+from robot_agent.behavior.strategy.ball_play import EscapePressure
+from robot_agent.behavior.strategy.common import clear_direction, exit_x, free_direction
 from robot_agent.behavior.strategy.situation import PlaySituation
 from shared.geometry import FIELD
 
@@ -40,11 +43,38 @@ def test_captain_clears_hard_by_the_touch_line():
     assert cmd.kick == "flat" and cmd.kick_speed >= 4.5
 
 
-def test_pressed_in_the_own_half_the_captain_plays_the_ball_far():
-    bel = holding(-2.0, 2.0, 0.0, obstacles=[(-1.1, 2.1)])
-    cmd, path, _ = decide(bel, context("attacker", strategy={"pass_readiness": 0.0}))
+def test_pressed_deep_in_the_own_half_the_captain_plays_the_ball_far():
+    bel = holding(-4.5, 2.0, 0.0, obstacles=[(-3.6, 2.1)])
+    ctx = context("attacker", strategy={"pass_readiness": 0.0})
+    cmd, path, _ = decide(bel, ctx)
     assert path[-1] == "EscapePressure"
     assert cmd.kick == "flat" and cmd.kick_speed >= 4.5 or cmd.kick == "none"
+    heading, speed = EscapePressure().direction(PlaySituation(bel, ctx))
+    assert speed < 0.0 and math.cos(heading) > 0.3  # hard (`clear_kick`), up the field
+
+
+def test_pressed_in_midfield_the_captain_plays_the_ball_past_the_presser_out_of_its_reach():
+    # short of `HARD_X` the ball went hard and far to the opponents; here it is played forward
+    # on a way the presser 0.9 m ahead, a little to the left, cannot step into
+    bel = holding(-2.0, 2.0, 0.0, obstacles=[(-1.1, 2.1)])
+    ctx = context("attacker", strategy={"pass_readiness": 0.0})
+    cmd, path, _ = decide(bel, ctx)
+    assert path[-1] == "EscapePressure"
+    heading, speed = EscapePressure().direction(PlaySituation(bel, ctx))
+    assert 0.0 < speed <= PlaySituation(bel, ctx).params.forward_kick_speed
+    assert heading < -math.radians(45.0) and math.cos(heading) > 0.15  # away from the presser, still forward
+
+
+def test_a_free_way_forward_passes_the_opponents_out_of_their_reach():
+    # an opponent 1 m ahead, 0.3 m to the left: the nearest way 25 degrees right is clear of
+    # its body but within its reach at 3.5 m/s (`block_margin`); with the margin asked, 50
+    bel = holding(0.0, 0.0, 0.0, obstacles=[(1.0, 0.3)])
+    s = PlaySituation(bel, context("attacker"))
+    mx, my = s.mouth
+    near, _ = free_direction(s, mx, my, 0.0, 0.0)
+    far, _ = free_direction(s, mx, my, 0.0, 0.0, block=(3.5, 0.0))
+    assert math.degrees(near) == pytest.approx(-25.0) and math.degrees(far) == pytest.approx(-50.0)
+    assert s.block_margin((mx, my), (mx + 2.5 * math.cos(near), my + 2.5 * math.sin(near)), 3.5) < 0.0
 
 
 def test_defender_clears_on_contact_hard():
