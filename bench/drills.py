@@ -598,6 +598,26 @@ class RestartJudge:
         return (self.last == self.team) != self.out
 
 
+@dataclass
+class OpenPlay:
+    """The course of an open-play trial (`pressed`, `loose`, `cross`): scored (a blue goal),
+    conceded, and whose ball it is at the end (`RestartJudge.ours`)."""
+
+    scored: bool
+    conceded: bool
+    ours: bool
+
+
+def _play_open(g: Ground, seconds: float, last: str | None = None) -> OpenPlay:
+    """Play `g` for `seconds` (or until a goal or the ball out), the ball `last`'s to begin with."""
+    judge = RestartJudge([p.team for p in g.players], "blue", last=last)
+    for _ in range(int(seconds / DT)):
+        judge.see(g.step())
+        if judge.over:
+            break
+    return OpenPlay(judge.goal is not None and judge.goal > 0, judge.goal is not None and judge.goal < 0, judge.ours)
+
+
 def pressed_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
     """Blue's attacker with the ball in its mouth in the middle third (x -4..4), facing up the
     field within 57 degrees, yellow's attacker 0.9-2 m in front of it pressing; a supporter
@@ -623,12 +643,7 @@ def pressed_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
     g.add("yellow", 4, "defender_left", opponent, (5.0, float(rng.uniform(-2.0, 2.0)), math.pi))
     ph = g.build()
     ph.place_ball(x0 + ROBOT.mouth_distance * math.cos(phi), y0 + ROBOT.mouth_distance * math.sin(phi))
-    judge = RestartJudge([p.team for p in g.players], "blue", last="blue")
-    for _ in range(int(PRESSED_S / DT)):
-        judge.see(g.step())
-        if judge.over:
-            break
-    return judge.ours
+    return _play_open(g, PRESSED_S, last="blue").ours
 
 
 def kickoff_trial(behavior: str, opponent: str, seed: int, trial: int) -> KickinAttack:
@@ -718,34 +733,14 @@ def _cross_ground(behavior: str, opponent: str, seed: int, trial: int) -> Ground
     return g
 
 
-@dataclass
-class Loose:
-    """The course of one `loose` or `cross` trial: scored (a blue goal), conceded, and whose
-    ball it is at the end (`RestartJudge.ours`)."""
-
-    scored: bool
-    conceded: bool
-    ours: bool
-
-
-def _play_out_loose(g: Ground, seconds: float) -> Loose:
-    """Play `g` for `seconds` (or until a goal or the ball out): scored, conceded, whose ball."""
-    judge = RestartJudge([p.team for p in g.players], "blue")
-    for _ in range(int(seconds / DT)):
-        judge.see(g.step())
-        if judge.over:
-            break
-    return Loose(judge.goal is not None and judge.goal > 0, judge.goal is not None and judge.goal < 0, judge.ours)
-
-
-def loose_trial(behavior: str, opponent: str, seed: int, trial: int) -> Loose:
+def loose_trial(behavior: str, opponent: str, seed: int, trial: int) -> OpenPlay:
     """A loose ball rolling in front of yellow's goal, played for `LOOSE_S` (module docs)."""
-    return _play_out_loose(_loose_ground(behavior, opponent, seed, trial), LOOSE_S)
+    return _play_open(_loose_ground(behavior, opponent, seed, trial), LOOSE_S)
 
 
-def cross_trial(behavior: str, opponent: str, seed: int, trial: int) -> Loose:
+def cross_trial(behavior: str, opponent: str, seed: int, trial: int) -> OpenPlay:
     """A ball to be played back from yellow's goal line, played for `CROSS_S` (module docs)."""
-    return _play_out_loose(_cross_ground(behavior, opponent, seed, trial), CROSS_S)
+    return _play_open(_cross_ground(behavior, opponent, seed, trial), CROSS_S)
 
 
 def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tuple[str, ...] = DRILLS) -> dict[str, Any]:
