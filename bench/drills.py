@@ -113,7 +113,7 @@ from shared.geometry import BALL, FIELD, ROBOT
 from robot_agent.drivers.sim_driver import MAX_WHEEL_SPEED
 from shared.kinematics import KINEMATICS
 from shared.simlink import CameraTruth
-from sim.physics import Physics, RobotCommand
+from sim.physics import Physics, PhysicsParams, RobotCommand
 
 DT = 1.0 / 30.0
 CAMERA_STEPS = 2  # camera latency 50 ms, as the simulator rounds it
@@ -130,7 +130,7 @@ KICKIN_KEEP_S = 8.0  # s after START: the own kick-in kept if a team-mate gets t
 PRESSED_S = 5.0  # s: the pressed captain's ball is still the team's this long after (`pressed`)
 LOOSE_S = 8.0  # s: a goal from the loose ball in this time (`loose`)
 CROSS_S = 6.0  # s: a goal from the cross in this time (`cross`)
-ROLLING_DECEL = 0.4  # m/s^2: the physics' rolling friction, as the robots' models take it
+ROLLING_DECEL = PhysicsParams().ball_rolling_decel  # m/s^2: the physics' rolling friction (0.4)
 KICKIN_DISTANCE = 2.0  # m: the rules' distance to the ball at an opponent set piece (the referee allows 0.2 less)
 SET_PIECE_MOVED_M = RefereeState().ball_moved  # m the ball moves before a set piece counts as taken (0.5)
 REFEREE_DELAY_S, REFEREE_MAX_WAIT_S = 2.0, 10.0  # the simulator's referee: START this long after all are in place, at most

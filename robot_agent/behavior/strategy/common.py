@@ -192,14 +192,15 @@ def free_direction(s: PlaySituation, x0: float, y0: float, base: float, prefer: 
         room -= 0.3
         if room < length:
             continue
+        cost = abs(wrap(a - prefer)) + 0.3 * abs(k)
+        if best is not None and cost >= best[0]:
+            continue  # no better than the way found: the obstacles need not be asked
         end = (x0 + c * length, y0 + sn * length)
         if not s.clear_line((x0, y0), end):
             continue
         if block is not None and s.block_margin((x0, y0), end, block[0]) < block[1]:
             continue
-        cost = abs(wrap(a - prefer)) + 0.3 * abs(k)
-        if best is None or cost < best[0]:
-            best = (cost, a, math.sqrt(2.0 * decel * max(room - 0.5, 0.0)))
+        best = (cost, a, math.sqrt(2.0 * decel * max(room - 0.5, 0.0)))
     return (best[1], best[2]) if best is not None else None
 
 
