@@ -225,6 +225,7 @@ class SetPieceMemory:
         self.receiver: int | None = None
         self.target_for: float | None = None  # START time of the set piece the target is for
         self.arrive = PASS_ARRIVE  # m/s a pass to the receiver arrives with
+        self.standing = False  # the receiver stood at the target (else it runs into the space there)
         self.played_at: float | None = None
 
     def choose_target(self, s: PlaySituation) -> None:
@@ -239,6 +240,7 @@ class SetPieceMemory:
             # off a team-mate's body rolled on towards the own goal
             self.arrive = KICKOFF_ARRIVE if s.set_piece == "kickoff" else pass_arrive(s.set_piece_ball[0])[0]
             self.receiver = next((m.number for m in s.field_mates if math.hypot(m.x - tx, m.y - ty) < 0.3), None)
+            self.standing = self.receiver is not None
             if self.receiver is None and runner is not None:
                 self.receiver = runner  # played into the space a team-mate runs to
                 self.arrive = SPACE_ARRIVE
@@ -299,6 +301,12 @@ class GetSetPieceBall(ApproachBall):
         return super().invocation(s) and not self.memory.played(s)
 
 
+KICK_TOLERANCE = math.radians(7.0)  # heading error a set piece's shot or ball into space is kicked with ...
+PASS_LATERAL = 0.06  # m: ... a pass to a team-mate misses the line through its centre by at most this ...
+PASS_MIN_TOLERANCE = math.radians(1.0)  # ... (the tolerance never below this) ...
+PASS_MAX_OMEGA = 0.3  # rad/s ... turning at most this fast (the ball leaves with the robot's motion)
+
+
 class PlaySetPiece(Play):
     """With the ball after START: turn with it to the target and kick, a shot at full speed, a
     pass arriving at `PASS_ARRIVE` (`KICKOFF_ARRIVE` at a kick-off, `SPACE_ARRIVE` into the space
@@ -306,7 +314,12 @@ class PlaySetPiece(Play):
     team-mate's fingers hold a ball of 2-4 m/s), a ball into space without a team-mate stopping
     soon after (dosed). A pass is
     announced to the team as it is kicked (``pass <receiver> <x> <y>``): the receiver meets the
-    ball (`make_receiver`) instead of standing at its place, where passes rolled past it."""
+    ball (`make_receiver`) instead of standing at its place, where passes rolled past it.
+    A pass to a team-mate is aimed at where the mate stands now (the target was chosen at
+    START; the mate may have stepped since) and kicked only once the heading sends the ball
+    within `PASS_LATERAL` of the mate's centre and the robot turns slower than
+    `PASS_MAX_OMEGA`: kicked within 7 degrees, the corner drill's passes missed the receiver's
+    centre by up to 0.44 m (2.5 m away), met its body beside the mouth and bounced away."""
 
     def __init__(self, memory: SetPieceMemory, name: str | None = None) -> None:
         super().__init__(name)
@@ -317,13 +330,21 @@ class PlaySetPiece(Play):
 
     def output(self, s: PlaySituation) -> DriveCommand:
         tx, ty = self.memory.target or s.opponent_goal
+        mate = s.teammate(self.memory.receiver) if self.memory.standing and self.memory.receiver is not None else None
+        if mate is not None and mate.age < 1.0 and math.hypot(mate.x - tx, mate.y - ty) < 1.0:
+            tx, ty = mate.x, mate.y  # where the receiver stands now: it may have stepped since
         heading = s.direction_to(tx, ty)
-        if abs(wrap(heading - s.heading)) < math.radians(7.0) and abs(s.belief.omega) < 1.0:
+        to_mate = self.memory.receiver is not None and tx < _HL - 1e-6
+        if to_mate:  # the ball must reach the mouth, not the body beside it
+            tol = clip(math.atan2(PASS_LATERAL, s.distance_to(tx, ty)), PASS_MIN_TOLERANCE, KICK_TOLERANCE)
+            omega = PASS_MAX_OMEGA
+        else:
+            tol, omega = KICK_TOLERANCE, 1.0
+        if abs(wrap(heading - s.heading)) < tol and abs(s.belief.omega) < omega:
             self.memory.note_played(s)
             if tx >= _HL - 1e-6:
                 return kick_command(s, "flat", s.team.kick_speed)
             d = s.distance_to(tx, ty)
-            to_mate = self.memory.receiver is not None
             if to_mate:
                 s.context.outbox.append(("all", pass_message(self.memory.receiver, tx, ty)))
             arrive = self.memory.arrive if to_mate else 0.5

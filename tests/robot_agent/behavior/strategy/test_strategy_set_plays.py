@@ -116,6 +116,29 @@ def test_own_set_piece_pass_is_announced_and_the_receiver_meets_it():
     assert "ReceivePass" in path2 and path2[-1] in ("WaitForPass", "InterceptPass")
 
 
+def test_own_set_piece_pass_goes_to_the_mouth_of_the_mate_where_it_stands_now():
+    """A pass to a team-mate 3.5 m away is kicked only once the heading sends the ball within
+    a few centimetres of the line through the mate (`PASS_LATERAL`): 3 degrees off, 18 cm, it
+    met the body beside the mouth and bounced away (corner drill). A mate that has stepped
+    since the target was chosen is passed to where it stands now."""
+    from robot_agent.behavior.strategy.set_plays import PASS_LATERAL
+
+    ref = referee(("FREEKICK", "own"), "START")
+    ctx = context("attacker", ref=ref)
+    off = math.radians(3.0)
+    cmd, path, strat = decide(holding(-1.0, 0.0, off, mates=[mate(3, 2.5, 0.0)]), ctx)
+    assert path[-1] == "PlaySetPiece" and cmd.kick == "none" and cmd.omega < 0.0  # turning onto it
+    assert math.tan(off) * 3.5 > 2.0 * PASS_LATERAL
+    # the mate stepped 0.3 m aside: the heading at the target chosen does not do, the one at the mate does
+    stepped = [mate(3, 2.5, 0.3)]
+    cmd, path, strat = decide(holding(-1.0, 0.0, 0.0, mates=stepped, t=10.2), ctx, strat)
+    assert path[-1] == "PlaySetPiece" and cmd.kick == "none" and cmd.omega > 0.0
+    cmd, path, _ = decide(holding(-1.0, 0.0, math.atan2(0.3, 3.5), mates=stepped, t=10.3), ctx, strat)
+    assert path[-1] == "PlaySetPiece" and cmd.kick == "flat"
+    words = ctx.outbox[-1][1].split()
+    assert words[:2] == ["pass", "3"] and float(words[3]) == pytest.approx(0.3, abs=0.02)
+
+
 def test_own_kickoff_others_stay_in_the_own_half():
     bel = belief(-3.0, 2.0, b=ball(0.0, 0.0), mates=[mate(3, -0.5, 0.0, "attacker")])
     cmd, path, _ = decide(bel, context("defender_left", number=4, ref=referee(("KICKOFF", "own"))))
