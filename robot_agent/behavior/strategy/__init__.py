@@ -45,6 +45,7 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |   `-- KeepGoalAtOwnSetPlay
      |   `-- OthersAtOwnSetPlay (highest priority first, when not the taker)
      |       |-- ReceivePass (highest priority first, when a pass announced to it)
+     |       |   |-- TakePass
      |       |   |-- InterceptPass
      |       |   `-- WaitForPass
      |       |-- KickoffPosition
@@ -91,6 +92,7 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |   |-- TurnToGoalWithBall
      |   |   `-- KickBallForward
      |   |-- ReceivePass (highest priority first, when a pass announced to it)
+     |   |   |-- TakePass
      |   |   |-- InterceptPass
      |   |   `-- WaitForPass
      |   |-- LeaveBallToKeeper

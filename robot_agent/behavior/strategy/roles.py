@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from robot_agent.behavior.skills import ApproachParams, InterceptParams, MotionParams, mark_point
+from robot_agent.behavior.skills import ApproachParams, InterceptParams, MotionParams, drive, mark_point
 from robot_agent.behavior.skills.defence import MarkParams
 from robot_agent.behavior.skills.situation import Point, clip
 from robot_agent.behavior.strategy.attack import (
@@ -43,6 +43,7 @@ from robot_agent.behavior.strategy.formation import block_place, keeper_place, o
 from robot_agent.behavior.strategy.perception import FaceBallForStereo, ScanForBall, SpreadOut
 from robot_agent.behavior.strategy.situation import PlaySituation
 from robot_agent.behavior.strategy.params import StrategyParams
+from robot_agent.interfaces import DriveCommand
 from shared.geometry import FIELD, ROBOT
 
 __all__ = ["make_normal_play"]
@@ -219,9 +220,42 @@ class WaitForPass(Position):
         return (a.x, a.y, s.face(bx, by))
 
 
+class TakePass(Play):
+    """The announced pass is about to arrive (the ball within `TAKE_DISTANCE`, not yet in the
+    mouth): only step sideways onto the ball's way (the point of it nearest to the robot),
+    facing the ball, dribbler on, and let it roll into the fingers. Driving on to meet it
+    (`InterceptPass`), the receiver hit the ball with its body at speed, and it bounced off at
+    2 m/s (corner drill); and there neither `InterceptPass` nor `WaitForPass` held at times
+    (the belief, predicted ahead, had the ball past the robot), and the role's behaviour drove
+    the receiver into the ball."""
+
+    TAKE_DISTANCE = 0.9  # m from the robot's centre
+    MIN_SPEED = 0.4  # m/s: a slower ball is gone for (the role's behaviour) ...
+    PAST = 0.4  # m: ... and so is one believed this far past the robot along its way
+
+    def invocation(self, s: PlaySituation) -> bool:
+        if not (s.pose_known and s.ball_known and s.pass_to_me is not None and s.mate_with_ball is None
+                and not s.ball_in_mouth and s.ball_distance < self.TAKE_DISTANCE and s.ball_speed >= self.MIN_SPEED):
+            return False
+        bx, by = s.ball
+        vx, vy = s.ball_velocity
+        return ((s.belief.x - bx) * vx + (s.belief.y - by) * vy) / s.ball_speed > -self.PAST
+
+    def output(self, s: PlaySituation) -> DriveCommand:
+        bx, by = s.ball
+        x, y = s.position
+        vx, vy = s.ball_velocity
+        v2 = vx * vx + vy * vy
+        if v2 > 0.09:  # onto the ball's way
+            u = ((x - bx) * vx + (y - by) * vy) / v2
+            x, y = bx + u * vx, by + u * vy
+        return drive(s, (x, y), s.face(bx, by), s.params.motion, avoid=False, dribbler=True)
+
+
 def make_receiver(p: StrategyParams) -> Play:
     intercept = InterceptParams(motion=p.motion, min_ball_speed=0.4, keep_ball_speed=0.2)
     return Guarded(lambda s: s.role != "goalkeeper" and s.pass_to_me is not None and not s.ball_in_mouth, [
+        TakePass("TakePass"),
         InterceptPass(intercept, "InterceptPass"),
         WaitForPass("WaitForPass"),
     ], "ReceivePass", when="a pass announced to it")

@@ -72,6 +72,29 @@ def test_receiver_intercepts_the_rolling_pass():
     assert path[-2:] == ["ReceivePass", "InterceptPass"]
 
 
+def test_receiver_stands_and_lets_the_arriving_pass_roll_into_its_fingers():
+    """The ball half a metre in front, rolling in at 2.5 m/s (the belief, predicted ahead, has
+    it past the robot's meet point): the receiver brakes to a stand facing it, dribbler on,
+    instead of driving on into it (it bounced off the body at 2 m/s)."""
+    strat = TribotsStrategy("blue", 3, debug=True)
+    ctx = context("supporter", number=3, messages=[(2, pass_message(3, 2.0, 2.5))])
+    decide(belief(2.0, 2.5, b=ball(-1.6, 0.0), mates=[mate(2, -2.0, 0.0, "attacker", possession=True)]), ctx, strat)
+    ctx.messages = []
+    arriving = belief(2.0, 2.5, phi=math.pi, b=ball(1.5, 2.5, 2.5, 0.0), mates=[mate(2, -2.0, 0.0, "attacker")], t=10.8, v=(-0.6, 0.0, 0.0))
+    cmd, path, _ = decide(arriving, ctx, strat)
+    assert path[-2:] == ["ReceivePass", "TakePass"]
+    assert cmd.dribbler and cmd.kick == "none"
+    assert cmd.vx < 0.6 * 0.8  # braking (robot frame: it faces the ball, -x in the team frame)
+    # the ball's way 0.2 m to the robot's left (facing it): it steps there, sideways only
+    aside = belief(2.0, 2.5, phi=math.pi, b=ball(1.5, 2.3, 2.5, 0.0), mates=[mate(2, -2.0, 0.0, "attacker")], t=10.85)
+    cmd, path, _ = decide(aside, ctx, strat)
+    assert path[-1] == "TakePass" and cmd.vy > 0.1  # to its left, onto the way
+    # a pass that has come to a stop short of the receiver is gone for, not waited for
+    stopped = belief(2.0, 2.5, phi=math.pi, b=ball(1.3, 2.5, 0.1, 0.0), mates=[mate(2, -2.0, 0.0, "attacker")], t=10.9)
+    _, path, _ = decide(stopped, ctx, strat)
+    assert "TakePass" not in path
+
+
 def test_others_keep_off_the_pass_line():
     # robot 4 stands on the line from the ball (-1.6, 0) to the receiver at (2, 2.5)
     bel = belief(0.2, 1.25, b=ball(-1.6, 0.0), mates=[mate(2, -2.0, 0.0, "attacker", possession=True), mate(3, 2.0, 2.5)])
