@@ -79,8 +79,14 @@ KICK_TOLERANCE = math.radians(15.0)
 COMMIT_DISTANCE = 1.2
 TURN_DISTANCE = 1.0
 FOLLOW_GAIN = 0.7
+# seconds by which a shot must pass the keeper (`beats_keeper`): against the simple play's keeper
+# (300 shots at 6-8.5 m/s from 2-9 m, session 23) one that the keeper reaches 0.2 s or more
+# before the ball scored 4 times in 63, one it reaches 0.1-0.2 s before once in 11, less than
+# 0.1 s before 6 times in 12, and one it does not reach 50 times in 51. Pressed, or at full
+# aggressiveness, a little less.
 SHOT_TIME_MARGIN = -0.1
-PRESSURE_TIME_MARGIN = 0.15
+PRESSURE_TIME_MARGIN = 0.05
+AGGRESSIVE_TIME_MARGIN = 0.05
 # close in, the keeper tracks the ball on its line: it is in the way after this reaction already,
 # so a scramble shot must pass it by what it covers in the rest of the ball's flight
 CLOSE_KEEPER = ShootParams(keeper_reaction=0.15)
@@ -139,7 +145,7 @@ def shot_ok(s: PlaySituation, speed: float, reach: float, from_ball: Point | Non
         return beats_keeper((mx, my), aim, sp, keeper, CLOSE_KEEPER) > 0.0 and _clear_of_mates(s, (mx, my), (_HL, yc))
     margin = beats_keeper((mx, my), aim, sp, keeper)
     need = SHOT_TIME_MARGIN - PRESSURE_TIME_MARGIN if s.pressed else SHOT_TIME_MARGIN
-    need -= 0.2 * s.team.aggressiveness
+    need -= AGGRESSIVE_TIME_MARGIN * s.team.aggressiveness
     if margin < need:
         return False
     return s.clear_line((mx, my), (_HL, yc), skip=keeper)

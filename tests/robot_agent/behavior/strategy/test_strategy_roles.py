@@ -434,6 +434,31 @@ def test_close_in_a_shot_that_just_misses_the_keepers_body_is_not_taken_one_past
     assert _shot_ok(_shooter(3.5, 0.68, obstacles=[keeper]))
 
 
+def test_from_6_m_a_shot_the_keeper_reaches_is_not_taken():
+    """Against the simple play's keeper (`beats_keeper` on 300 shots, session 23) a shot the
+    keeper reaches 0.2 s or more before the ball scored 4 times in 63; one it reaches less
+    than 0.1 s before, 6 times in 12. At full aggressiveness the team still took
+    those the keeper reaches 0.3 s before the ball; now up to `SHOT_TIME_MARGIN` and
+    `AGGRESSIVE_TIME_MARGIN` (the default team is fully aggressive)."""
+    from robot_agent.behavior.skills.kicks import beats_keeper
+    from robot_agent.behavior.strategy.attack import AGGRESSIVE_TIME_MARGIN, SHOT_TIME_MARGIN
+
+    hl = FIELD.half_length
+    start, aim = (hl - 6.0, 0.0), (hl, 0.6)
+
+    def keeper_at(margin):  # on its line, where it gets to the ball's way `margin` s too late
+        lo, hi = -0.6, 0.55  # the margin shrinks as the keeper stands nearer to the way (higher y)
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if beats_keeper(start, aim, 7.0, (hl - 0.6, mid)) < margin else (mid, hi)
+        assert beats_keeper(start, aim, 7.0, (hl - 0.6, lo)) == pytest.approx(margin, abs=0.01)
+        return (hl - 0.6, lo)
+
+    assert SHOT_TIME_MARGIN - AGGRESSIVE_TIME_MARGIN > -0.2
+    assert not _shot_ok(_shooter(6.0, 0.6, obstacles=[keeper_at(-0.25)]))
+    assert _shot_ok(_shooter(6.0, 0.6, obstacles=[keeper_at(SHOT_TIME_MARGIN + 0.05)]))
+
+
 def test_from_beyond_3_m_a_shot_through_a_defender_is_not_taken():
     assert _shot_ok(_shooter(5.0, 0.6))
     assert not _shot_ok(_shooter(5.0, 0.6, obstacles=[(FIELD.half_length - 2.5, 0.3)]))
