@@ -80,6 +80,11 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
   the goal side, the other in front of the goal; team frames. Scored: a blue goal within
   `CROSS_S`, kept as `loose`.
 
+- ``keeper_margin``: shots as ``keeper_shot`` (2-9 m out, 6-8.5 m/s), each with the margin by
+  which the shooter's model says it passes the keeper (`skills.kicks.beats_keeper`, from where
+  the keeper stands at the kick; negative: the keeper gets into the way first): shots and
+  goals per margin band (`MARGIN_BANDS`), to set the margins the strategy shoots with
+  (`attack.SHOT_TIME_MARGIN`) against a keeper behaviour (``--behaviors``).
 The own set pieces (``kickin_attack``, ``kickin_late``, ``kickoff``, ``corner``) also give
 ``kicked``: the share of trials in which the set piece was played with a kick by blue before
 the ball had moved `SET_PIECE_MOVED_M` from its spot (the distance at which the referee takes
@@ -124,7 +129,7 @@ TEAM_BALL_HZ = 6.0  # the coach's exchange rate
 TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
 TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
 DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack", "pressed", "kickoff", "corner",
-          "kickin_late", "loose", "cross")
+          "kickin_late", "loose", "cross", "keeper_margin")
 KICKIN_HOLD_S = 12.0  # s after START: a goal in this time came from the kick-in
 KICKIN_KEEP_S = 8.0  # s after START: the own kick-in kept if a team-mate gets the ball in this time
 PRESSED_S = 5.0  # s: the pressed captain's ball is still the team's this long after (`pressed`)
@@ -312,11 +317,24 @@ def _goal_side(events: list) -> float | None:
 
 def keeper_trial(behavior: str, seed: int, trial: int, kind: str) -> bool:
     """One shot at blue's keeper; True: saved."""
+    return keeper_shot(behavior, seed, trial, kind)[0]
+
+
+MARGIN_BANDS = ((-math.inf, -0.2), (-0.2, -0.1), (-0.1, 0.0), (0.0, math.inf))  # s (`keeper_margin`)
+
+
+def keeper_shot(behavior: str, seed: int, trial: int, kind: str) -> tuple[bool, float]:
+    """One shot at blue's keeper (`keeper_shot`, `keeper_roll`, `keeper_margin`): (saved, the
+    shot's `beats_keeper` margin from where the keeper stands at the kick, as the shooter
+    reckons it)."""
+    from robot_agent.behavior.skills.kicks import beats_keeper
+
     rng = np.random.default_rng((seed, DRILLS.index(kind), trial))
-    if kind == "keeper_shot":
-        d, a = rng.uniform(3.0, 9.0), rng.uniform(-math.radians(60), math.radians(60))
+    if kind in ("keeper_shot", "keeper_margin"):
+        near, slow = (3.0, 5.0) if kind == "keeper_shot" else (2.0, 6.0)
+        d, a = rng.uniform(near, 9.0), rng.uniform(-math.radians(60), math.radians(60))
         ox, oy = -_HL + d * math.cos(a), d * math.sin(a)
-        aim, speed = rng.uniform(-0.85, 0.85), rng.uniform(5.0, 8.5)
+        aim, speed = rng.uniform(-0.85, 0.85), rng.uniform(slow, 8.5)
     else:
         ox, oy = -_HL + rng.uniform(0.3, 2.5), rng.choice([-1.0, 1.0]) * rng.uniform(2.0, 5.0)
         aim = rng.uniform(-0.85, 0.85)
@@ -333,8 +351,20 @@ def keeper_trial(behavior: str, seed: int, trial: int, kind: str) -> bool:
     for _ in range(int(1.5 / DT)):
         g.step()
         ph.place_ball(ox, oy)  # held at rest until the shot
+    kx, ky = float(ph.pose[0][0]), float(ph.pose[0][1])
+    margin = beats_keeper((-ox, -oy), (_HL, -aim), speed, (-kx, -ky))  # in the shooter's team frame
     ph.place_ball(ox, oy, vx=speed * ux, vy=speed * uy)
-    return _play_out(g, 4.0)[1] is None
+    return _play_out(g, 4.0)[1] is None, margin
+
+
+def margin_bands(shots: list[tuple[bool, float]]) -> dict[str, dict[str, int]]:
+    """Shots and goals per `beats_keeper` margin band (`MARGIN_BANDS`; "straight at it": -inf)."""
+    out: dict[str, dict[str, int]] = {}
+    for lo, hi in ((-math.inf, -math.inf),) + MARGIN_BANDS:
+        name = "straight at it" if hi == -math.inf else f"{lo:g} .. {hi:g} s"
+        band = [saved for saved, m in shots if (m == -math.inf if hi == -math.inf else m != -math.inf and lo <= m < hi)]
+        out[name] = {"shots": len(band), "goals": sum(not saved for saved in band)}
+    return out
 
 
 def finish_trial(behavior: str, opponent: str, seed: int, trial: int) -> float | None:
@@ -771,6 +801,9 @@ def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tup
                 res[kind] = {"kept": round(sum(r.kept for r in runs) / trials, 3), "goals_for": round(sum(r.goal_for for r in runs) / trials, 3),
                              "goals_against": round(sum(r.goal_against for r in runs) / trials, 3),
                              "kicked": round(sum(r.kicked for r in runs) / trials, 3)}
+            elif kind == "keeper_margin":
+                shots = [keeper_shot(b, seed, k, kind) for k in range(trials)]
+                res[kind] = {"saved": round(sum(saved for saved, _ in shots) / trials, 3), "by_margin": margin_bands(shots)}
             else:
                 saved = [keeper_trial(b, seed, k, kind) for k in range(trials)]
                 res[kind] = {"saved": round(sum(saved) / trials, 3)}

@@ -33,6 +33,23 @@ def test_a_keeper_that_plays_saves_more_than_one_that_stands_still():
     assert playing > still, (playing, still)
 
 
+def test_keeper_margins_are_banded_and_a_keeper_that_stands_still_lets_the_shots_past_it_in():
+    """A keeper that stands still stops no shot that passes it by a margin (it is not in the
+    way), and most of those straight at it (one glanced off its side into the goal); the bands
+    hold every shot."""
+    shots = [drills.keeper_shot("stand_still_drill", 0, k, "keeper_margin") for k in range(10)]
+    past = [saved for saved, m in shots if m >= 0.0]
+    straight = [saved for saved, m in shots if m == -math.inf]
+    assert past and not any(past)
+    assert sum(straight) > len(straight) / 2
+    bands = drills.margin_bands(shots)
+    assert sum(b["shots"] for b in bands.values()) == len(shots)
+    assert bands["0 .. inf s"] == {"shots": len(past), "goals": len(past)}
+    assert drills.margin_bands([(False, 0.3), (True, -0.15), (True, -math.inf)]) == {
+        "straight at it": {"shots": 1, "goals": 0}, "-inf .. -0.2 s": {"shots": 0, "goals": 0},
+        "-0.2 .. -0.1 s": {"shots": 1, "goals": 0}, "-0.1 .. 0 s": {"shots": 0, "goals": 0}, "0 .. inf s": {"shots": 1, "goals": 1}}
+
+
 def test_the_same_trial_gives_the_same_outcome():
     assert [drills.keeper_trial("simple_play", 1, k, "keeper_roll") for k in range(3)] == \
         [drills.keeper_trial("simple_play", 1, k, "keeper_roll") for k in range(3)]
