@@ -79,12 +79,12 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
   on the far side of the goal; yellow's keeper in its goal, a defender 1.5-3 m from the ball on
   the goal side, the other in front of the goal; team frames. Scored: a blue goal within
   `CROSS_S`, kept as `loose`.
-
 - ``keeper_margin``: shots as ``keeper_shot`` (2-9 m out, 6-8.5 m/s), each with the margin by
   which the shooter's model says it passes the keeper (`skills.kicks.beats_keeper`, from where
   the keeper stands at the kick; negative: the keeper gets into the way first): shots and
   goals per margin band (`MARGIN_BANDS`), to set the margins the strategy shoots with
   (`attack.SHOT_TIME_MARGIN`) against a keeper behaviour (``--behaviors``).
+
 The own set pieces (``kickin_attack``, ``kickin_late``, ``kickoff``, ``corner``) also give
 ``kicked``: the share of trials in which the set piece was played with a kick by blue before
 the ball had moved `SET_PIECE_MOVED_M` from its spot (the distance at which the referee takes
@@ -108,6 +108,7 @@ from typing import Any
 import numpy as np
 
 from robot_agent import components
+from robot_agent.behavior.skills.kicks import beats_keeper
 from robot_agent.drivers.camera_model import DetectionCamera
 from robot_agent.interfaces import DriveCommand, GameContext, Odometry, TeamInfo, TeammateInfo
 from robot_agent.referee_state import RefereeState
@@ -327,8 +328,6 @@ def keeper_shot(behavior: str, seed: int, trial: int, kind: str) -> tuple[bool, 
     """One shot at blue's keeper (`keeper_shot`, `keeper_roll`, `keeper_margin`): (saved, the
     shot's `beats_keeper` margin from where the keeper stands at the kick, as the shooter
     reckons it)."""
-    from robot_agent.behavior.skills.kicks import beats_keeper
-
     rng = np.random.default_rng((seed, DRILLS.index(kind), trial))
     if kind in ("keeper_shot", "keeper_margin"):
         near, slow = (3.0, 5.0) if kind == "keeper_shot" else (2.0, 6.0)
