@@ -358,11 +358,12 @@ def keeper_shot(behavior: str, seed: int, trial: int, kind: str) -> tuple[bool, 
 
 def margin_bands(shots: list[tuple[bool, float]]) -> dict[str, dict[str, int]]:
     """Shots and goals per `beats_keeper` margin band (`MARGIN_BANDS`; "straight at it": -inf)."""
-    out: dict[str, dict[str, int]] = {}
-    for lo, hi in ((-math.inf, -math.inf),) + MARGIN_BANDS:
-        name = "straight at it" if hi == -math.inf else f"{lo:g} .. {hi:g} s"
-        band = [saved for saved, m in shots if (m == -math.inf if hi == -math.inf else m != -math.inf and lo <= m < hi)]
-        out[name] = {"shots": len(band), "goals": sum(not saved for saved in band)}
+    names = [f"{lo:g} .. {hi:g} s" for lo, hi in MARGIN_BANDS]
+    out = {name: {"shots": 0, "goals": 0} for name in ["straight at it", *names]}
+    for saved, m in shots:
+        band = out["straight at it"] if m == -math.inf else out[next(n for n, (lo, hi) in zip(names, MARGIN_BANDS) if lo <= m < hi)]
+        band["shots"] += 1
+        band["goals"] += not saved
     return out
 
 

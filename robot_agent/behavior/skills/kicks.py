@@ -81,11 +81,12 @@ def line_blockers(
     return sorted(out)
 
 
-def aim_heading_ok(s: Situation, aim: Point, lateral_tolerance: float, max_angle: float) -> bool:
+def aim_heading_ok(s: Situation, aim: Point, lateral_tolerance: float, max_angle: float, min_angle: float = 0.0) -> bool:
     """Whether the heading sends the ball within `lateral_tolerance` of `aim` (at most
-    `max_angle` off)."""
+    `max_angle` off; an aim so far that the tolerance would be finer than `min_angle`: within
+    that)."""
     d = s.distance_to(*aim)
-    tol = min(math.atan2(lateral_tolerance, max(d, 1e-6)), max_angle)
+    tol = max(min(math.atan2(lateral_tolerance, max(d, 1e-6)), max_angle), min_angle)
     return abs(s.heading_error(s.direction_to(*aim))) <= tol
 
 

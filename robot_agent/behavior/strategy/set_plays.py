@@ -39,7 +39,7 @@ import math
 from robot_agent.behavior.framework import FinishPlanArbitrator
 from robot_agent.behavior.skills import ApproachBall, ApproachParams, drive, turn_with_ball_command
 from robot_agent.behavior.skills.kicks import aim_heading_ok, inside_posts
-from robot_agent.behavior.skills.situation import Point, clip, wrap
+from robot_agent.behavior.skills.situation import Point, clip
 from robot_agent.behavior.strategy.ball_play import OPPONENT_REACTION, OPPONENT_SPEED, pass_interceptable, pass_margin
 from robot_agent.behavior.strategy.common import Guarded, Play, Position, StandStill, clear_direction, dosed_kick, kick_command, opponent_nearest_own_goal, towards_own_goal
 from robot_agent.behavior.strategy.formation import block_place, keeper_place, support_place
@@ -335,12 +335,9 @@ class PlaySetPiece(Play):
             tx, ty = mate.x, mate.y  # where the receiver stands now: it may have stepped since
         heading = s.direction_to(tx, ty)
         to_mate = self.memory.receiver is not None and tx < _HL - 1e-6
-        if to_mate:  # the ball must reach the mouth, not the body beside it
-            tol = clip(math.atan2(PASS_LATERAL, s.distance_to(tx, ty)), PASS_MIN_TOLERANCE, KICK_TOLERANCE)
-            omega = PASS_MAX_OMEGA
-        else:
-            tol, omega = KICK_TOLERANCE, 1.0
-        if abs(wrap(heading - s.heading)) < tol and abs(s.belief.omega) < omega:
+        # a pass must reach the mate's mouth, not the body beside it
+        lateral, omega = (PASS_LATERAL, PASS_MAX_OMEGA) if to_mate else (math.inf, 1.0)
+        if aim_heading_ok(s, (tx, ty), lateral, KICK_TOLERANCE, PASS_MIN_TOLERANCE) and abs(s.belief.omega) < omega:
             self.memory.note_played(s)
             if tx >= _HL - 1e-6:
                 return kick_command(s, "flat", s.team.kick_speed)
