@@ -233,17 +233,25 @@ class SetPieceMemory:
         ref = s.context.referee
         start = None if ref is None else ref.set_piece_start_time
         if self.target is None or self.target_for != start:
-            (tx, ty), runner = set_piece_plan(s)
-            self.target = (tx, ty)
+            self.plan_again(s)
             self.target_for = start
-            # a kick-off's pass (no opponent in the circle) goes gently: a fast one that bounced
-            # off a team-mate's body rolled on towards the own goal
-            self.arrive = KICKOFF_ARRIVE if s.set_piece == "kickoff" else pass_arrive(s.set_piece_ball[0])[0]
-            self.receiver = next((m.number for m in s.field_mates if math.hypot(m.x - tx, m.y - ty) < 0.3), None)
-            self.standing = self.receiver is not None
-            if self.receiver is None and runner is not None:
-                self.receiver = runner  # played into the space a team-mate runs to
-                self.arrive = SPACE_ARRIVE
+
+    def plan_again(self, s: PlaySituation) -> None:
+        """Choose the target (`set_piece_plan`) now, whatever was chosen before."""
+        (tx, ty), runner = set_piece_plan(s)
+        self.target = (tx, ty)
+        # a kick-off's pass (no opponent in the circle) goes gently: a fast one that bounced
+        # off a team-mate's body rolled on towards the own goal
+        self.arrive = KICKOFF_ARRIVE if s.set_piece == "kickoff" else pass_arrive(s.set_piece_ball[0])[0]
+        self.receiver = next((m.number for m in s.field_mates if math.hypot(m.x - tx, m.y - ty) < 0.3), None)
+        self.standing = self.receiver is not None
+        if self.receiver is None and runner is not None:
+            self.receiver = runner  # played into the space a team-mate runs to
+            self.arrive = SPACE_ARRIVE
+
+    def shot(self) -> bool:
+        """The target is the opponent goal."""
+        return self.target is not None and self.target[0] >= _HL - 1e-6
 
     def played(self, s: PlaySituation) -> bool:
         ref = s.context.referee
@@ -385,14 +393,64 @@ class ReleaseBall(Play):
         return DriveCommand(cmd.vx, cmd.vy, cmd.omega, "flat", 3.0, False)
 
 
+WAIT_FOR_MATE_S = 3.0  # s after START the taker may wait for a team-mate to pass to (`WaitForFreeMate`)
+WAIT_SET_PIECES = ("freekick", "throwin", "corner")
+
+
+class WaitForFreeMate(Position):
+    """The own free kick, kick-in or corner, not deep in the own half (from `DEEP_X` on): the
+    target chosen at START is no team-mate standing free to pass to (the ball would go into
+    space, or to a place a mate runs to), and the set piece time allows (`WAIT_FOR_MATE_S`
+    after START; the opponents keep their distance until the ball is played): stand behind the
+    ball, `taker_distance` from it, facing the target, and plan afresh every `TARGET_EVERY`
+    (the supporter looks for a free place meanwhile, `OfferSetPiecePass`) until a team-mate
+    stands free. In the kick-in drill (seed 0, 40 trials) a ball played into space in the
+    opponent half was kept by the team in none of 4 trials, a pass to a standing mate in 9 of
+    12. invocation and commitment: as said, the ball not yet in the mouth."""
+
+    TARGET_EVERY = 0.25  # s (`set_piece_plan` costs some 0.35 ms)
+
+    def __init__(self, memory: SetPieceMemory, name: str | None = None) -> None:
+        super().__init__(name)
+        self.memory = memory
+        self.planned_at: float | None = None
+
+    def applies(self, s: PlaySituation) -> bool:
+        m = self.memory
+        return (s.referee_phase == "set_piece" and s.set_piece in WAIT_SET_PIECES and s.set_piece_ball[0] >= DEEP_X
+                and s.set_piece_elapsed < WAIT_FOR_MATE_S and m.target is not None and not m.standing and not m.shot()
+                and not m.played(s) and not s.ball_in_mouth)
+
+    def gain_control(self, s: PlaySituation) -> None:
+        self.planned_at = s.time
+
+    def transition(self, s: PlaySituation) -> None:
+        if self.planned_at is not None and not 0.0 <= s.time - self.planned_at < self.TARGET_EVERY and self.applies(s):
+            self.memory.plan_again(s)
+            self.planned_at = s.time
+
+    def lose_control(self, s: PlaySituation) -> None:
+        self.planned_at = None
+
+    def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
+        bx, by = s.set_piece_ball
+        tx, ty = self.memory.target or s.opponent_goal
+        gx, gy = tx - bx, ty - by
+        gn = math.hypot(gx, gy) or 1.0
+        d = s.params.taker_distance
+        return (bx - gx / gn * d, by - gy / gn * d, math.atan2(gy, gx))
+
+
 class TakeSetPiece(FinishPlanArbitrator[PlaySituation, DriveCommand]):
     """The taker after START (finish plan: once it has the ball it plays it, even if the way
-    it came no longer looks best): GetSetPieceBall, then PlaySetPiece. The target is chosen as
-    it gains control and kept for the set piece."""
+    it came no longer looks best): WaitForFreeMate, GetSetPieceBall, then PlaySetPiece. The
+    target is chosen as it gains control and kept for the set piece (while waiting for a free
+    team-mate, chosen afresh)."""
 
     def __init__(self, memory: SetPieceMemory, params: ApproachParams, name: str = "TakeSetPiece") -> None:
         self.memory = memory
-        super().__init__([PlaySetPiece(memory, "PlaySetPiece"), GetSetPieceBall(memory, params, "GetSetPieceBall")], name)
+        super().__init__([WaitForFreeMate(memory, "WaitForFreeMate"), PlaySetPiece(memory, "PlaySetPiece"),
+                          GetSetPieceBall(memory, params, "GetSetPieceBall")], name)
 
     def gain_control(self, s: PlaySituation) -> None:
         self.memory.choose_target(s)
@@ -503,8 +561,10 @@ class OfferSetPiecePass(Position):
     `CROWD` penalty near a team-mate. The supporter's place of play (`support_place`) stood
     where the opponents' positions for the set piece covered it: in the kick-in drill the
     taker, finding no free mate, played the ball into space and lost it in 17 of 20 trials.
-    The place is kept while no other is `HYSTERESIS` better, and from START on not changed any
-    more (the taker chose its target then); facing the ball. The first place of a set piece
+    The place is kept while no other is `HYSTERESIS` better; from START on (the taker chose its
+    target then) it is changed only while the taker would not pass there (`passable`), for the
+    best of the ring: the taker waits for a free team-mate meanwhile (`WaitForFreeMate`);
+    facing the ball. The first place of a set piece
     comes from the whole ring; after it, a cycle looks at the places of one radius, in turn
     (the whole ring took 44 pass margins a cycle, the dearest decision of a game: the most of
     the cycles above 1 ms). Memory: the place, the radius looked at last, and the ball of the
@@ -547,6 +607,12 @@ class OfferSetPiecePass(Position):
             score -= self.CROWD_COST
         return score
 
+    def passable(self, s: PlaySituation, x: float, y: float) -> bool:
+        """Whether the taker would pass to (x, y), as `set_piece_plan` decides."""
+        bx, by = s.set_piece_ball
+        return (set_piece_pass_reach(s, bx, by, x, y) and s.clear_line((bx, by), (x, y), end_margin=0.6)
+                and not pass_interceptable(s, (bx, by), (x, y), pass_arrive(bx)[1]))
+
     def best(self, s: PlaySituation, radii: tuple[float, ...] | None = None) -> tuple[float, Point] | None:
         """The best of the ring's places (of those `radii` from the ball, default `RADII`), with
         its score; None if the taker would pass to none."""
@@ -571,12 +637,14 @@ class OfferSetPiecePass(Position):
             found = self.best(s)
             if found is not None:
                 self._place = found[1]
-        elif before:  # one radius a cycle, in turn (see the class docstring)
+        elif before or (s.referee_phase == "set_piece" and not self.passable(s, *self._place)):
+            # one radius a cycle, in turn (see the class docstring); after START only while the
+            # taker would not pass to the place (it waits for a free team-mate, `WaitForFreeMate`)
             self._ring = (self._ring + 1) % len(self.RADII)
             found = self.best(s, (self.RADII[self._ring],))
             if found is not None:
                 kept = self.score(s, *self._place)
-                if kept is None or kept < found[0] - self.HYSTERESIS:
+                if kept is None or kept < found[0] - (self.HYSTERESIS if before else 0.0):
                     self._place = found[1]
         if self._place is None:
             x, y = support_place(s)

@@ -147,10 +147,93 @@ def test_own_kickoff_others_stay_in_the_own_half():
 
 
 def test_own_set_piece_after_start_the_taker_takes_the_ball():
-    bel = belief(2.5, -5.75, phi=0.0, b=ball(3.0, -5.75))
+    bel = belief(2.5, -5.75, phi=0.0, b=ball(3.0, -5.75), mates=[mate(3, 4.5, -3.0)])
     cmd, path, _ = decide(bel, context("attacker", ref=referee(("THROWIN", "own"), "START")))
     assert path[-3:] == ["TakeOwnSetPiece", "TakeSetPiece", "GetSetPieceBall"]
     assert cmd.dribbler
+
+
+def test_own_kick_in_without_a_free_mate_the_taker_waits_behind_the_ball_until_one_is_free():
+    """Kick-in at (3, -5.75), the supporter marked (an opponent between it and the ball): the
+    target chosen at START is the space before the ball (nobody there; in the kick-in drill
+    such balls were the opponents'). The taker stands behind the ball facing its target, the
+    ball untouched, and plans afresh: once the supporter stands free it goes for the ball to
+    pass to it. Without a free mate it plays the ball into space `WAIT_FOR_MATE_S` after START."""
+    from robot_agent.behavior.framework.introspection import walk
+    from robot_agent.behavior.strategy.set_plays import WAIT_FOR_MATE_S, SetPieceMemory, WaitForFreeMate
+
+    bx, by = 3.0, -5.75
+    ref = referee(("THROWIN", "own"), "START", t=9.9)
+    ctx = context("attacker", ref=ref)
+    marked = [mate(3, 4.0, -3.2)]
+    opps = [(3.6, -4.3)]
+    cmd, path, strat = decide(belief(2.5, -5.75, phi=0.0, b=ball(bx, by), mates=marked, obstacles=opps, t=10.0), ctx)
+    assert path[-3:] == ["TakeOwnSetPiece", "TakeSetPiece", "WaitForFreeMate"]
+    memory = next(b for b in walk(strat.tree.root) if isinstance(b, WaitForFreeMate)).memory
+    assert isinstance(memory, SetPieceMemory) and not memory.standing and memory.target is not None
+    assert not cmd.dribbler and cmd.kick == "none"
+    tx, ty = memory.target
+    bel = strat.last_situation.belief
+    # facing the target, the robot goes to its place behind the ball, not into the ball
+    assert abs(math.atan2(ty - by, tx - bx) - bel.phi) < 1.0 or cmd.omega != 0.0
+    # the opponent has stepped away: planned afresh, the taker goes for the ball to pass to the supporter
+    t = 10.0
+    for _ in range(10):
+        t += 1.0 / 30.0
+        cmd, path, strat = decide(belief(2.5, -5.75, phi=0.0, b=ball(bx, by), mates=marked, obstacles=[(6.5, -1.0)], t=t), ctx, strat)
+    assert path[-1] == "GetSetPieceBall" and memory.standing and memory.receiver == 3
+    assert memory.target == pytest.approx((4.0, -3.2))
+    # nobody free all the time: after WAIT_FOR_MATE_S the ball goes where it was to go
+    cmd, path, strat = decide(belief(2.5, -5.75, phi=0.0, b=ball(bx, by), mates=marked, obstacles=opps, t=10.0), ctx)
+    assert path[-1] == "WaitForFreeMate"
+    late = 9.9 + WAIT_FOR_MATE_S + 0.1
+    cmd, path, strat = decide(belief(2.5, -5.75, phi=0.0, b=ball(bx, by), mates=marked, obstacles=opps, t=late), ctx, strat)
+    memory = next(b for b in walk(strat.tree.root) if isinstance(b, WaitForFreeMate)).memory
+    assert path[-1] == "GetSetPieceBall" and not memory.standing
+
+
+def test_a_deep_kick_in_or_a_free_mate_is_played_at_once():
+    """No waiting deep in the own half (the ball is cleared far up the field) nor with a free
+    team-mate, nor at a kick-off."""
+    ctx = context("defender_right", number=5, ref=referee(("THROWIN", "own"), "START"))
+    _, path, _ = decide(belief(-5.5, -5.75, phi=0.0, b=ball(-5.0, -5.75), mates=[mate(2, -1.0, -1.0, "attacker")]), ctx)
+    assert path[-1] == "GetSetPieceBall"
+    ctx = context("attacker", ref=referee(("THROWIN", "own"), "START"))
+    _, path, _ = decide(belief(2.5, -5.75, phi=0.0, b=ball(3.0, -5.75), mates=[mate(3, 4.5, -3.0)]), ctx)
+    assert path[-1] == "GetSetPieceBall"
+
+
+def test_own_set_piece_supporter_after_start_moves_only_from_a_place_the_taker_would_not_pass_to():
+    """After START the supporter keeps a place the taker would pass to; once an opponent
+    stands in the way of that pass, it looks for another (the taker waits for it)."""
+    from robot_agent.behavior.strategy.set_plays import OfferSetPiecePass
+
+    bx, by = 3.0, -5.75
+    before = referee(("THROWIN", "own"))
+    bel = belief(4.5, -3.0, b=ball(bx, by), mates=[mate(2, 2.5, -5.9, "attacker")])
+    _, path, strat = decide(bel, context("supporter", number=3, ref=before))
+    s = strat.last_situation
+    offer = OfferSetPiecePass()
+    x0, y0, _ = offer.place(s)
+    assert offer.passable(s, x0, y0)
+    after = referee(("THROWIN", "own"), "START")
+    _, _, strat = decide(belief(4.5, -3.0, b=ball(bx, by), mates=[mate(2, 2.5, -5.9, "attacker")], t=10.1),
+                         context("supporter", number=3, ref=after), strat)
+    s = strat.last_situation
+    assert offer.place(s)[:2] == (x0, y0)  # kept: the taker would pass there
+    # an opponent steps into the way of the pass to it: another place, one the taker passes to
+    ox, oy = bx + 0.6 * (x0 - bx), by + 0.6 * (y0 - by)
+    moved = None
+    for k in range(len(OfferSetPiecePass.RADII)):
+        _, _, strat = decide(belief(4.5, -3.0, b=ball(bx, by), obstacles=[(ox, oy)], mates=[mate(2, 2.5, -5.9, "attacker")],
+                                    t=10.2 + 0.1 * k), context("supporter", number=3, ref=after), strat)
+        s = strat.last_situation
+        assert not offer.passable(s, x0, y0)
+        x, y, _ = offer.place(s)
+        if (x, y) != (x0, y0):
+            moved = (x, y)
+            break
+    assert moved is not None and offer.passable(s, *moved)
 
 
 def test_own_set_piece_taker_beside_the_line_steps_onto_it_before_the_contact():
@@ -162,7 +245,8 @@ def test_own_set_piece_taker_beside_the_line_steps_onto_it_before_the_contact():
 
     bx, by = 4.0, -5.75
     ref = referee(("THROWIN", "own"), "START")
-    first = belief(3.0, -5.75, phi=0.0, b=ball(bx, by))
+    free = [mate(3, 5.5, -3.0)]  # a team-mate to pass to (without one the taker would wait)
+    first = belief(3.0, -5.75, phi=0.0, b=ball(bx, by), mates=free)
     _, path, strat = decide(first, context("attacker", ref=ref))
     assert path[-1] == "GetSetPieceBall"
     take = next(b for b in walk(strat.tree.root) if isinstance(b, GetSetPieceBall))
@@ -172,7 +256,7 @@ def test_own_set_piece_taker_beside_the_line_steps_onto_it_before_the_contact():
 
     def at(side):  # a fresh taker there (it chooses the same target)
         x, y = bx - back * ux - side * uy, by - back * uy + side * ux
-        bel = belief(x, y, phi=a, b=ball(bx, by))
+        bel = belief(x, y, phi=a, b=ball(bx, by), mates=free)
         cmd, path, strat = decide(bel, context("attacker", ref=ref))
         assert path[-1] == "GetSetPieceBall"
         take = next(b for b in walk(strat.tree.root) if isinstance(b, GetSetPieceBall))
