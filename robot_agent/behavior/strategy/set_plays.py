@@ -561,15 +561,17 @@ class OfferSetPiecePass(Position):
     `CROWD` penalty near a team-mate. The supporter's place of play (`support_place`) stood
     where the opponents' positions for the set piece covered it: in the kick-in drill the
     taker, finding no free mate, played the ball into space and lost it in 17 of 20 trials.
-    The place is kept while no other is `HYSTERESIS` better; from START on (the taker chose its
-    target then) it is changed only while the taker would not pass there (`passable`), for the
-    best of the ring: the taker waits for a free team-mate meanwhile (`WaitForFreeMate`);
-    facing the ball. The first place of a set piece
+    The place is kept while no other is `HYSTERESIS` better. From START on (the taker chooses
+    its target then, a team-mate where it stands) it holds the first place where it stands
+    that the taker would pass to (`passable`); while it stands at none it goes on to its place,
+    changed for the best of the ring while the taker would not pass there: the taker waits for
+    a free team-mate meanwhile (`WaitForFreeMate`). Facing the ball. (Still on its way at START,
+    it had been chosen where it stood and went on; the pass, aimed there, found nobody.) The first place of a set piece
     comes from the whole ring; after it, a cycle looks at the places of one radius, in turn
     (the whole ring took 44 pass margins a cycle, the dearest decision of a game: the most of
-    the cycles above 1 ms). Memory: the place, the radius looked at last, and the ball of the
-    set piece it is for (another ball more than 0.5 m away before START: another set piece,
-    chosen afresh)."""
+    the cycles above 1 ms). Memory: the place, the radius looked at last, the ball of the set
+    piece it is for (another ball more than 0.5 m away before START: another set piece, chosen
+    afresh) and the place held after START."""
 
     RADII = (2.5, 3.3, 4.2, 5.2)  # m from the ball
     ANGLES = tuple(math.radians(a) for a in (0.0, 25.0, -25.0, 50.0, -50.0, 75.0, -75.0, 100.0, -100.0, 125.0, -125.0))
@@ -587,6 +589,7 @@ class OfferSetPiecePass(Position):
         self._place: Point | None = None
         self._ball: Point | None = None
         self._ring = 0  # the radius looked at last
+        self._hold: Point | None = None  # after START: where it stood when the taker could pass to it
 
     def applies(self, s: PlaySituation) -> bool:
         return s.role == "supporter" and s.set_piece in ("freekick", "throwin", "corner", "goalkick") and s.ball_known
@@ -630,9 +633,16 @@ class OfferSetPiecePass(Position):
     def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
         bx, by = s.set_piece_ball
         before = s.referee_phase != "set_piece"
-        if before and (self._ball is None or math.hypot(bx - self._ball[0], by - self._ball[1]) > 0.5):
-            self._place = None  # another set piece
-            self._ball = (bx, by)
+        if before:
+            self._hold = None
+            if self._ball is None or math.hypot(bx - self._ball[0], by - self._ball[1]) > 0.5:
+                self._place = None  # another set piece
+                self._ball = (bx, by)
+        else:
+            if self._hold is None and self.passable(s, *s.position):
+                self._hold = s.position  # the taker passes here (it chose or will choose this robot)
+            if self._hold is not None:
+                return (self._hold[0], self._hold[1], s.face(bx, by))
         if self._place is None:
             found = self.best(s)
             if found is not None:

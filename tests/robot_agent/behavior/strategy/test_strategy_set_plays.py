@@ -203,37 +203,45 @@ def test_a_deep_kick_in_or_a_free_mate_is_played_at_once():
     assert path[-1] == "GetSetPieceBall"
 
 
-def test_own_set_piece_supporter_after_start_moves_only_from_a_place_the_taker_would_not_pass_to():
-    """After START the supporter keeps a place the taker would pass to; once an opponent
-    stands in the way of that pass, it looks for another (the taker waits for it)."""
+def test_own_set_piece_supporter_after_start_holds_where_the_taker_can_pass_to_it_else_finds_such_a_place():
+    """After START the supporter holds the first place where it stands that the taker would
+    pass to (the taker chooses a team-mate where it stands), even on the way to its place and
+    even if an opponent steps into the way later; standing where the pass would be cut out it
+    goes on, to a place the taker passes to, and holds there."""
     from robot_agent.behavior.strategy.set_plays import OfferSetPiecePass
 
     bx, by = 3.0, -5.75
-    before = referee(("THROWIN", "own"))
-    bel = belief(4.5, -3.0, b=ball(bx, by), mates=[mate(2, 2.5, -5.9, "attacker")])
-    _, path, strat = decide(bel, context("supporter", number=3, ref=before))
-    s = strat.last_situation
-    offer = OfferSetPiecePass()
-    x0, y0, _ = offer.place(s)
-    assert offer.passable(s, x0, y0)
+    taker = [mate(2, 2.5, -5.9, "attacker")]
     after = referee(("THROWIN", "own"), "START")
-    _, _, strat = decide(belief(4.5, -3.0, b=ball(bx, by), mates=[mate(2, 2.5, -5.9, "attacker")], t=10.1),
-                         context("supporter", number=3, ref=after), strat)
-    s = strat.last_situation
-    assert offer.place(s)[:2] == (x0, y0)  # kept: the taker would pass there
-    # an opponent steps into the way of the pass to it: another place, one the taker passes to
-    ox, oy = bx + 0.6 * (x0 - bx), by + 0.6 * (y0 - by)
+
+    def offer_at(x, y, t, obstacles=(), offer=None):
+        bel = belief(x, y, b=ball(bx, by), mates=taker, obstacles=obstacles, t=t)
+        _, path, strat = decide(bel, context("supporter", number=3, ref=referee(("THROWIN", "own")) if t < 9.95 else after))
+        assert path[-1] == "OfferSetPiecePass"
+        offer = offer or OfferSetPiecePass()
+        return offer, strat.last_situation, offer.place(strat.last_situation)[:2]
+
+    # on its way at START, standing free: it holds where it stands, not its place
+    offer, s, place = offer_at(2.0, -2.5, 9.9)
+    assert place != pytest.approx((2.0, -2.5), abs=0.3)
+    offer, s, held = offer_at(2.0, -2.5, 10.0, offer=offer)
+    assert offer.passable(s, 2.0, -2.5) and held == pytest.approx((2.0, -2.5))
+    way = [(bx + 0.6 * (2.0 - bx), by + 0.6 * (-2.5 - by))]  # an opponent steps into the way: still held
+    offer, s, held = offer_at(2.1, -2.5, 10.1, obstacles=way, offer=offer)
+    assert not offer.passable(s, 2.0, -2.5) and held == pytest.approx((2.0, -2.5))
+    # standing where the pass would be cut out: it goes to a place the taker would pass to
+    offer, s, _ = offer_at(2.0, -2.5, 9.9, obstacles=way)
     moved = None
     for k in range(len(OfferSetPiecePass.RADII)):
-        _, _, strat = decide(belief(4.5, -3.0, b=ball(bx, by), obstacles=[(ox, oy)], mates=[mate(2, 2.5, -5.9, "attacker")],
-                                    t=10.2 + 0.1 * k), context("supporter", number=3, ref=after), strat)
-        s = strat.last_situation
-        assert not offer.passable(s, x0, y0)
-        x, y, _ = offer.place(s)
-        if (x, y) != (x0, y0):
-            moved = (x, y)
+        offer, s, p = offer_at(2.0, -2.5, 10.0 + 0.1 * k, obstacles=way, offer=offer)
+        assert not offer.passable(s, 2.0, -2.5)
+        if offer.passable(s, *p):
+            moved = p
             break
-    assert moved is not None and offer.passable(s, *moved)
+    assert moved is not None
+    # arrived there, it holds it
+    offer, s, held = offer_at(*moved, 10.5, obstacles=way, offer=offer)
+    assert held == pytest.approx(moved)
 
 
 def test_own_set_piece_taker_beside_the_line_steps_onto_it_before_the_contact():
