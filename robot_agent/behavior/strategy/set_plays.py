@@ -287,15 +287,20 @@ class PrepareSetPiece(Position):
         return kept[2]
 
     def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
-        bx, by = s.set_piece_ball
-        tx, ty = self._target_of(s)
-        gx, gy = tx - bx, ty - by
-        gn = math.hypot(gx, gy) or 1.0
-        d = s.params.taker_distance
-        x, y = bx - gx / gn * d, by - gy / gn * d
+        x, y, heading = behind_the_ball(s, self._target_of(s))
         if s.set_piece == "kickoff" and x > 0.0:
-            x, y = 0.0, math.copysign(d, y if y != 0.0 else 1.0)
-        return (x, y, math.atan2(gy, gx))
+            x, y = 0.0, math.copysign(s.params.taker_distance, y if y != 0.0 else 1.0)
+        return (x, y, heading)
+
+
+def behind_the_ball(s: PlaySituation, target: Point) -> tuple[float, float, float]:
+    """The taker's place before it takes the set piece's ball: behind it, `taker_distance` from
+    it on the way from `target`, facing `target`."""
+    bx, by = s.set_piece_ball
+    gx, gy = target[0] - bx, target[1] - by
+    gn = math.hypot(gx, gy) or 1.0
+    d = s.params.taker_distance
+    return (bx - gx / gn * d, by - gy / gn * d, math.atan2(gy, gx))
 
 
 class GetSetPieceBall(ApproachBall):
@@ -433,12 +438,7 @@ class WaitForFreeMate(Position):
         self.planned_at = None
 
     def place(self, s: PlaySituation) -> tuple[float, float, float | None]:
-        bx, by = s.set_piece_ball
-        tx, ty = self.memory.target or s.opponent_goal
-        gx, gy = tx - bx, ty - by
-        gn = math.hypot(gx, gy) or 1.0
-        d = s.params.taker_distance
-        return (bx - gx / gn * d, by - gy / gn * d, math.atan2(gy, gx))
+        return behind_the_ball(s, self.memory.target or s.opponent_goal)
 
 
 class TakeSetPiece(FinishPlanArbitrator[PlaySituation, DriveCommand]):
