@@ -103,6 +103,19 @@ def set_piece_pass_reach(s: PlaySituation, bx: float, by: float, x: float, y: fl
     return ahead and 1.5 <= math.hypot(x - bx, y - by) <= s.params.set_piece_pass_max
 
 
+def set_piece_pass_free(s: PlaySituation, bx: float, by: float, x: float, y: float) -> bool:
+    """Whether the taker at (bx, by) passes to a team-mate at (x, y): in reach
+    (`set_piece_pass_reach`), on a clear line and, but at a kick-off, out of every opponent's
+    reach on the way (`pass_interceptable`)."""
+    return (set_piece_pass_reach(s, bx, by, x, y) and s.clear_line((bx, by), (x, y), end_margin=0.6)
+            and (s.set_piece == "kickoff" or not pass_interceptable(s, (bx, by), (x, y), pass_arrive(bx)[1])))
+
+
+def at_goal(target: Point) -> bool:
+    """Whether a set piece's target is the opponent goal (a shot)."""
+    return target[0] >= _HL - 1e-6
+
+
 def goal_opening(x: float, y: float) -> float:
     """The angle (rad) under which the opponent goal's mouth, inside the posts by the ball, is
     seen from (x, y): from a corner kick's spot 1 degree, 17 degrees 6 m straight out."""
@@ -138,9 +151,9 @@ def set_piece_plan(s: PlaySituation) -> tuple[Point, int | None]:
     if (s.set_piece != "kickoff" and math.hypot(_HL - bx, by) < p.set_piece_shot_distance and goal_opening(bx, by) >= p.set_piece_shot_angle
             and s.clear_line((bx, by), aim)):
         return aim, None
-    mates = [(m.x - bx - 0.5 * math.hypot(m.x - bx, m.y - by), m.x, m.y) for m in s.field_mates if set_piece_pass_reach(s, bx, by, m.x, m.y)]
-    for _, mx, my in sorted(mates, reverse=True):
-        if s.clear_line((bx, by), (mx, my), end_margin=0.6) and (s.set_piece == "kickoff" or not pass_interceptable(s, (bx, by), (mx, my), pass_arrive(bx)[1])):
+    mates = [(m.x - bx - 0.5 * math.hypot(m.x - bx, m.y - by), m.x, m.y) for m in s.field_mates]
+    for _, mx, my in sorted(mates, reverse=True):  # ahead preferred
+        if set_piece_pass_free(s, bx, by, mx, my):
             return (mx, my), None
     forward = math.atan2(-by, _HL - bx)
     if bx < DEEP_X and s.set_piece != "kickoff":
@@ -251,7 +264,7 @@ class SetPieceMemory:
 
     def shot(self) -> bool:
         """The target is the opponent goal."""
-        return self.target is not None and self.target[0] >= _HL - 1e-6
+        return self.target is not None and at_goal(self.target)
 
     def played(self, s: PlaySituation) -> bool:
         ref = s.context.referee
@@ -347,12 +360,13 @@ class PlaySetPiece(Play):
         if mate is not None and mate.age < 1.0 and math.hypot(mate.x - tx, mate.y - ty) < 1.0:
             tx, ty = mate.x, mate.y  # where the receiver stands now: it may have stepped since
         heading = s.direction_to(tx, ty)
-        to_mate = self.memory.receiver is not None and tx < _HL - 1e-6
+        shot = at_goal((tx, ty))
+        to_mate = self.memory.receiver is not None and not shot
         # a pass must reach the mate's mouth, not the body beside it
         lateral, omega = (PASS_LATERAL, PASS_MAX_OMEGA) if to_mate else (math.inf, 1.0)
         if aim_heading_ok(s, (tx, ty), lateral, KICK_TOLERANCE, PASS_MIN_TOLERANCE) and abs(s.belief.omega) < omega:
             self.memory.note_played(s)
-            if tx >= _HL - 1e-6:
+            if shot:
                 return kick_command(s, "flat", s.team.kick_speed)
             d = s.distance_to(tx, ty)
             if to_mate:
@@ -611,10 +625,8 @@ class OfferSetPiecePass(Position):
         return score
 
     def passable(self, s: PlaySituation, x: float, y: float) -> bool:
-        """Whether the taker would pass to (x, y), as `set_piece_plan` decides."""
-        bx, by = s.set_piece_ball
-        return (set_piece_pass_reach(s, bx, by, x, y) and s.clear_line((bx, by), (x, y), end_margin=0.6)
-                and not pass_interceptable(s, (bx, by), (x, y), pass_arrive(bx)[1]))
+        """Whether the taker would pass to a team-mate at (x, y) (`set_piece_pass_free`)."""
+        return set_piece_pass_free(s, *s.set_piece_ball, x, y)
 
     def best(self, s: PlaySituation, radii: tuple[float, ...] | None = None) -> tuple[float, Point] | None:
         """The best of the ring's places (of those `radii` from the ball, default `RADII`), with
@@ -647,7 +659,7 @@ class OfferSetPiecePass(Position):
             found = self.best(s)
             if found is not None:
                 self._place = found[1]
-        elif before or (s.referee_phase == "set_piece" and not self.passable(s, *self._place)):
+        elif before or not self.passable(s, *self._place):
             # one radius a cycle, in turn (see the class docstring); after START only while the
             # taker would not pass to the place (it waits for a free team-mate, `WaitForFreeMate`)
             self._ring = (self._ring + 1) % len(self.RADII)
