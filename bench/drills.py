@@ -79,6 +79,16 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
   on the far side of the goal; yellow's keeper in its goal, a defender 1.5-3 m from the ball on
   the goal side, the other in front of the goal; team frames. Scored: a blue goal within
   `CROSS_S`, kept as `loose`.
+- ``counter``: yellow's attacker with the ball in its mouth about the halfway line (x -2..3,
+  anywhere across), facing blue's goal within 34 degrees, on a counter-attack: blue's
+  attacker 1-3 m and its supporter 2-5 m behind it (up the field, where they lost the ball),
+  blue's defenders where they stand while the team attacks (x -5.5..-2.5, 0.5-3 m to their
+  side), its keeper in goal; yellow's supporter 2.5-5 m ahead of the ball, its defenders in
+  their half, its keeper; team frames. Held: no yellow goal within `COUNTER_S`; won, as
+  `pressed`, whose ball it is at the end. In the traced tournament games most goals conceded
+  in open play came so (session 25): the simple play's attacker (or a defender) dribbled 4-6 m
+  through the own half unchallenged - the defenders' block places keep about half the way to
+  the goal from the ball, falling back as it comes - and shot from 6-7 m.
 - ``keeper_margin``: shots as ``keeper_shot`` (2-9 m out, 6-8.5 m/s), each with the margin by
   which the shooter's model says it passes the keeper (`skills.kicks.beats_keeper`, from where
   the keeper stands at the kick; negative: the keeper gets into the way first): shots and
@@ -130,12 +140,13 @@ TEAM_BALL_HZ = 6.0  # the coach's exchange rate
 TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
 TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
 DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack", "pressed", "kickoff", "corner",
-          "kickin_late", "loose", "cross", "keeper_margin")
+          "kickin_late", "loose", "cross", "keeper_margin", "counter")
 KICKIN_HOLD_S = 12.0  # s after START: a goal in this time came from the kick-in
 KICKIN_KEEP_S = 8.0  # s after START: the own kick-in kept if a team-mate gets the ball in this time
 PRESSED_S = 5.0  # s: the pressed captain's ball is still the team's this long after (`pressed`)
 LOOSE_S = 8.0  # s: a goal from the loose ball in this time (`loose`)
 CROSS_S = 6.0  # s: a goal from the cross in this time (`cross`)
+COUNTER_S = 10.0  # s: a goal from the counter-attack in this time (`counter`)
 ROLLING_DECEL = PhysicsParams().ball_rolling_decel  # m/s^2: the physics' rolling friction (0.4)
 KICKIN_DISTANCE = 2.0  # m: the rules' distance to the ball at an opponent set piece (the referee allows 0.2 less)
 SET_PIECE_MOVED_M = RefereeState().ball_moved  # m the ball moves before a set piece counts as taken (0.5)
@@ -773,6 +784,32 @@ def cross_trial(behavior: str, opponent: str, seed: int, trial: int) -> OpenPlay
     return _play_open(_cross_ground(behavior, opponent, seed, trial), CROSS_S)
 
 
+def counter_trial(behavior: str, opponent: str, seed: int, trial: int) -> OpenPlay:
+    """Yellow's attacker dribbling at blue's goal from about the halfway line (module docs),
+    played for `COUNTER_S`; `scored` and `conceded` as `loose`, `ours`: blue won the ball."""
+    k = DRILLS.index("counter")
+    rng = np.random.default_rng((seed, k, trial))
+    x0, y0 = float(rng.uniform(-2.0, 3.0)), float(rng.uniform(-_HW + 1.0, _HW - 1.0))
+    phi = math.pi + float(rng.uniform(-0.6, 0.6))
+    g = Ground((seed, k, trial), team_frames=True)
+
+    def near(r0: float, r1: float, base: float, spread: float, x_range: tuple[float, float]) -> tuple[float, float]:
+        return _place_near(rng, x0, y0, r0, r1, x_range, (float(np.clip(x0 + r0 * math.cos(base), *x_range)), y0), base, spread)
+
+    g.add("blue", 1, "goalkeeper", behavior, (-_HL + 0.6, 0.0, 0.0))
+    g.add("blue", 2, "attacker", behavior, (*near(1.0, 3.0, 0.0, 1.2, (-_HL + 1.0, _HL - 1.0)), math.pi))
+    g.add("blue", 3, "supporter", behavior, (*near(2.0, 5.0, 0.0, 1.5, (-_HL + 1.0, _HL - 1.0)), math.pi))
+    for number, role, side in ((4, "defender_left", 1.0), (5, "defender_right", -1.0)):
+        g.add("blue", number, role, behavior, (float(rng.uniform(-5.5, -2.5)), side * float(rng.uniform(0.5, 3.0)), 0.0))
+    g.add("yellow", 1, "goalkeeper", opponent, (_HL - 0.6, 0.0, math.pi))
+    g.add("yellow", 2, "attacker", opponent, (x0, y0, phi))
+    g.add("yellow", 3, "supporter", opponent, (*near(2.5, 5.0, math.pi, 1.2, (-_HL + 1.5, _HL - 1.0)), math.pi))
+    for number, role in ((4, "defender_left"), (5, "defender_right")):
+        g.add("yellow", number, role, opponent, (float(rng.uniform(3.0, 6.0)), float(rng.uniform(-3.0, 3.0)), math.pi))
+    g.build().place_ball(x0 + ROBOT.mouth_distance * math.cos(phi), y0 + ROBOT.mouth_distance * math.sin(phi))
+    return _play_open(g, COUNTER_S, last="yellow")
+
+
 def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tuple[str, ...] = DRILLS) -> dict[str, Any]:
     out: dict[str, Any] = {"trials": trials, "seed": seed, "opponent": opponent, "behaviors": {}}
     for b in behaviors:
@@ -789,8 +826,9 @@ def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tup
                 res[kind] = {"held": round(sum(kickin_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
             elif kind == "pressed":
                 res[kind] = {"kept": round(sum(pressed_trial(b, opponent, seed, k) for k in range(trials)) / trials, 3)}
-            elif kind in ("loose", "cross"):
-                runs = [(loose_trial if kind == "loose" else cross_trial)(b, opponent, seed, k) for k in range(trials)]
+            elif kind in ("loose", "cross", "counter"):
+                trial_fn = {"loose": loose_trial, "cross": cross_trial, "counter": counter_trial}[kind]
+                runs = [trial_fn(b, opponent, seed, k) for k in range(trials)]
                 res[kind] = {"scored": round(sum(r.scored for r in runs) / trials, 3), "kept": round(sum(r.ours for r in runs) / trials, 3),
                              "conceded": round(sum(r.conceded for r in runs) / trials, 3)}
             elif kind in ("kickin_attack", "kickoff", "corner", "kickin_late"):

@@ -254,3 +254,11 @@ def test_the_drills_cli_gives_the_loose_ball_and_the_cross():
     res = json.loads(proc.stdout)["behaviors"]["simple_play"]
     assert set(res) == {"loose", "cross"}
     assert all(set(r) == {"scored", "kept", "conceded", "wall_s"} for r in res.values())
+
+
+def test_a_counter_attack_scores_against_a_team_that_stands_still_more_than_against_the_strategy():
+    """The counter-attack drill: the simple play's dribbler walks through a team that stands
+    still and scores in some of these seeded trials; the strategy concedes fewer of the same."""
+    still = [drills.counter_trial("stand_still_drill", "simple_play", 0, k).conceded for k in range(6)]
+    playing = [drills.counter_trial("tribots", "simple_play", 0, k).conceded for k in range(6)]
+    assert sum(still) >= 2 and sum(playing) < sum(still), (still, playing)
