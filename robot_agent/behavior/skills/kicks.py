@@ -445,6 +445,9 @@ class ShootParams:
     keeper_reaction: float = 0.3  # s the keeper needs to react ...
     keeper_accel: float = 3.0  # m/s^2 ... and then accelerates so
     keeper_radius: float = 0.6  # m in front of the goal where an unseen keeper is assumed
+    # m: a keeper's own camera finds a ball about this far away (`beats_keeper`); of a ball kicked
+    # from farther it knows only what its team-mates relay until the ball comes this close
+    keeper_sight: float = 5.0
     min_margin: float = -0.3  # s: an aim the keeper reaches sooner than this is not shot at
     lateral_tolerance: float = 0.2  # m at the goal line by which the heading may miss the aim
     max_angle: float = math.radians(6.0)
@@ -503,7 +506,8 @@ def beats_keeper(start: Point, aim: Point, speed: float, keeper: Point, p: Shoot
     need = abs(ry * ux - rx * uy) - (ROBOT.radius + BALL.radius)
     if need <= 0.0:
         return -math.inf
-    return p.keeper_reaction + math.sqrt(2.0 * need / p.keeper_accel) - along / speed
+    unseen = max(math.hypot(rx, ry) - p.keeper_sight, 0.0) / speed  # s before the keeper sees the ball itself
+    return p.keeper_reaction + unseen + math.sqrt(2.0 * need / p.keeper_accel) - along / speed
 
 
 def choose_goal_aim(s: Situation, p: ShootParams = ShootParams()) -> tuple[Point, float] | None:

@@ -83,7 +83,9 @@ FOLLOW_GAIN = 0.7
 # (300 shots at 6-8.5 m/s from 2-9 m, session 23) one that the keeper reaches 0.2 s or more
 # before the ball scored 4 times in 63, one it reaches 0.1-0.2 s before once in 11, less than
 # 0.1 s before 6 times in 12, and one it does not reach 50 times in 51. Pressed, or at full
-# aggressiveness, a little less.
+# aggressiveness, a little less. (The drill's keeper knows the ball's true velocity from its
+# team-mates at once; in games it knows of a ball kicked from beyond its own sight only once it
+# sees it, which `beats_keeper` counts since session 25: `ShootParams.keeper_sight`.)
 SHOT_TIME_MARGIN = -0.1
 PRESSURE_TIME_MARGIN = 0.05
 AGGRESSIVE_TIME_MARGIN = 0.05

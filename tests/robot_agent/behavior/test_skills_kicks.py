@@ -273,3 +273,29 @@ def test_chip_shot_once_turned_to_a_heading():
     assert plan_chip_shot(s) is None
     turned = plan_chip_shot(s, heading=math.atan2(-0.3, 3.8))
     assert turned is not None
+
+
+def test_a_keeper_reacts_to_a_ball_kicked_from_beyond_its_sight_only_once_it_sees_it():
+    """`beats_keeper`: within the keeper's sight the margin is reaction + the time to get into
+    the way - the flight to the keeper's line; from farther out the ball flies the rest unseen
+    first, by which the margin grows (the tournaments' goals: keepers moved 0.7-0.8 s after
+    kicks from 6-7 m, 0.5-0.6 s after those from 5 m)."""
+    hl = FIELD.half_length
+    p = ShootParams()
+    keeper = (hl - 0.6, 0.0)
+    aim = (hl, 0.7)
+
+    def plain(start: tuple[float, float], speed: float) -> float:
+        ux, uy = aim[0] - start[0], aim[1] - start[1]
+        n = math.hypot(ux, uy)
+        rx, ry = keeper[0] - start[0], keeper[1] - start[1]
+        need = abs(ry * ux / n - rx * uy / n) - (ROBOT.radius + BALL.radius)
+        return p.keeper_reaction + math.sqrt(2.0 * need / p.keeper_accel) - (rx * ux + ry * uy) / n / speed
+
+    near = (hl - 4.0, 0.5)
+    assert beats_keeper(near, aim, 7.0, keeper) == pytest.approx(plain(near, 7.0))
+    far = (hl - 8.0, 1.0)
+    unseen = (math.hypot(keeper[0] - far[0], keeper[1] - far[1]) - p.keeper_sight) / 7.0
+    assert unseen > 0.2
+    assert beats_keeper(far, aim, 7.0, keeper) == pytest.approx(plain(far, 7.0) + unseen)
+    assert beats_keeper(far, aim, 7.0, keeper, ShootParams(keeper_sight=20.0)) == pytest.approx(plain(far, 7.0))
