@@ -269,11 +269,21 @@ def build_report(cfg: TribotsConfig, run_dir: Path) -> dict[str, Any]:
     }
 
 
+START_TRIES = 3  # a game whose processes fail before it starts is tried this often, with fresh ports
+
+
+def started(report: dict[str, Any]) -> bool:
+    """Whether the game's simulation ran at all (its clock advanced)."""
+    wall = report.get("wall_s")
+    return isinstance(wall, (int, float)) and wall > 0.0
+
+
 def run_game(cfg: TribotsConfig, a: argparse.Namespace) -> int:
-    cfg = prepare(cfg, a.http_port, a.headless)
+    """`tribots game`: play one game. When it fails before it started (a process could not
+    start: typically a port that `prepare` found free was taken before the process bound it, by
+    another program or by a socket of the game's own that the system gave that port), it is
+    played again with fresh ports in ``<run dir>-retry<k>``, up to `START_TRIES` times."""
     run_dir = Path(a.run_dir) if a.run_dir else Path(tempfile.mkdtemp(prefix="tribots-game-"))
-    run_dir.mkdir(parents=True, exist_ok=True)
-    game = Game(cfg, run_dir, a.headless)
     interrupted = False
 
     def on_signal(signum: int, _frame: Any) -> None:
@@ -281,6 +291,33 @@ def run_game(cfg: TribotsConfig, a: argparse.Namespace) -> int:
         interrupted = True
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        for k in range(START_TRIES):
+            where = run_dir if k == 0 else run_dir.with_name(f"{run_dir.name}-retry{k}")
+            game_cfg = prepare(cfg, a.http_port, a.headless)
+            error, report = _play_once(game_cfg, where, a, lambda: interrupted)
+            if error is None or started(report) or interrupted or k == START_TRIES - 1:
+                break
+            log.warning("the game failed before it started (%s); trying again with fresh ports", error)
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    rc = 0
+    if error:
+        log.error("%s", error)
+        rc = 1
+    if a.report:
+        Path(a.report).write_text(json.dumps(report, indent=1))
+    print(f"final score: blue {report['score']['blue']} : {report['score']['yellow']} yellow "
+          f"({report['duration_s']} s simulated, {report.get('wall_s')} s wall)", flush=True)
+    return rc
+
+
+def _play_once(cfg: TribotsConfig, run_dir: Path, a: argparse.Namespace, stopped: Any) -> tuple[str | None, dict[str, Any]]:
+    """Start the game's processes in `run_dir`, print where its logs and dashboards are, play it
+    out; (the error, if any, and the game report)."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    game = Game(cfg, run_dir, a.headless)
     sim = game.start()
     g = cfg.game
     print(f"tribots game: {g.team_size} vs {g.team_size}, {g.mode}, seed {g.seed}, "
@@ -294,18 +331,5 @@ def run_game(cfg: TribotsConfig, a: argparse.Namespace) -> int:
             token = configured_api_token(t.api_token, team)
             print(f"  {team:6s} dashboard: http://127.0.0.1:{t.http_port}/#token={token}   3D view: http://127.0.0.1:{t.viser_port}/"
                   f"   API docs: http://127.0.0.1:{t.http_port}/docs", flush=True)
-    try:
-        error = game.play_out(sim, lambda: interrupted)
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
-    rc = 0
-    if error:
-        log.error("%s", error)
-        rc = 1
-    report = build_report(cfg, run_dir)
-    if a.report:
-        Path(a.report).write_text(json.dumps(report, indent=1))
-    print(f"final score: blue {report['score']['blue']} : {report['score']['yellow']} yellow "
-          f"({report['duration_s']} s simulated, {report.get('wall_s')} s wall)", flush=True)
-    return rc
+    error = game.play_out(sim, stopped)
+    return error, build_report(cfg, run_dir)

@@ -26,7 +26,7 @@ from typing import Any
 
 from shared.config import TribotsConfig
 from shared.geometry import TEAMS, other_team
-from tribots.game import Game, build_report, prepare
+from tribots.game import START_TRIES, Game, build_report, prepare, started
 
 BASELINE = "simple_play"  # the spine's simple way of playing
 STRATEGY = "tribots"  # the full strategy of issue 4
@@ -110,15 +110,6 @@ def play(cfg: TribotsConfig, run_dir: Path, stopped: Any) -> tuple[dict[str, Any
     game = Game(cfg, run_dir, headless=True)
     error = game.play_out(game.start(), stopped)
     return build_report(cfg, run_dir), error
-
-
-START_TRIES = 3  # a game whose processes fail before it starts is tried this often, with fresh ports
-
-
-def started(report: dict[str, Any]) -> bool:
-    """Whether the game's simulation ran at all (its clock advanced)."""
-    wall = report.get("wall_s")
-    return isinstance(wall, (int, float)) and wall > 0.0
 
 
 def play_game(make_cfg: Callable[[], TribotsConfig], run_dir: Path, stopped: Callable[[], bool], tries: int = START_TRIES) -> tuple[dict[str, Any], str | None, Path]:

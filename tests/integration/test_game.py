@@ -141,3 +141,33 @@ def test_paper_pipeline_keeps_every_robot_within_the_localization_goal(paper_rep
     assert field and sorted(field)[len(field) // 2] < 0.3, field
     for link in r["links"]:
         assert link["rejected"] == 0
+
+
+def test_a_game_that_failed_before_it_started_is_played_again_with_fresh_ports(monkeypatch, tmp_path, capsys):
+    """`tribots game`: a process that could not bind the port it was given (another socket got
+    it first) fails the game before its clock ran; the game is played again with new ports in
+    ``<run dir>-retry1``. A game that failed once it ran is not played again."""
+    import argparse
+
+    from tribots import game
+
+    prepared, calls = [], []
+    monkeypatch.setattr(game, "prepare", lambda cfg, http_port, headless: prepared.append(cfg) or f"ports {len(prepared)}")
+
+    def fake_play(cfg, run_dir, a, stopped):
+        calls.append((cfg, run_dir.name))
+        if len(calls) == 1:
+            return "coach-yellow exited with an error; see ...", {"wall_s": 0.0, "score": {"blue": 0, "yellow": 0}, "duration_s": 0.0}
+        return None, {"wall_s": 3.0, "score": {"blue": 1, "yellow": 0}, "duration_s": 30.0}
+
+    monkeypatch.setattr(game, "_play_once", fake_play)
+    a = argparse.Namespace(run_dir=str(tmp_path / "run"), http_port=0, headless=True, report=str(tmp_path / "report.json"))
+    assert game.run_game("cfg", a) == 0
+    assert calls == [("ports 1", "run"), ("ports 2", "run-retry1")] and prepared == ["cfg", "cfg"]
+    assert json.loads((tmp_path / "report.json").read_text())["wall_s"] == 3.0
+    assert "final score: blue 1 : 0 yellow" in capsys.readouterr().out
+
+    calls.clear()
+    monkeypatch.setattr(game, "_play_once", lambda cfg, run_dir, a, stopped: (calls.append(run_dir.name), (
+        "robot-blue-2 exited with an error; see ...", {"wall_s": 12.0, "score": {"blue": 0, "yellow": 0}, "duration_s": 12.0}))[1])
+    assert game.run_game("cfg", a) == 1 and calls == ["run"]
