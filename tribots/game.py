@@ -278,11 +278,30 @@ def started(report: dict[str, Any]) -> bool:
     return isinstance(wall, (int, float)) and wall > 0.0
 
 
+def play_until_started(attempt: Callable[[Path], tuple[dict[str, Any], str | None]], run_dir: Path, stopped: Callable[[], bool],
+                       tries: int = START_TRIES, on_retry: Callable[[Path, str], None] | None = None) -> tuple[dict[str, Any], str | None, Path]:
+    """`attempt(run_dir)` -> (report, error) plays a game; when it fails before it started (a
+    process could not start: typically a port that `prepare` found free was taken before the
+    process bound it, by another program or by a socket of the game's own that the system gave
+    that port), it is played again in ``<run_dir>-retry<k>`` (the attempt gives it fresh ports),
+    up to `tries` times; `on_retry(run_dir, error)` before each new try. Returns the report, the
+    error and the run directory of the last try."""
+    report: dict[str, Any] = {}
+    error: str | None = None
+    where = run_dir
+    for k in range(tries):
+        where = run_dir if k == 0 else run_dir.with_name(f"{run_dir.name}-retry{k}")
+        report, error = attempt(where)
+        if error is None or started(report) or stopped() or k == tries - 1:
+            break
+        if on_retry is not None:
+            on_retry(where, error)
+    return report, error, where
+
+
 def run_game(cfg: TribotsConfig, a: argparse.Namespace) -> int:
-    """`tribots game`: play one game. When it fails before it started (a process could not
-    start: typically a port that `prepare` found free was taken before the process bound it, by
-    another program or by a socket of the game's own that the system gave that port), it is
-    played again with fresh ports in ``<run dir>-retry<k>``, up to `START_TRIES` times."""
+    """`tribots game`: play one game, again with fresh ports if it fails before it started
+    (`play_until_started`)."""
     run_dir = Path(a.run_dir) if a.run_dir else Path(tempfile.mkdtemp(prefix="tribots-game-"))
     interrupted = False
 
@@ -292,13 +311,9 @@ def run_game(cfg: TribotsConfig, a: argparse.Namespace) -> int:
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        for k in range(START_TRIES):
-            where = run_dir if k == 0 else run_dir.with_name(f"{run_dir.name}-retry{k}")
-            game_cfg = prepare(cfg, a.http_port, a.headless)
-            error, report = _play_once(game_cfg, where, a, lambda: interrupted)
-            if error is None or started(report) or interrupted or k == START_TRIES - 1:
-                break
-            log.warning("the game failed before it started (%s); trying again with fresh ports", error)
+        report, error, _ = play_until_started(
+            lambda where: _play_once(prepare(cfg, a.http_port, a.headless), where, a, lambda: interrupted), run_dir, lambda: interrupted,
+            on_retry=lambda where, err: log.warning("the game failed before it started (%s); trying again with fresh ports", err))
     finally:
         for s, h in old.items():
             signal.signal(s, h)
@@ -313,9 +328,9 @@ def run_game(cfg: TribotsConfig, a: argparse.Namespace) -> int:
     return rc
 
 
-def _play_once(cfg: TribotsConfig, run_dir: Path, a: argparse.Namespace, stopped: Any) -> tuple[str | None, dict[str, Any]]:
+def _play_once(cfg: TribotsConfig, run_dir: Path, a: argparse.Namespace, stopped: Any) -> tuple[dict[str, Any], str | None]:
     """Start the game's processes in `run_dir`, print where its logs and dashboards are, play it
-    out; (the error, if any, and the game report)."""
+    out; (the game report, the error if any)."""
     run_dir.mkdir(parents=True, exist_ok=True)
     game = Game(cfg, run_dir, a.headless)
     sim = game.start()
@@ -332,4 +347,4 @@ def _play_once(cfg: TribotsConfig, run_dir: Path, a: argparse.Namespace, stopped
             print(f"  {team:6s} dashboard: http://127.0.0.1:{t.http_port}/#token={token}   3D view: http://127.0.0.1:{t.viser_port}/"
                   f"   API docs: http://127.0.0.1:{t.http_port}/docs", flush=True)
     error = game.play_out(sim, stopped)
-    return error, build_report(cfg, run_dir)
+    return build_report(cfg, run_dir), error

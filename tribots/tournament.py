@@ -26,7 +26,7 @@ from typing import Any
 
 from shared.config import TribotsConfig
 from shared.geometry import TEAMS, other_team
-from tribots.game import START_TRIES, Game, build_report, prepare, started
+from tribots.game import START_TRIES, Game, build_report, play_until_started, prepare
 
 BASELINE = "simple_play"  # the spine's simple way of playing
 STRATEGY = "tribots"  # the full strategy of issue 4
@@ -113,18 +113,11 @@ def play(cfg: TribotsConfig, run_dir: Path, stopped: Any) -> tuple[dict[str, Any
 
 
 def play_game(make_cfg: Callable[[], TribotsConfig], run_dir: Path, stopped: Callable[[], bool], tries: int = START_TRIES) -> tuple[dict[str, Any], str | None, Path]:
-    """`play` a game; when it fails before it started (a process could not start: typically a
-    port that `prepare` found free was taken by another program before the process bound it),
-    again with a fresh configuration (`make_cfg()`, new ports) in ``<run_dir>-retry<k>``, up to
-    `tries` times. Returns the report, the error, and the run directory of the last try."""
-    report, error, where = {}, None, run_dir
-    for k in range(tries):
-        where = run_dir if k == 0 else run_dir.with_name(f"{run_dir.name}-retry{k}")
-        report, error = play(make_cfg(), where, stopped)
-        if error is None or started(report) or stopped():
-            break
-        _progress(f"{where.name} failed before it started ({error}); trying again with fresh ports")
-    return report, error, where
+    """`play` a game, again with a fresh configuration (`make_cfg()`, new ports) if it fails
+    before it started (`play_until_started`). Returns the report, the error, and the run
+    directory of the last try."""
+    return play_until_started(lambda where: play(make_cfg(), where, stopped), run_dir, stopped, tries,
+                              lambda where, error: _progress(f"{where.name} failed before it started ({error}); trying again with fresh ports"))
 
 
 def summarize(i: int, seed: int, strategy_team: str, report: dict[str, Any], error: str | None) -> dict[str, Any]:

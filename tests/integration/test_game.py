@@ -157,8 +157,8 @@ def test_a_game_that_failed_before_it_started_is_played_again_with_fresh_ports(m
     def fake_play(cfg, run_dir, a, stopped):
         calls.append((cfg, run_dir.name))
         if len(calls) == 1:
-            return "coach-yellow exited with an error; see ...", {"wall_s": 0.0, "score": {"blue": 0, "yellow": 0}, "duration_s": 0.0}
-        return None, {"wall_s": 3.0, "score": {"blue": 1, "yellow": 0}, "duration_s": 30.0}
+            return {"wall_s": 0.0, "score": {"blue": 0, "yellow": 0}, "duration_s": 0.0}, "coach-yellow exited with an error; see ..."
+        return {"wall_s": 3.0, "score": {"blue": 1, "yellow": 0}, "duration_s": 30.0}, None
 
     monkeypatch.setattr(game, "_play_once", fake_play)
     a = argparse.Namespace(run_dir=str(tmp_path / "run"), http_port=0, headless=True, report=str(tmp_path / "report.json"))
@@ -169,5 +169,5 @@ def test_a_game_that_failed_before_it_started_is_played_again_with_fresh_ports(m
 
     calls.clear()
     monkeypatch.setattr(game, "_play_once", lambda cfg, run_dir, a, stopped: (calls.append(run_dir.name), (
-        "robot-blue-2 exited with an error; see ...", {"wall_s": 12.0, "score": {"blue": 0, "yellow": 0}, "duration_s": 12.0}))[1])
+        {"wall_s": 12.0, "score": {"blue": 0, "yellow": 0}, "duration_s": 12.0}, "robot-blue-2 exited with an error; see ..."))[1])
     assert game.run_game("cfg", a) == 1 and calls == ["run"]
