@@ -17,6 +17,7 @@ __all__ = ["DecisionTrace"]
 
 class DecisionTrace:
     def __init__(self, directory: str, team: str, number: int) -> None:
+        os.makedirs(directory, exist_ok=True)
         self._lines: IO[str] = open(os.path.join(directory, f"{team}-{number}.trace"), "w")
         self._record: IO[bytes] = open(os.path.join(directory, f"{team}-{number}.pickle"), "wb")
         self._cycles = 0
