@@ -89,6 +89,12 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
   in open play came so (session 25): the simple play's attacker (or a defender) dribbled 4-6 m
   through the own half unchallenged - the defenders' block places keep about half the way to
   the goal from the ball, falling back as it comes - and shot from 6-7 m.
+- ``kickoff_defence``: yellow's kick-off, otherwise as ``kickoff`` (the same places, the
+  referee's KICKOFF for yellow). Held: no yellow goal within `KICKIN_HOLD_S` of the START; won:
+  a blue robot was the first after yellow's taker to touch the ball (`KeptJudge.won`). Two of
+  the five goals conceded in a tournament (session 25) came 6.5 s after the simple play's
+  kick-off: its taker passed sideways to its supporter, who carried the ball into blue's half
+  past a robot that never won it, gave it back, and the taker shot from 7 m.
 - ``keeper_margin``: shots as ``keeper_shot`` (2-9 m out, 6-8.5 m/s), each with the margin by
   which the shooter's model says it passes the keeper (`skills.kicks.beats_keeper`, from where
   the keeper stands at the kick; negative: the keeper gets into the way first): shots and
@@ -140,7 +146,7 @@ TEAM_BALL_HZ = 6.0  # the coach's exchange rate
 TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
 TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
 DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack", "pressed", "kickoff", "corner",
-          "kickin_late", "loose", "cross", "keeper_margin", "counter")
+          "kickin_late", "loose", "cross", "keeper_margin", "counter", "kickoff_defence")
 KICKIN_HOLD_S = 12.0  # s after START: a goal in this time came from the kick-in
 KICKIN_KEEP_S = 8.0  # s after START: the own kick-in kept if a team-mate gets the ball in this time
 PRESSED_S = 5.0  # s: the pressed captain's ball is still the team's this long after (`pressed`)
@@ -519,6 +525,7 @@ class KickinAttack:
     goal_for: bool
     goal_against: bool
     kicked: bool = False
+    won: bool = False  # the other team first at the ball after the taker (`KeptJudge.won`)
 
 
 class KickedJudge:
@@ -552,6 +559,7 @@ class KeptJudge:
         self.teams, self.team, self.keep_s = teams, team, keep_s
         self.taker: int | None = None
         self.kept: bool | None = None
+        self.won = False  # decided by an opponent of `team` at the ball first
 
     def see(self, events: list, since_start: float) -> None:
         for e in events:
@@ -565,18 +573,20 @@ class KeptJudge:
                     if ours:
                         self.taker = e.robot
                     else:
-                        self.kept = False
+                        self.kept, self.won = False, True
                 elif e.robot != self.taker:
                     self.kept = ours and since_start <= self.keep_s
+                    self.won = not ours
 
 
-def _play_own_set_piece(g: Ground) -> KickinAttack:
-    """Blue's set piece after the START, played out for `KICKIN_HOLD_S` (or until a goal or the
-    ball out): kept (`KeptJudge`), goals either way."""
+def _play_own_set_piece(g: Ground, team: str = "blue") -> KickinAttack:
+    """`team`'s set piece after the START, played out for `KICKIN_HOLD_S` (or until a goal or
+    the ball out): kept by `team` (`KeptJudge`), kicked by `team` (`KickedJudge`), goals either
+    way (`goal_for`: blue's)."""
     teams = [p.team for p in g.players]
-    judge = KeptJudge(teams, "blue", KICKIN_KEEP_S)
+    judge = KeptJudge(teams, team, KICKIN_KEEP_S)
     ball = g.physics.ball_pos
-    kicked = KickedJudge(teams, "blue", (float(ball[0]), float(ball[1])))
+    kicked = KickedJudge(teams, team, (float(ball[0]), float(ball[1])))
     start = g.t
     for _ in range(int(KICKIN_HOLD_S / DT)):
         events = g.step()
@@ -585,10 +595,10 @@ def _play_own_set_piece(g: Ground) -> KickinAttack:
         kicked.see(events, (float(ball[0]), float(ball[1])))
         side = _goal_side(events)
         if side is not None:
-            return KickinAttack(bool(judge.kept), side > 0, side < 0, bool(kicked.kicked))
+            return KickinAttack(bool(judge.kept), side > 0, side < 0, bool(kicked.kicked), judge.won)
         if any(e.kind == "out" for e in events):
             break
-    return KickinAttack(bool(judge.kept), False, False, bool(kicked.kicked))
+    return KickinAttack(bool(judge.kept), False, False, bool(kicked.kicked), judge.won)
 
 
 def kickin_attack_trial(behavior: str, opponent: str, seed: int, trial: int, corner: bool = False, late: bool = False) -> KickinAttack:
@@ -687,11 +697,13 @@ def pressed_trial(behavior: str, opponent: str, seed: int, trial: int) -> bool:
     return _play_open(g, PRESSED_S, last="blue").ours
 
 
-def kickoff_trial(behavior: str, opponent: str, seed: int, trial: int) -> KickinAttack:
-    """Blue's own kick-off (module docs), played out for `KICKIN_HOLD_S` after the START (or
-    until a goal or the ball out): kept, goals either way."""
-    rng = np.random.default_rng((seed, DRILLS.index("kickoff"), trial))
-    g = Ground((seed, DRILLS.index("kickoff"), trial), team_frames=True)
+def kickoff_trial(behavior: str, opponent: str, seed: int, trial: int, taking: str = "blue") -> KickinAttack:
+    """A kick-off (module docs), blue's own (``kickoff``) or yellow's (`taking` "yellow",
+    ``kickoff_defence``), played out for `KICKIN_HOLD_S` after the START (or until a goal or the
+    ball out): kept by the taking team, goals either way."""
+    k = DRILLS.index("kickoff" if taking == "blue" else "kickoff_defence")
+    rng = np.random.default_rng((seed, k, trial))
+    g = Ground((seed, k, trial), team_frames=True)
     scatter = bool(rng.random() < 0.5)
     roles = {1: "goalkeeper", 2: "attacker", 3: "supporter", 4: "defender_left", 5: "defender_right"}
     for team, b in (("blue", behavior), ("yellow", opponent)):
@@ -708,16 +720,16 @@ def kickoff_trial(behavior: str, opponent: str, seed: int, trial: int) -> Kickin
     ph = g.build()
     ph.place_ball(0.0, 0.0)
     for p in g.players:
-        p.context.referee.on_command("KICKOFF", "own" if p.team == "blue" else "opponent", g.t)
+        p.context.referee.on_command("KICKOFF", "own" if p.team == taking else "opponent", g.t)
 
     def legal(p: Player) -> bool:  # the simulator referee's rules of a kick-off
         x, y = float(ph.pose[p.index][0]), float(ph.pose[p.index][1])
         if p.sign * x > 0.3:  # deep in the other half
             return False
-        return p.team == "blue" or math.hypot(x, y) >= FIELD.centre_circle_radius - 0.2
+        return p.team == taking or math.hypot(x, y) >= FIELD.centre_circle_radius - 0.2
 
     _start_when_legal(g, (0.0, 0.0), legal)
-    return _play_own_set_piece(g)
+    return _play_own_set_piece(g, taking)
 
 
 def _loose_ground(behavior: str, opponent: str, seed: int, trial: int) -> Ground:
@@ -831,6 +843,11 @@ def run(behaviors: list[str], opponent: str, trials: int, seed: int, drills: tup
                 runs = [trial_fn(b, opponent, seed, k) for k in range(trials)]
                 res[kind] = {"scored": round(sum(r.scored for r in runs) / trials, 3), "kept": round(sum(r.ours for r in runs) / trials, 3),
                              "conceded": round(sum(r.conceded for r in runs) / trials, 3)}
+            elif kind == "kickoff_defence":
+                runs = [kickoff_trial(b, opponent, seed, k, taking="yellow") for k in range(trials)]
+                res[kind] = {"held": round(sum(not r.goal_against for r in runs) / trials, 3),
+                             "won": round(sum(r.won for r in runs) / trials, 3),
+                             "goals_for": round(sum(r.goal_for for r in runs) / trials, 3)}
             elif kind in ("kickin_attack", "kickoff", "corner", "kickin_late"):
                 if kind == "kickoff":
                     runs = [kickoff_trial(b, opponent, seed, k) for k in range(trials)]

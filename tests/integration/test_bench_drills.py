@@ -101,6 +101,14 @@ def test_the_own_kick_off_is_kept_by_a_team_that_plays_it_and_never_by_one_that_
     assert any(r.kept for r in playing) and not any(r.goal_against for r in playing)
 
 
+def test_at_the_opponents_kick_off_a_team_that_stands_still_concedes_where_the_strategy_holds():
+    """The kick-off defence drill: yellow (the simple play) takes the kick-off and kicks it; in
+    this seeded trial it scores against a team that stands still and not against the strategy."""
+    still = drills.kickoff_trial("stand_still_drill", "simple_play", 0, 5, taking="yellow")
+    assert still.kept and still.kicked and still.goal_against and not still.won
+    assert not drills.kickoff_trial("tribots", "simple_play", 0, 5, taking="yellow").goal_against
+
+
 def test_a_kick_in_kept_is_a_team_mate_first_at_the_ball_after_the_taker():
     """The outcome follows the physics' touches: the taker (blue's first at the ball), then
     whoever comes next decides."""
