@@ -49,6 +49,8 @@ from robot_agent.world_model.ball import (
     BinocularBallEstimator,
     range_sigma,
 )
+from robot_agent.interfaces import BallObservation, ObstacleObservation, Odometry, TeamInfo, VisualObservation
+from robot_agent.world_model.simple import SimpleWorldModel, SimpleWorldModelParams
 from shared.geometry import BALL, ROBOT
 from sim.physics import Physics, RobotCommand
 
@@ -89,6 +91,7 @@ def _kick_trial(rng: np.random.Generator, seed: int) -> dict[str, Any]:
     ox, oy = kx + mid * c - side * s, ky + mid * s + side * c
     ph.place_robot(0, ox, oy, 0.0)
     ph.enabled[0] = False  # the observer is a ghost
+    robots = [(kx, ky), tuple(ph.pose[2][:2].tolist())]
     ph.set_command(2, RobotCommand(dribbler=False))  # the deflector does not catch the ball
     _hold_ball(ph, 1)
     kick_frame = 15
@@ -119,14 +122,44 @@ def _kick_trial(rng: np.random.Generator, seed: int) -> dict[str, Any]:
             r = rng.uniform(0.3, 1.0)
             mx, my = mx + r * math.cos(a), my + r * math.sin(a)
         sightings.append((mx, my, range_sigma(max(dm, 0.1))))
-    return {"truth": truth, "sightings": sightings, "events": events}
+    return {"truth": truth, "sightings": sightings, "events": events, "observer": (ox, oy), "robots": robots}
 
 
-def _evaluate_kicks(trials: list[dict[str, Any]], params: BallParams, threshold: float) -> dict[str, Any]:
+class _WorldModelBall:
+    """The simple world model's ball filter (`SimpleWorldModel`, the games' world model) behind
+    the estimator interface of `_evaluate_kicks`, through its public interface: the observer at
+    its place, each sighting (and the kicker and the deflector, which it sees as obstacles) a
+    camera frame with no line points, its belief's ball the estimate."""
+
+    def __init__(self, trial: dict[str, Any], params: SimpleWorldModelParams) -> None:
+        self.model = SimpleWorldModel(params=params)
+        self.ox, self.oy = trial["observer"]
+        self.model.reset_pose(self.ox, self.oy, 0.0)
+        self.robots = trial["robots"]
+
+    def add(self, t: float, x: float, y: float, _sigma: float) -> None:
+        obstacles = tuple(ObstacleObservation(rx - self.ox, ry - self.oy, 2.0 * ROBOT.radius) for rx, ry in self.robots)
+        obs = VisualObservation(t, (BallObservation(x - self.ox, y - self.oy),), np.zeros((0, 2)), obstacles)
+        self.model.update(Odometry(t, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0, 0.0, 0.0), obs, TeamInfo())
+
+    def estimate(self, t: float) -> tuple[float, float, float, float] | None:
+        b = self.model.belief(t).ball
+        return None if b.source == "none" else (b.x, b.y, b.vx, b.vy)
+
+    @property
+    def restarts(self) -> int:
+        return self.model.ball_restarts
+
+    @property
+    def outliers(self) -> int:
+        return self.model.ball_held_back
+
+
+def _evaluate_kicks(trials: list[dict[str, Any]], params: BallParams | SimpleWorldModelParams, threshold: float) -> dict[str, Any]:
     settle, early, late, restarts, outliers = [], [], [], [], []
     unsettled = n_events = 0
     for tr in trials:
-        est = BallEstimator(params)
+        est: Any = _WorldModelBall(tr, params) if isinstance(params, SimpleWorldModelParams) else BallEstimator(params)
         errs = []
         for (t, _, _, vx, vy), sg in zip(tr["truth"], tr["sightings"]):
             if sg is not None:
@@ -183,6 +216,10 @@ def _kick_part(args: argparse.Namespace, rng: np.random.Generator) -> dict[str, 
         "with_check": _evaluate_kicks(trials, BallParams(), args.settle_threshold),
         "without_check": _evaluate_kicks(trials, BallParams(consistency_check=False), args.settle_threshold),
         "with_check_and_ridge_0_0005": _evaluate_kicks(trials, BallParams(ridge=0.0005), args.settle_threshold),
+        # the games' filter, with and without the contact noise (a ball's velocity changes at once at a robot)
+        "simple_world_model": _evaluate_kicks(trials, SimpleWorldModelParams(), args.settle_threshold),
+        "simple_world_model_no_contact_noise": _evaluate_kicks(
+            trials, SimpleWorldModelParams(ball_contact_accel_noise=SimpleWorldModelParams().ball_accel_noise), args.settle_threshold),
     }
 
 

@@ -35,7 +35,12 @@ each transformed with the corrected pose at its capture time, with range noise g
 distance. A consistency check (chi-square gate) detects kicks and collisions: an observation that
 does not fit is held back; if the next one agrees with it, the track restarts from these latest
 two (the paper's "reduce the number of observations ... to the latest two"); a lone outlier is
-dropped. Without own sightings for a while the team's ball from the coach is used.
+dropped. A ball changes its velocity at once only where it touches a robot, and a touch near a
+robot seldom misfits by enough to restart the track (the ball is close, the change of a frame
+small): there a sighting that misfits a little (`ball_contact_gate`) gets the acceleration noise
+of a touch (`ball_contact_accel_noise`), and the velocity follows within a few frames instead of
+the half second the ordinary noise takes to turn a ball round (`tribots bench ball`). Without
+own sightings for a while the team's ball from the coach is used.
 
 Other robots (4.2.3). Obstacles are tracked in the team frame with nearest-neighbour data
 association and an alpha-beta filter for their velocity; team-mates come from the coach.
@@ -174,6 +179,12 @@ class SimpleWorldModelParams:
     goals_lost_hold: float = 3.0  # s the local fit cannot find such a pose again (the search can)
     # ball filter
     ball_accel_noise: float = 4.0  # m/s^2 (friction, bumps, dribbling)
+    # a ball changes its velocity at once only where it touches a robot (a kick, a deflection, a
+    # block): there the filter lets the velocity follow the sightings within a few frames
+    # instead of the half second that `ball_accel_noise` takes to turn a ball round
+    ball_contact_distance: float = 0.6  # m between the ball's and a robot's centre (this robot or an obstacle track)
+    ball_contact_accel_noise: float = 40.0  # m/s^2 there, for a sighting that misfits ...
+    ball_contact_gate: float = 4.0  # ... by this chi^2 (2 dof; 14 % of the sightings of a ball that does not change)
     ball_range_noise_base: float = 0.02  # m; sigma_r = base + quad * d^2 (camera resolution)
     ball_range_noise_quad: float = 0.012
     ball_bearing_noise: float = 0.015  # rad
@@ -373,6 +384,8 @@ class SimpleWorldModel(WorldModel):
         self._b_pending: tuple[float, float, float] | None = None  # x, y, t of a held-back sighting
         self._b_rel: tuple[float, float, float] | None = None  # last trusted sighting, robocentric, and its time
         self._possession = False
+        self.ball_restarts = 0  # tracks (re)started from two sightings
+        self.ball_held_back = 0  # sightings that did not fit the track (kept back for the next)
         # obstacles and team
         self._tracks: list[_Track] = []
         self._team = TeamInfo()
@@ -765,23 +778,12 @@ class SimpleWorldModel(WorldModel):
             dt = 0.0
         x, y, vx, vy = self._bx
         x, y = x + vx * dt, y + vy * dt
-        (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3) = self._bA, self._bB, self._bC
-        q = p.ball_accel_noise**2
-        dt2 = dt * dt
-        q11, q12, q22 = q * dt**4 / 4.0, q * dt**3 / 2.0, q * dt2
-        # F P F^T + Q blockwise: A + dt (B + B^T) + dt^2 C + Q11, B + dt C + Q12, C + Q22
-        A = (
-            a0 + dt * (b0 + b0) + dt2 * c0 + q11,
-            a1 + dt * (b1 + b2) + dt2 * c1,
-            a2 + dt * (b2 + b1) + dt2 * c2,
-            a3 + dt * (b3 + b3) + dt2 * c3 + q11,
-        )
-        B = (b0 + dt * c0 + q12, b1 + dt * c1, b2 + dt * c2, b3 + dt * c3 + q12)
-        C = (c0 + q22, c1, c2, c3 + q22)
-        # consistency check on the innovation
         n0, n1 = zx - x, zy - y
-        Si = _inv2((A[0] + R[0], A[1] + R[1], A[2] + R[2], A[3] + R[3]))
-        m2 = n0 * (Si[0] * n0 + Si[1] * n1) + n1 * (Si[2] * n0 + Si[3] * n1)
+        A, B, C, Si, m2 = self._ball_predict(dt, R, n0, n1, p.ball_accel_noise)
+        # a misfit where the ball may touch a robot: a touch, most likely - the velocity may
+        # have changed at once (`ball_contact_accel_noise`)
+        if m2 > p.ball_contact_gate and self._ball_at_robot(tc, x, y, px, py):
+            A, B, C, Si, m2 = self._ball_predict(dt, R, n0, n1, p.ball_contact_accel_noise)
         # a sighting the vision is unsure of (a jump, a first sighting) must fit tightly
         if m2 > (p.ball_gate if conf >= 1.0 else p.ball_gate_unsure):
             # does not fit: kick, collision or a false ball. Restart from the latest two sightings
@@ -790,6 +792,7 @@ class SimpleWorldModel(WorldModel):
                 self._ball_restart(tc, zx, zy, R, pend)  # type: ignore[arg-type]
             else:
                 self._b_pending = (zx, zy, tc)
+                self.ball_held_back += 1
             return
         Kt = _mul2(A, Si)  # gain: position rows ...
         Kb = _mul2(_t2(B), Si)  # ... and velocity rows
@@ -807,6 +810,41 @@ class SimpleWorldModel(WorldModel):
         self._b_seen = tc
         self._b_conf = conf
         self._b_pending = None
+
+    def _ball_predict(self, dt: float, R: _M2, n0: float, n1: float, accel_noise: float) -> tuple[_M2, _M2, _M2, _M2, float]:
+        """The track's covariance predicted `dt` ahead with white acceleration noise of
+        `accel_noise` (blocks A, B, C), the inverse innovation covariance with the sighting's `R`
+        and the innovation's (n0, n1) squared Mahalanobis distance."""
+        (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3) = self._bA, self._bB, self._bC
+        q = accel_noise * accel_noise
+        dt2 = dt * dt
+        q11, q12, q22 = q * dt2 * dt2 / 4.0, q * dt2 * dt / 2.0, q * dt2
+        # F P F^T + Q blockwise: A + dt (B + B^T) + dt^2 C + Q11, B + dt C + Q12, C + Q22
+        A = (
+            a0 + dt * (b0 + b0) + dt2 * c0 + q11,
+            a1 + dt * (b1 + b2) + dt2 * c1,
+            a2 + dt * (b2 + b1) + dt2 * c2,
+            a3 + dt * (b3 + b3) + dt2 * c3 + q11,
+        )
+        B = (b0 + dt * c0 + q12, b1 + dt * c1, b2 + dt * c2, b3 + dt * c3 + q12)
+        C = (c0 + q22, c1, c2, c3 + q22)
+        Si = _inv2((A[0] + R[0], A[1] + R[1], A[2] + R[2], A[3] + R[3]))
+        m2 = n0 * (Si[0] * n0 + Si[1] * n1) + n1 * (Si[2] * n0 + Si[3] * n1)
+        return A, B, C, Si, m2
+
+    def _ball_at_robot(self, tc: float, x: float, y: float, px: float, py: float) -> bool:
+        """Whether the ball at (x, y) may touch a robot about capture time `tc`: this one at
+        (px, py), or an obstacle track (predicted to `tc`), within `ball_contact_distance`."""
+        lim = self.params.ball_contact_distance
+        lim2 = lim * lim
+        if (x - px) ** 2 + (y - py) ** 2 < lim2:
+            return True
+        for tr in self._tracks:
+            dt = tc - tr.t
+            ox, oy = tr.x + tr.vx * dt, tr.y + tr.vy * dt
+            if (x - ox) ** 2 + (y - oy) ** 2 < lim2:
+                return True
+        return False
 
     def _possession_update(self, bx: float, by: float) -> None:
         p = self.params
@@ -834,6 +872,7 @@ class SimpleWorldModel(WorldModel):
         self._bt = self._b_seen = tc
         self._b_conf = 1.0
         self._b_pending = None
+        self.ball_restarts += 1
 
     # --- obstacles ----------------------------------------------------------------------------
     def _obstacles_update(self, tc: float, px: float, py: float, c: float, s: float, obs: VisualObservation) -> None:

@@ -25,6 +25,8 @@ def test_ball_bench_smoke():
     k = out["kicks"]
     assert k["trials"] == 2 and k["with_check"]["events"] >= 2
     assert k["without_check"]["restarts_per_trial"] == 0.0
+    assert k["simple_world_model"]["events"] == k["with_check"]["events"]  # the games' filter on the same kicks
+    assert k["simple_world_model_no_contact_noise"]["events"] == k["with_check"]["events"]
     c = out["chip_kicks_3d"]
     assert c["compared_frames"] > 10 and c["share_monocular"] > 0.0 and c["share_binocular"] > 0.0
     assert set(c["position_error_m"]) == {"ecm_mixed", "binocular_only"}

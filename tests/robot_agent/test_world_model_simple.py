@@ -10,6 +10,7 @@ from robot_agent.drivers.camera_model import CameraModelParams, DetectionCamera
 from robot_agent.interfaces import (
     BallObservation,
     DriveCommand,
+    ObstacleObservation,
     Odometry,
     TeamInfo,
     TeammateInfo,
@@ -220,6 +221,39 @@ def test_kicked_ball_is_followed_quickly():
         wm.update(odo(t), empty_obs(t, [BallObservation(x, 0.0)]), NO_TEAM)
     b = wm.belief(t).ball
     assert abs(b.vx - 5.0) < 0.8 and abs(b.x - x) < 0.15
+
+
+def _deflected_ball(obstacle_at):
+    """A ball rolling at 2 m/s along y = 0 that turns round at x = 2 (as off a robot standing
+    there, seen as an obstacle when `obstacle_at`), seen from the origin with the camera's noise:
+    the frames after the turn until the belief's velocity points back (vx < -1 m/s)."""
+    rng = np.random.default_rng(3)
+    wm = SimpleWorldModel(latency=0.0)
+    wm.reset_pose(0.0, -1.5, 0.0)
+    x, vx, t = 0.5, 2.0, 0.0
+    turned = None
+    for i in range(60):
+        t = (i + 1) * DT
+        if turned is None and x >= 2.0:
+            vx, turned = -1.5, i
+        x += vx * DT
+        d = math.hypot(x, 1.5)
+        r = d + (0.01 + 0.008 * d * d) * rng.standard_normal()
+        a = math.atan2(1.5, x) + 0.01 * rng.standard_normal()
+        obstacles = [ObstacleObservation(2.0 + ROBOT.radius + BALL.radius, 1.5, 0.5)] if obstacle_at else []
+        wm.update(odo(t), empty_obs(t, [BallObservation(r * math.cos(a), r * math.sin(a))], obstacles), NO_TEAM)
+        if turned is not None and wm.belief(t).ball.vx < -1.0:
+            return i - turned
+    return 99
+
+
+def test_a_ball_turned_round_at_a_robot_is_followed_within_a_few_frames():
+    """Where the ball may touch a robot its velocity may change at once (a kick, a deflection):
+    a misfit there lets the velocity follow the sightings within frames; in open field the
+    same turn (no robot there) takes the filter's ordinary, smooth course."""
+    at_robot, in_open = _deflected_ball(True), _deflected_ball(False)
+    assert at_robot <= 5
+    assert in_open > at_robot + 3
 
 
 def test_a_lone_false_ball_is_ignored():
