@@ -20,6 +20,7 @@ from robot_agent.behavior.strategy.attack import (
     CrossFromGoalLine,
     KickPastOpponent,
     LayOffToScorer,
+    OneTouchShot,
     ShootNow,
     ShootOnContact,
     TakeBallToGoal,
@@ -320,6 +321,7 @@ def make_go_for_ball(name: str, guard, when: str) -> Play:
     """The ways of going for the ball (`attack`), sharing one approach memory."""
     memory = ApproachMemory()
     return Guarded(guard, [
+        OneTouchShot(memory, "OneTouchShot"),
         ShootOnContact(memory, "ShootOnContact"),
         CrossFromGoalLine(memory, "CrossFromGoalLine"),
         LayOffToScorer(memory, "LayOffToScorer"),
