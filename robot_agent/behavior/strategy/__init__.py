@@ -39,7 +39,6 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |   |-- WaitAfterSetPiece
      |   |   |-- ReleaseBall
      |   |   `-- TakeSetPiece (finish plan)
-     |   |       |-- WaitForFreeMate
      |   |       |-- PlaySetPiece
      |   |       `-- GetSetPieceBall
      |   |-- KeeperAtOwnSetPlay (highest priority first, when role goalkeeper)
@@ -100,7 +99,6 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |-- Attacker (highest priority first, when role attacker)
      |   |   |-- OfferForPass
      |   |   |-- GoForBall (highest priority first)
-     |   |   |   |-- OneTouchShot
      |   |   |   |-- ShootOnContact
      |   |   |   |-- CrossFromGoalLine
      |   |   |   |-- LayOffToScorer
@@ -110,7 +108,6 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |-- Supporter (highest priority first, when role supporter)
      |   |   |-- KeepOffPassLine
      |   |   |-- PlayBallFirst (highest priority first, when first at the ball)
-     |   |   |   |-- OneTouchShot
      |   |   |   |-- ShootOnContact
      |   |   |   |-- CrossFromGoalLine
      |   |   |   |-- LayOffToScorer
@@ -125,14 +122,12 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |       |-- KeepOffPassLine
      |       |-- ClearDanger
      |       |-- Tackle (highest priority first, when an opponent has the ball in the own half, this defender goal side of it)
-     |       |   |-- OneTouchShot
      |       |   |-- ShootOnContact
      |       |   |-- CrossFromGoalLine
      |       |   |-- LayOffToScorer
      |       |   |-- KickPastOpponent
      |       |   `-- TakeBallToGoal
      |       |-- PlayBallFirst (highest priority first, when first at the ball)
-     |       |   |-- OneTouchShot
      |       |   |-- ShootOnContact
      |       |   |-- CrossFromGoalLine
      |       |   |-- LayOffToScorer

@@ -10,9 +10,6 @@ the captain's behaviours play it.
 =====================  ====================================================  ===================
 behaviour              invocation                                            commitment
 =====================  ====================================================  ===================
-OneTouchShot           a ball rolling past in front of the goal that the     the same with no
-                       robot can meet, facing a goal aim, in time, the ball  time to spare, or
-                       coming from the front (`one_touch_plan`)              the ball arriving
 ShootOnContact         ball known, within shot reach of the goal, a clear    ball known, not in
                        line to the aim, not committed to another way         the mouth, the same
                                                                              or committed to it
@@ -26,7 +23,7 @@ KickPastOpponent       an opponent at the ball, the way to the goal blocked, the
 TakeBallToGoal         ball known, not in the mouth                          the same
 =====================  ====================================================  ===================
 
-The six share one `ApproachMemory`: close to the ball and on the line through it, the robot
+The five share one `ApproachMemory`: close to the ball and on the line through it, the robot
 keeps the way it takes the ball in (``commit_distance``): then only the option that chose that
 way is applicable, so that the decision does not flip between two ways in the last metre.
 """
@@ -40,7 +37,7 @@ from robot_agent.behavior.skills.kicks import ShootParams, beats_keeper, inside_
 from robot_agent.behavior.skills.situation import Point, clip, wrap
 from robot_agent.behavior.strategy.ball_play import in_danger_zone
 from robot_agent.behavior.strategy.common import HARD_X, Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
-from robot_agent.behavior.strategy.situation import AIM_MARGIN, PlaySituation, shot_window
+from robot_agent.behavior.strategy.situation import PlaySituation, shot_window
 from robot_agent.interfaces import DriveCommand
 from shared.geometry import BALL, FIELD, ROBOT
 
@@ -50,12 +47,10 @@ __all__ = [
     "CrossFromGoalLine",
     "KickPastOpponent",
     "LayOffToScorer",
-    "OneTouchShot",
     "ShootNow",
     "ShootOnContact",
     "TakeBallToGoal",
     "approach_ball",
-    "one_touch_plan",
     "shot_ok",
     "shot_window",
 ]
@@ -318,188 +313,6 @@ class _GoForBall(Play):
     def lose_control(self, s: PlaySituation) -> None:
         if self.memory.owner == self.name:
             self.memory.reset()
-
-
-# the one-touch shot (`OneTouchShot`)
-ONE_TOUCH_MIN_SPEED = 0.8  # m/s: the ball rolls at least this fast
-ONE_TOUCH_ANGLE = math.radians(65.0)  # at most between the way the ball comes from and the shot's
-ONE_TOUCH_STEP = 0.12  # s between the points of the ball's way tried ...
-ONE_TOUCH_HORIZON = 2.5  # s ... up to this far ahead
-ONE_TOUCH_SPARE = 0.1  # s: in place this long before the ball arrives (enter; 0.0 to keep)
-ONE_TOUCH_LATENCY = 0.1  # s before a command moves the robot
-ONE_TOUCH_ACCEL = 3.0  # m/s^2 speeding up, ...
-ONE_TOUCH_BRAKE = 2.0  # m/s^2 braking into the place, ...
-ONE_TOUCH_SPEED = 2.3  # m/s at most: the robot's way to its place, as time (`_travel_time`)
-ONE_TOUCH_OMEGA = 2.5  # rad/s turning on the way
-ONE_TOUCH_LAG = 0.3  # s: the keeper stands where it covers the ball as it was this long before
-ONE_TOUCH_ARM = 0.5  # m: the kick is armed once the ball is this close to the mouth (and the ...
-ONE_TOUCH_ARM_TIME = 0.15  # s ... distance it rolls in this time)
-ONE_TOUCH_AIMED = math.radians(12.0)  # heading error allowed when the ball arrives
-ONE_TOUCH_AIMS = (0.6, -0.6, 0.3, -0.3, 0.0)  # m from the goal centre, scaled by the shot window
-
-
-def _travel_time(d: float, turn: float) -> float:
-    """Seconds a robot needs to stand `d` m away turned by `turn` rad (from rest, braking into
-    the place, turning on the way)."""
-    a, b, v = ONE_TOUCH_ACCEL, ONE_TOUCH_BRAKE, ONE_TOUCH_SPEED
-    k = 0.5 / a + 0.5 / b  # d = k v^2 to reach v and brake again
-    move = math.sqrt(d / k) * (1.0 / a + 1.0 / b) if d <= k * v * v else d / v + 0.5 * v * (1.0 / a + 1.0 / b)
-    return ONE_TOUCH_LATENCY + max(move, abs(turn) / ONE_TOUCH_OMEGA)
-
-
-def _keeper_then(s: PlaySituation, px: float, py: float, t: float) -> Point:
-    """Where the opponent keeper stands when the ball reaches (px, py) in `t` s: seen, it keeps
-    its distance from the goal centre and covers the ball as it was `ONE_TOUCH_LAG` before (as
-    keepers on an arc do); unseen, where keepers stand."""
-    keeper = opponent_keeper(s)
-    ball = s.belief.ball
-    sp = math.hypot(ball.vx, ball.vy) or 1.0
-    tl = max(t - ONE_TOUCH_LAG, 0.0)
-    r = sp * tl - 0.5 * s.params.rolling_decel * tl * tl
-    lx, ly = ball.x + ball.vx / sp * r, ball.y + ball.vy / sp * r
-    kr = clip(math.hypot(keeper[0] - _HL, keeper[1]), 0.3, 1.2)
-    dx, dy = lx - _HL, ly
-    d = math.hypot(dx, dy) or 1.0
-    return (_HL + dx / d * kr, dy / d * kr)
-
-
-def one_touch_plan(s: PlaySituation, spare: float = ONE_TOUCH_SPARE, prefer_y: float | None = None) -> tuple[float, Point, Point] | None:
-    """A shot on a rolling ball the moment it arrives, without taking it first: the earliest
-    point P of the ball's way (slowing by `rolling_decel`) the robot can stand at `spare` s
-    before the ball - its mouth at P, facing an aim on the goal line - such that the ball comes
-    from the front (within `ONE_TOUCH_ANGLE` of the heading: it runs into the kicker, which
-    sends it along the heading whatever its speed), the way of the ball to P and of the shot
-    from P are clear, and the shot beats the keeper as it will stand then (`_keeper_then`) by
-    `SHOT_TIME_MARGIN`. (time, P, aim) or None. `prefer_y`: an aim kept while it still scores."""
-    b = s.belief
-    ball = b.ball
-    sp = math.hypot(ball.vx, ball.vy)
-    if sp < ONE_TOUCH_MIN_SPEED:
-        return None
-    ux, uy = ball.vx / sp, ball.vy / sp
-    a = s.params.rolling_decel
-    reach = shot_reach(s)
-    speed = s.team.kick_speed
-    t_stop = sp / a
-    t = ONE_TOUCH_STEP
-    cos_max = math.cos(ONE_TOUCH_ANGLE)
-    while t <= min(ONE_TOUCH_HORIZON, t_stop):
-        r = sp * t - 0.5 * a * t * t
-        px, py = ball.x + ux * r, ball.y + uy * r
-        t += ONE_TOUCH_STEP
-        if abs(py) > _HW - 0.3 or px > _HL - 0.4 or px < -_HL:
-            break  # the ball leaves the field (or comes too close to the goal line)
-        d_goal = math.hypot(_HL - px, py)
-        if d_goal > reach:
-            continue
-        side = clip(shot_window(d_goal, AIM_MARGIN), 0.2, ONE_TOUCH_AIMS[0])
-        aims = [ay * side / ONE_TOUCH_AIMS[0] for ay in ONE_TOUCH_AIMS]
-        if prefer_y is not None:
-            aims.insert(0, clip(prefer_y, -side, side))
-        keeper = None
-        best: tuple[float, Point] | None = None
-        for ay in aims:
-            hx, hy = _HL - px, ay - py
-            hn = math.hypot(hx, hy)
-            hx, hy = hx / hn, hy / hn
-            if -(ux * hx + uy * hy) < cos_max:
-                continue  # the ball would come from the side or behind
-            sx, sy = px - hx * _MD, py - hy * _MD
-            turn = wrap(math.atan2(hy, hx) - b.phi)
-            if _travel_time(math.hypot(sx - b.x, sy - b.y), turn) + spare > t - ONE_TOUCH_STEP:
-                continue
-            if keeper is None:
-                if not s.clear_line((ball.x, ball.y), (px, py)):
-                    break  # someone is in the ball's way first
-                keeper = _keeper_then(s, px, py, t - ONE_TOUCH_STEP)
-            margin = beats_keeper((px, py), (_HL, ay), speed, keeper)
-            if d_goal < s.params.scramble_distance + 1.5:
-                margin = beats_keeper((px, py), (_HL, ay), speed, keeper, CLOSE_KEEPER)
-                ok = margin > 0.0
-            else:
-                ok = margin >= SHOT_TIME_MARGIN
-            if not ok or not s.clear_line((px, py), (_HL, ay), skip=keeper):
-                continue
-            if prefer_y is not None and ay == aims[0]:
-                best = (margin, (_HL, ay))
-                break
-            if best is None or margin > best[0]:
-                best = (margin, (_HL, ay))
-        if best is not None:
-            return (t - ONE_TOUCH_STEP, (px, py), best[1])
-    return None
-
-
-class OneTouchShot(_GoForBall):
-    """A ball rolling past in front of the opponent goal is shot the moment it arrives, without
-    taking it first (`one_touch_plan`): the robot stands where its mouth meets the ball's way,
-    facing the aim, and arms the kicker as the ball comes. Taking a ball that rolls across
-    means running after it round to behind it, by which time the keeper has come across, the
-    ball is out of the mouth or an opponent has it (session 25: the attacker spent 56 % of its
-    time in the attacking third going round the ball, with about one shot a game from it).
-    invocation: a plan with the robot in place `ONE_TOUCH_SPARE` s before the ball; commitment:
-    a plan with no time to spare, or the ball arriving at the mouth in front (then the plan's
-    aim is kept). Memory: the plan."""
-
-    def __init__(self, memory: ApproachMemory, name: str | None = None) -> None:
-        super().__init__(memory, name)
-        self.plan: tuple[float, Point, Point] | None = None
-
-    def _base(self, s: PlaySituation) -> bool:
-        return super()._base(s) and s.ball_speed >= ONE_TOUCH_MIN_SPEED and s.ball[0] > _HL - shot_reach(s) - 1.0
-
-    def wants(self, s: PlaySituation) -> bool:
-        return self._plan(s, ONE_TOUCH_SPARE) is not None
-
-    def _plan(self, s: PlaySituation, spare: float) -> tuple[float, Point, Point] | None:
-        prefer = self.plan[2][1] if self.plan is not None else None
-        return s.once(("_one_touch", spare, prefer), one_touch_plan, s, spare, prefer)
-
-    def _arriving(self, s: PlaySituation) -> bool:
-        """The ball comes at the mouth from the front, close, the robot facing the plan's aim."""
-        if self.plan is None:
-            return False
-        mx, my = s.mouth
-        ball = s.belief.ball
-        rx, ry = mx - ball.x, my - ball.y
-        d = math.hypot(rx, ry)
-        if d > 1.0 or ball.vx * rx + ball.vy * ry <= 0.0:
-            return False
-        ax, ay = self.plan[2]
-        return abs(wrap(math.atan2(ay - s.belief.y, ax - s.belief.x) - s.belief.phi)) < 2.0 * ONE_TOUCH_AIMED
-
-    def commitment(self, s: PlaySituation) -> bool:
-        if not self._base(s):
-            return False
-        return self._arriving(s) or self._plan(s, 0.0) is not None
-
-    def gain_control(self, s: PlaySituation) -> None:
-        super().gain_control(s)
-        self.plan = self._plan(s, ONE_TOUCH_SPARE)
-
-    def lose_control(self, s: PlaySituation) -> None:
-        super().lose_control(s)
-        self.plan = None
-
-    def output(self, s: PlaySituation) -> DriveCommand:
-        if not self._arriving(s):
-            plan = self._plan(s, 0.0)
-            if plan is not None:
-                self.plan = plan
-        assert self.plan is not None  # gained control with one
-        _, (px, py), (ax, ay) = self.plan
-        heading = math.atan2(ay - py, ax - px)
-        c, sn = math.cos(heading), math.sin(heading)
-        ball = s.belief.ball
-        mx, my = s.mouth
-        d = math.hypot(ball.x - mx, ball.y - my)
-        near = d < ONE_TOUCH_ARM + s.ball_speed * ONE_TOUCH_ARM_TIME
-        kick, ks = "none", 0.0
-        if near and abs(wrap(heading - s.belief.phi)) < ONE_TOUCH_AIMED:
-            kick, ks = "flat", s.team.kick_speed
-        target = (px - c * _MD, py - sn * _MD)
-        return drive(s, target, heading, s.params.motion, avoid_ball=not near and math.hypot(ball.x - px, ball.y - py) > 1.0,
-                     kick=kick, kick_speed=ks)
 
 
 class ShootOnContact(_GoForBall):

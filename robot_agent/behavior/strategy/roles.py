@@ -20,7 +20,6 @@ from robot_agent.behavior.strategy.attack import (
     CrossFromGoalLine,
     KickPastOpponent,
     LayOffToScorer,
-    OneTouchShot,
     ShootNow,
     ShootOnContact,
     TakeBallToGoal,
@@ -321,7 +320,6 @@ def make_go_for_ball(name: str, guard, when: str) -> Play:
     """The ways of going for the ball (`attack`), sharing one approach memory."""
     memory = ApproachMemory()
     return Guarded(guard, [
-        OneTouchShot(memory, "OneTouchShot"),
         ShootOnContact(memory, "ShootOnContact"),
         CrossFromGoalLine(memory, "CrossFromGoalLine"),
         LayOffToScorer(memory, "LayOffToScorer"),

@@ -497,38 +497,3 @@ def test_the_goal_aim_keeps_away_from_a_defender_who_can_step_into_the_way():
     s = strat.last_situation
     assert s.clear_line(s.mouth, free_aim)  # the old way is still clear ...
     assert s.goal_aim[1] * free_aim[1] < 0.0  # ... but the shot goes to the other side of the goal
-
-
-def test_a_ball_played_back_across_the_goal_is_shot_the_moment_it_arrives():
-    """The one-touch shot: a ball rolling back from the goal line towards the attacker in front
-    of the goal is not gone round: the attacker stands where its mouth meets the ball's way,
-    facing a goal aim, and arms the kicker as the ball comes."""
-    from robot_agent.behavior.strategy.attack import one_touch_plan
-    from robot_agent.behavior.strategy.situation import PlaySituation
-
-    bel = belief(5.4, -0.2, phi=0.0, b=ball(7.6, -2.4, -1.6, 1.4))
-    cmd, path, strat = decide(bel, context("attacker"))
-    assert path[-1] == "OneTouchShot"
-    assert cmd.kick == "none"  # the ball is still far
-    plan = one_touch_plan(PlaySituation(bel, context("attacker"), strat.params))
-    assert plan is not None
-    t, (px, py), (ax, ay) = plan
-    # the meeting point lies on the ball's way, the aim inside the posts
-    assert abs((px - 7.6) * 1.4 - (py + 2.4) * -1.6) < 1e-6 and px < 7.6
-    assert ax == FIELD.half_length and abs(ay) < FIELD.goal_width / 2.0
-    # the ball about to arrive at the mouth of the robot standing there, facing the aim: kick
-    h = math.atan2(ay - py, ax - px)
-    rx, ry = px - ROBOT.mouth_distance * math.cos(h), py - ROBOT.mouth_distance * math.sin(h)
-    bx, by = px + 0.35 * 1.6 / math.hypot(1.6, 1.4), py - 0.35 * 1.4 / math.hypot(1.6, 1.4)
-    arriving = belief(rx, ry, phi=h, b=ball(bx, by, -1.2, 1.05), t=10.0 + t)
-    cmd, path, _ = decide(arriving, context("attacker"), strat)
-    assert path[-1] == "OneTouchShot"
-    assert cmd.kick == "flat" and cmd.kick_speed > 5.0
-
-
-def test_no_one_touch_shot_at_a_ball_coming_from_behind_or_too_slow():
-    """A ball rolling towards the goal from behind the attacker would run into its back: it is
-    taken the usual way; so is a ball that barely rolls."""
-    for b in (ball(3.0, 0.0, 2.0, 0.0), ball(6.5, -1.0, -0.3, 0.3)):
-        _, path, _ = decide(belief(5.0, 0.5, phi=0.0, b=b), context("attacker"))
-        assert path[-1] != "OneTouchShot"
