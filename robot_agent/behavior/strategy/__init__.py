@@ -39,6 +39,7 @@ The tree (``TribotsStrategy().behavior_tree().render()``); "when ..." is the gua
      |   |   |-- WaitAfterSetPiece
      |   |   |-- ReleaseBall
      |   |   `-- TakeSetPiece (finish plan)
+     |   |       |-- WaitForFreeMate
      |   |       |-- PlaySetPiece
      |   |       `-- GetSetPieceBall
      |   |-- KeeperAtOwnSetPlay (highest priority first, when role goalkeeper)
