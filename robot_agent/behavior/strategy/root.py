@@ -109,9 +109,12 @@ class TribotsStrategy(BehaviorComponent):
         self.memory.update(t, context.messages)
         if self._last_time is not None and t - self._last_time > 0.5:
             self._commanded = None  # a pause: start from the believed motion
-        return PlaySituation(belief, context, dt=dt, min_ball_confidence=self.params.min_ball_confidence,
-                             commanded=self._commanded, params=self.params, team=TeamStrategy.from_context(context.strategy),
-                             memory=self.memory, aim_memory=self.aim)
+        s = PlaySituation(belief, context, dt=dt, min_ball_confidence=self.params.min_ball_confidence,
+                          commanded=self._commanded, params=self.params, team=TeamStrategy.from_context(context.strategy),
+                          memory=self.memory, aim_memory=self.aim)
+        if s.announced_pass_stopped:
+            self.memory.forget_pass()  # before anything asks for the pass this cycle
+        return s
 
     def decide(self, belief: WorldBelief, context: GameContext) -> DriveCommand:
         s = self.situation(belief, context)

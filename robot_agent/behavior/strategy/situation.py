@@ -50,6 +50,11 @@ def shot_window(d: float, margin: float = SHOT_MARGIN) -> float:
 
 BALL_INTO_GOAL_MARGIN = 0.3  # m beyond the posts
 DEEP_SET_PIECE_X = -4.0  # m (team frame): an own free kick or kick-in short of this is a defender's
+# an announced pass is over once played and stopped (`PlaySituation.announced_pass_stopped`): the
+# ball slower than this ...
+PASS_STOPPED_SPEED = 0.3  # m/s
+PASS_AWAY_FROM_SENDER = 1.0  # m ... and this far from the sender's reported place
+PASS_MIN_AGE = 0.3  # s since the announcement (the sender's place is relayed with some delay)
 
 
 def rule_ball_spot(set_piece: str | None, own: bool, last: Point) -> Point:
@@ -351,6 +356,26 @@ class PlaySituation(Situation):
         return out
 
     # -- team play ----------------------------------------------------------------------------
+    @cached_property
+    def announced_pass_stopped(self) -> bool:
+        """The announced pass has been played and its ball has stopped (short of the receiver, or
+        stopped by someone): in open play, the ball known, slower than `PASS_STOPPED_SPEED` and
+        `PASS_AWAY_FROM_SENDER` from the sender's reported place. The announcement is then over
+        (`TribotsStrategy` forgets it): in a tournament (session 26) a goal kick's pass stopped
+        0.7 m short of its receiver, which went on waiting at its point (`WaitForPass` while the
+        ball is farther than `receive_distance`) while two team-mates kept off the pass line
+        round the ball, for 1.5 s, until an opponent took it and scored from 3 m."""
+        a = None if self.memory is None else self.memory.announced_pass
+        if a is None or self.phase != "running" or not self.ball_known or self.ball_speed >= PASS_STOPPED_SPEED:
+            return False
+        if self.time - a.time < PASS_MIN_AGE or a.sender == self.context.number:
+            return False
+        sender = self.teammate(a.sender)
+        if sender is None:
+            return False
+        bx, by = self.ball
+        return math.hypot(sender.x - bx, sender.y - by) > PASS_AWAY_FROM_SENDER
+
     @cached_property
     def pass_to_me(self) -> PassAnnouncement | None:
         return None if self.memory is None else self.memory.pass_to_me()

@@ -82,6 +82,10 @@ class TeamMemory:
         if a is not None and (time - a.time > self.pass_valid or time < a.time):
             self.announced_pass = None
 
+    def forget_pass(self) -> None:
+        """The announced pass is over (played and stopped: `PlaySituation.announced_pass_stopped`)."""
+        self.announced_pass = None
+
     def pass_to_me(self) -> PassAnnouncement | None:
         a = self.announced_pass
         return a if a is not None and a.receiver == self.number else None

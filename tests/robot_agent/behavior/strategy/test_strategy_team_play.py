@@ -89,10 +89,38 @@ def test_receiver_stands_and_lets_the_arriving_pass_roll_into_its_fingers():
     aside = belief(2.0, 2.5, phi=math.pi, b=ball(1.5, 2.3, 2.5, 0.0), mates=[mate(2, -2.0, 0.0, "attacker")], t=10.85)
     cmd, path, _ = decide(aside, ctx, strat)
     assert path[-1] == "TakePass" and cmd.vy > 0.1  # to its left, onto the way
-    # a pass that has come to a stop short of the receiver is gone for, not waited for
+    # a pass that has come to a stop short of the receiver is not waited for: the announcement
+    # is over and the receiver plays its role
     stopped = belief(2.0, 2.5, phi=math.pi, b=ball(1.3, 2.5, 0.1, 0.0), mates=[mate(2, -2.0, 0.0, "attacker")], t=10.9)
     _, path, _ = decide(stopped, ctx, strat)
-    assert "TakePass" not in path
+    assert "ReceivePass" not in path and strat.memory.announced_pass is None
+
+
+def test_an_attacker_goes_for_the_pass_that_stopped_short_of_it():
+    """The goal kick of a tournament game (session 26): the pass to the attacker stopped 0.7 m
+    short; the attacker went on waiting at its point until an opponent took the ball."""
+    strat = TribotsStrategy("blue", 2, debug=True)
+    ctx = context("attacker", number=2, messages=[(4, pass_message(2, 6.0, 1.5))])
+    decide(belief(6.0, 1.5, b=ball(8.0, 1.0), mates=[mate(4, 8.4, 1.1, "defender_left", possession=True)]), ctx, strat)
+    ctx.messages = []
+    stopped = belief(6.0, 0.8, phi=-0.5, b=ball(5.8, 0.1), mates=[mate(4, 7.5, 1.4, "defender_left")], t=11.5)
+    _, path, _ = decide(stopped, ctx, strat)
+    assert "GoForBall" in path, path
+
+
+def test_a_pass_still_in_the_senders_mouth_or_rolling_is_waited_for():
+    """The announcement holds while the ball is at the sender (the kick is to come) and while it
+    rolls; only a played ball that has stopped ends it."""
+    strat = TribotsStrategy("blue", 3, debug=True)
+    ctx = context("supporter", number=3, messages=[(2, pass_message(3, 2.0, 2.5))])
+    decide(belief(1.0, 2.0, b=ball(-1.7, 0.0), mates=[mate(2, -2.0, 0.0, "attacker", possession=True)]), ctx, strat)
+    ctx.messages = []
+    # a second later the sender still holds the ball at rest (the coach's possession flag lost)
+    _, path, _ = decide(belief(1.5, 2.3, b=ball(-1.7, 0.0), mates=[mate(2, -2.0, 0.0, "attacker")], t=11.0), ctx, strat)
+    assert path[-2:] == ["ReceivePass", "WaitForPass"]
+    # rolling towards the receiver, slowly, away from the sender
+    _, path, _ = decide(belief(1.8, 2.4, b=ball(0.0, 1.2, 0.8, 0.5), mates=[mate(2, -2.0, 0.0, "attacker")], t=11.5), ctx, strat)
+    assert "ReceivePass" in path and strat.memory.announced_pass is not None
 
 
 def test_others_keep_off_the_pass_line():
