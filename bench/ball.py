@@ -38,6 +38,7 @@ from __future__ import annotations
 import argparse
 import math
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -125,6 +126,9 @@ def _kick_trial(rng: np.random.Generator, seed: int) -> dict[str, Any]:
     return {"truth": truth, "sightings": sightings, "events": events, "observer": (ox, oy), "robots": robots}
 
 
+_NO_CONTACT_NOISE = SimpleWorldModelParams(ball_contact_accel_noise=SimpleWorldModelParams().ball_accel_noise)
+
+
 class _WorldModelBall:
     """The simple world model's ball filter (`SimpleWorldModel`, the games' world model) behind
     the estimator interface of `_evaluate_kicks`, through its public interface: the observer at
@@ -135,11 +139,10 @@ class _WorldModelBall:
         self.model = SimpleWorldModel(params=params)
         self.ox, self.oy = trial["observer"]
         self.model.reset_pose(self.ox, self.oy, 0.0)
-        self.robots = trial["robots"]
+        self.obstacles = tuple(ObstacleObservation(rx - self.ox, ry - self.oy, 2.0 * ROBOT.radius) for rx, ry in trial["robots"])
 
     def add(self, t: float, x: float, y: float, _sigma: float) -> None:
-        obstacles = tuple(ObstacleObservation(rx - self.ox, ry - self.oy, 2.0 * ROBOT.radius) for rx, ry in self.robots)
-        obs = VisualObservation(t, (BallObservation(x - self.ox, y - self.oy),), np.zeros((0, 2)), obstacles)
+        obs = VisualObservation(t, (BallObservation(x - self.ox, y - self.oy),), np.zeros((0, 2)), self.obstacles)
         self.model.update(Odometry(t, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0, 0.0, 0.0), obs, TeamInfo())
 
     def estimate(self, t: float) -> tuple[float, float, float, float] | None:
@@ -155,11 +158,12 @@ class _WorldModelBall:
         return self.model.ball_held_back
 
 
-def _evaluate_kicks(trials: list[dict[str, Any]], params: BallParams | SimpleWorldModelParams, threshold: float) -> dict[str, Any]:
+def _evaluate_kicks(trials: list[dict[str, Any]], estimator: Callable[[dict[str, Any]], Any], threshold: float) -> dict[str, Any]:
+    """The estimator `estimator(trial)` (add, estimate, restarts, outliers) on every trial."""
     settle, early, late, restarts, outliers = [], [], [], [], []
     unsettled = n_events = 0
     for tr in trials:
-        est: Any = _WorldModelBall(tr, params) if isinstance(params, SimpleWorldModelParams) else BallEstimator(params)
+        est = estimator(tr)
         errs = []
         for (t, _, _, vx, vy), sg in zip(tr["truth"], tr["sightings"]):
             if sg is not None:
@@ -213,13 +217,12 @@ def _kick_part(args: argparse.Namespace, rng: np.random.Generator) -> dict[str, 
     return {
         "trials": args.kick_trials,
         "events_per_trial": round(float(np.mean(n_ev)), 2),
-        "with_check": _evaluate_kicks(trials, BallParams(), args.settle_threshold),
-        "without_check": _evaluate_kicks(trials, BallParams(consistency_check=False), args.settle_threshold),
-        "with_check_and_ridge_0_0005": _evaluate_kicks(trials, BallParams(ridge=0.0005), args.settle_threshold),
+        "with_check": _evaluate_kicks(trials, lambda tr: BallEstimator(BallParams()), args.settle_threshold),
+        "without_check": _evaluate_kicks(trials, lambda tr: BallEstimator(BallParams(consistency_check=False)), args.settle_threshold),
+        "with_check_and_ridge_0_0005": _evaluate_kicks(trials, lambda tr: BallEstimator(BallParams(ridge=0.0005)), args.settle_threshold),
         # the games' filter, with and without the contact noise (a ball's velocity changes at once at a robot)
-        "simple_world_model": _evaluate_kicks(trials, SimpleWorldModelParams(), args.settle_threshold),
-        "simple_world_model_no_contact_noise": _evaluate_kicks(
-            trials, SimpleWorldModelParams(ball_contact_accel_noise=SimpleWorldModelParams().ball_accel_noise), args.settle_threshold),
+        "simple_world_model": _evaluate_kicks(trials, lambda tr: _WorldModelBall(tr, SimpleWorldModelParams()), args.settle_threshold),
+        "simple_world_model_no_contact_noise": _evaluate_kicks(trials, lambda tr: _WorldModelBall(tr, _NO_CONTACT_NOISE), args.settle_threshold),
     }
 
 

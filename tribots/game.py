@@ -328,23 +328,37 @@ def run_game(cfg: TribotsConfig, a: argparse.Namespace) -> int:
     return rc
 
 
-def _play_once(cfg: TribotsConfig, run_dir: Path, a: argparse.Namespace, stopped: Any) -> tuple[dict[str, Any], str | None]:
-    """Start the game's processes in `run_dir`, print where its logs and dashboards are, play it
-    out; (the game report, the error if any)."""
+def _play_once(cfg: TribotsConfig, run_dir: Path, a: argparse.Namespace, stopped: Callable[[], bool]) -> tuple[dict[str, Any], str | None]:
+    """`tribots game`'s try of the prepared `cfg`: `play`, printing where its logs and dashboards are."""
+    return play(cfg, run_dir, stopped, a.headless, lambda game: _announce(cfg, run_dir, a.headless, game))
+
+
+def play(cfg: TribotsConfig, run_dir: Path, stopped: Callable[[], bool], headless: bool = True,
+         on_start: Callable[[Game], None] | None = None) -> tuple[dict[str, Any], str | None]:
+    """One game in `run_dir`: start its processes, `on_start(game)` once they run, play it out
+    (`stopped()` is polled: when it turns true the game is stopped early); its report and the
+    error, if any."""
     run_dir.mkdir(parents=True, exist_ok=True)
-    game = Game(cfg, run_dir, a.headless)
+    game = Game(cfg, run_dir, headless)
     sim = game.start()
+    if on_start is not None:
+        on_start(game)
+    error = game.play_out(sim, stopped)
+    return build_report(cfg, run_dir), error
+
+
+def _announce(cfg: TribotsConfig, run_dir: Path, headless: bool, game: Game) -> None:
+    """Print where the game's logs and (waited for) dashboards are."""
     g = cfg.game
     print(f"tribots game: {g.team_size} vs {g.team_size}, {g.mode}, seed {g.seed}, "
           f"{'%.0f s' % g.duration_s if g.duration_s else 'until Ctrl-C'}; logs in {run_dir}", flush=True)
-    if not a.headless:
-        coaches = [p for n, p in game.procs if n.startswith("coach")]
-        if not wait_listening([cfg.team(t).http_port for t in TEAMS], coaches):
-            log.error("the dashboards did not come up; see the coach logs in %s", run_dir)
-        for team in TEAMS:
-            t = cfg.team(team)
-            token = configured_api_token(t.api_token, team)
-            print(f"  {team:6s} dashboard: http://127.0.0.1:{t.http_port}/#token={token}   3D view: http://127.0.0.1:{t.viser_port}/"
-                  f"   API docs: http://127.0.0.1:{t.http_port}/docs", flush=True)
-    error = game.play_out(sim, stopped)
-    return build_report(cfg, run_dir), error
+    if headless:
+        return
+    coaches = [p for n, p in game.procs if n.startswith("coach")]
+    if not wait_listening([cfg.team(t).http_port for t in TEAMS], coaches):
+        log.error("the dashboards did not come up; see the coach logs in %s", run_dir)
+    for team in TEAMS:
+        t = cfg.team(team)
+        token = configured_api_token(t.api_token, team)
+        print(f"  {team:6s} dashboard: http://127.0.0.1:{t.http_port}/#token={token}   3D view: http://127.0.0.1:{t.viser_port}/"
+              f"   API docs: http://127.0.0.1:{t.http_port}/docs", flush=True)

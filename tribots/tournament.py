@@ -26,7 +26,7 @@ from typing import Any
 
 from shared.config import TribotsConfig
 from shared.geometry import TEAMS, other_team
-from tribots.game import START_TRIES, Game, build_report, play_until_started, prepare
+from tribots.game import START_TRIES, play, play_until_started, prepare
 
 BASELINE = "simple_play"  # the spine's simple way of playing
 STRATEGY = "tribots"  # the full strategy of issue 4
@@ -101,15 +101,6 @@ def game_config(base: TribotsConfig, seed: int, strategy_team: str, strategy: st
     d["teams"][strategy_team].update(behavior=strategy, strategy=dict(params or {}))
     d["teams"][other_team(strategy_team)].update(behavior=opponent, strategy={})
     return prepare(TribotsConfig.model_validate(d), http_port=0, headless=True)
-
-
-def play(cfg: TribotsConfig, run_dir: Path, stopped: Any) -> tuple[dict[str, Any], str | None]:
-    """One game as `tribots game --headless` plays it; returns its report and an error, if any.
-    `stopped()` is polled: when it turns true the game is stopped early."""
-    run_dir.mkdir(parents=True, exist_ok=True)
-    game = Game(cfg, run_dir, headless=True)
-    error = game.play_out(game.start(), stopped)
-    return build_report(cfg, run_dir), error
 
 
 def play_game(make_cfg: Callable[[], TribotsConfig], run_dir: Path, stopped: Callable[[], bool], tries: int = START_TRIES) -> tuple[dict[str, Any], str | None, Path]:
