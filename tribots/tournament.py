@@ -1,7 +1,8 @@
 """`tribots tournament`: N lock-step headless games of a strategy against an opponent (by default
 the spine's `simple_play`, "baseline"), one after another, and their figures (issue 4): goals
 for and against from the strategy's view, the mean goal difference, possession share, passes
-tried and completed, shots and set plays executed (definitions in `sim/stats.py`).
+tried and completed, shots and set plays executed (definitions in `sim/stats.py`), and the set
+pieces the referee had to start by force with a team's robots out of place (`sim/referee.py`).
 
 Game i is seeded S + i; the strategy plays blue in even games and yellow in odd ones, so that
 neither side's kick-off or start positions favour it. Each game is a `tribots game`: the
@@ -136,6 +137,12 @@ def summarize(i: int, seed: int, strategy_team: str, report: dict[str, Any], err
     out["opponent"]["shot_outcomes"] = dict(theirs.get("shot_outcomes") or {})
     out["goals"] = [goal_view(g, strategy_team) for g in (report.get("stats") or {}).get("goals", [])]
     out["shot_log"] = [shot_view(x, strategy_team) for x in (report.get("stats") or {}).get("shots", [])]
+    # set pieces the referee had to start by force with a team's robots out of place (`sim.referee`)
+    legality = report.get("legality") or {}
+    offences = legality.get("offences") or {}
+    out["set_piece_offences"] = int(offences.get(strategy_team, 0))
+    out["opponent"]["set_piece_offences"] = int(offences.get(opp, 0))
+    out["forced_starts"] = list(legality.get("forced") or [])
     out.update(
         duration_s=report.get("duration_s"),
         wall_s=report.get("wall_s"),
@@ -220,6 +227,8 @@ def totals(games: list[dict[str, Any]]) -> dict[str, Any]:
         "shots": total("shots"),
         "set_plays": total("set_plays"),
         "set_plays_executed": total("set_plays_executed"),
+        "set_piece_offences": sum(int(g.get("set_piece_offences", 0)) for g in games),
+        "opponent_set_piece_offences": sum(int(g["opponent"].get("set_piece_offences", 0)) for g in games),
         "opponent_passes_tried": sum(int(g["opponent"]["passes_tried"]) for g in games),
         "opponent_passes_completed": sum(int(g["opponent"]["passes_completed"]) for g in games),
         "opponent_shots": sum(int(g["opponent"]["shots"]) for g in games),
@@ -329,7 +338,8 @@ def run_tournament(base: TribotsConfig, a: argparse.Namespace) -> int:
         mp = tot["mean_possession"]
         mt = tot["mean_territory"]
         print(f"  possession {mp if mp is None else f'{mp:.2f}'}, territory {mt if mt is None else f'{mt:.2f}'}, passes completed {tot['passes_completed']}/{tot['passes_tried']}, "
-              f"shots {tot['shots']}, set plays executed {tot['set_plays_executed']}/{tot['set_plays']}; "
+              f"shots {tot['shots']}, set plays executed {tot['set_plays_executed']}/{tot['set_plays']}, "
+              f"set pieces started by force with robots out of place {tot['set_piece_offences']} (opponent {tot['opponent_set_piece_offences']}); "
               f"{result['wall_s']} s wall", flush=True)
         for side, origins in tot["goals_from"].items():
             print(f"  goals {side}: " + (", ".join(f"{k} {v}" for k, v in origins.items()) or "none"), flush=True)

@@ -38,10 +38,12 @@ def test_every_referee_command_reached_every_robot(report):
 
 
 def test_the_strategy_never_holds_up_a_set_piece(report):
-    r, _ = report
+    r, run = report
     lg = r["legality"]
     assert lg["set_pieces"] >= 3, lg  # the kick-offs of both halves and what the game brought
-    assert lg["offences"]["blue"] == 0, lg
+    # on failure: when, which set piece, who stood where, and whether a robot was lost then
+    lost = {n: rob["pose_error_episodes"] for n, rob in json.loads((run / "coach-blue.json").read_text())["robots"].items()}
+    assert lg["offences"]["blue"] == 0, {"forced": lg["forced"], "pose_error_episodes": lost}
 
 
 def test_the_strategy_plays_its_set_plays_in_time_and_its_robots_play(report):

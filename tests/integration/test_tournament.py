@@ -103,6 +103,14 @@ def test_figures_are_consistent(run):
     assert sum(tot["goals_from"]["against"].values()) == tot["goals_against"]
     assert sum(b["shots"] for b in tot["shots_by_distance"]["for"].values()) == tot["shots"]
     assert sum(tot["shot_outcomes"]["for"].values()) == tot["shots"]
+    # simple play against itself: the referee's forced starts, each side's, from the game reports
+    reports = run[2]["reports"]
+    for g, r in zip(games, reports):
+        assert g["set_piece_offences"] == r["legality"]["offences"][g["strategy_team"]]
+        assert g["opponent"]["set_piece_offences"] == r["legality"]["offences"][g["opponent_team"]]
+        assert g["forced_starts"] == r["legality"]["forced"]
+    assert tot["set_piece_offences"] == sum(g["set_piece_offences"] for g in games)
+    assert tot["opponent_set_piece_offences"] == sum(g["opponent"]["set_piece_offences"] for g in games)
 
 
 def test_report_file_holds_every_game_report_with_its_stats(run):
