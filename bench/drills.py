@@ -95,6 +95,12 @@ Drills (each trial seeded by (seed, drill, trial); the behaviours compared see t
   the five goals conceded in a tournament (session 25) came 6.5 s after the simple play's
   kick-off: its taker passed sideways to its supporter, who carried the ball into blue's half
   past a robot that never won it, gave it back, and the taker shot from 7 m.
+- ``keeper_wide``: balls at the post or wide of it (crossing the goal line 0.95-1.6 m from the
+  goal centre, 3-7 m/s, from 2-7 m out, within 60 degrees of the goal's axis), set up as
+  ``keeper_shot``: saved, no goal within 4 s. A keeper that stands still concedes only those that
+  go in off the post; one that goes for a ball coming steeply across the mouth where it crosses
+  the keeper's line, in front of the goal, deflects some that would have missed into the goal
+  (a tournament goal, session 27).
 - ``keeper_margin``: shots as ``keeper_shot`` (2-9 m out, 6-8.5 m/s), each with the margin by
   which the shooter's model says it passes the keeper (`skills.kicks.beats_keeper`, from where
   the keeper stands at the kick; negative: the keeper gets into the way first): shots and
@@ -146,7 +152,7 @@ TEAM_BALL_HZ = 6.0  # the coach's exchange rate
 TEAM_BALL_AGE_S = 0.15  # s: a team-mate's sighting, through the coach
 TEAM_BALL_NOISE_M = 0.05  # m per coordinate (velocity: 0.1 m/s)
 DRILLS = ("keeper_shot", "keeper_roll", "finish", "defend", "kickin_defence", "kickin_attack", "pressed", "kickoff", "corner",
-          "kickin_late", "loose", "cross", "keeper_margin", "counter", "kickoff_defence")
+          "kickin_late", "loose", "cross", "keeper_margin", "counter", "kickoff_defence", "keeper_wide")
 KICKIN_HOLD_S = 12.0  # s after START: a goal in this time came from the kick-in
 KICKIN_KEEP_S = 8.0  # s after START: the own kick-in kept if a team-mate gets the ball in this time
 PRESSED_S = 5.0  # s: the pressed captain's ball is still the team's this long after (`pressed`)
@@ -342,7 +348,7 @@ MARGIN_BANDS = ((-math.inf, -0.2), (-0.2, -0.1), (-0.1, 0.0), (0.0, math.inf))  
 
 
 def keeper_shot(behavior: str, seed: int, trial: int, kind: str) -> tuple[bool, float]:
-    """One shot at blue's keeper (`keeper_shot`, `keeper_roll`, `keeper_margin`): (saved, the
+    """One shot at blue's keeper (`keeper_shot`, `keeper_roll`, `keeper_margin`, `keeper_wide`): (saved, the
     shot's `beats_keeper` margin from where the keeper stands at the kick, as the shooter
     reckons it)."""
     rng = np.random.default_rng((seed, DRILLS.index(kind), trial))
@@ -351,6 +357,10 @@ def keeper_shot(behavior: str, seed: int, trial: int, kind: str) -> tuple[bool, 
         d, a = rng.uniform(near, 9.0), rng.uniform(-math.radians(60), math.radians(60))
         ox, oy = -_HL + d * math.cos(a), d * math.sin(a)
         aim, speed = rng.uniform(-0.85, 0.85), rng.uniform(slow, 8.5)
+    elif kind == "keeper_wide":
+        d, a = rng.uniform(2.0, 7.0), rng.uniform(-math.radians(60), math.radians(60))
+        ox, oy = -_HL + d * math.cos(a), d * math.sin(a)
+        aim, speed = rng.choice([-1.0, 1.0]) * rng.uniform(0.95, 1.6), rng.uniform(3.0, 7.0)
     else:
         ox, oy = -_HL + rng.uniform(0.3, 2.5), rng.choice([-1.0, 1.0]) * rng.uniform(2.0, 5.0)
         aim = rng.uniform(-0.85, 0.85)

@@ -33,6 +33,16 @@ def test_a_keeper_that_plays_saves_more_than_one_that_stands_still():
     assert playing > still, (playing, still)
 
 
+def test_balls_wide_of_the_post_go_in_off_the_post_or_off_a_keeper_that_goes_for_them():
+    """keeper_wide (seed 0): trial 21 goes in off the post past a keeper that stands still (the
+    strategy's saves it); trial 23 misses the goal past it, and the strategy's keeper lets it
+    pass (before session 27 it went for it at its line and deflected it in)."""
+    assert not drills.keeper_trial("stand_still_drill", 0, 21, "keeper_wide")
+    assert drills.keeper_trial("tribots", 0, 21, "keeper_wide")
+    assert drills.keeper_trial("stand_still_drill", 0, 23, "keeper_wide")
+    assert drills.keeper_trial("tribots", 0, 23, "keeper_wide")
+
+
 def test_keeper_margins_are_banded_and_a_keeper_that_stands_still_lets_the_shots_past_it_in():
     """A keeper that stands still stops no shot that passes it by a margin (it is not in the
     way), and most of those straight at it (one glanced off its side into the goal); the bands

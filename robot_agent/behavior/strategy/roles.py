@@ -80,7 +80,9 @@ class SaveShot(Position):
     heading for the goal line counts, however slowly it comes nearer in x: one rolling across
     the goal from the side near the goal line (little x velocity) goes in at the far post while
     the keeper stands at the near one. A ball already between the keeper's line and the goal
-    line is met where it crosses the line `SaveShot.LAST_LINE` in front of the goal line.
+    line is met where it crosses the line `SaveShot.LAST_LINE` in front of the goal line. A ball
+    coming at the goal line at `WIDE_CHECK_VX` or faster that crosses it more than `WIDE_MARGIN`
+    beyond a post misses the goal and is let pass (met at the keeper's line it was deflected in).
 
     commitment: the same, or a crossing was predicted within the last `HOLD_S` and the ball
     still comes nearer: the belief's velocity of a fast ball is noisy, and a save that flickered
@@ -93,6 +95,10 @@ class SaveShot(Position):
     MIN_VX = -0.05  # m/s: the ball must come nearer to the goal line
     LAST_LINE = ROBOT.radius + 0.05  # m in front of the goal line
     HOLD_S = 0.4  # s a predicted crossing is kept while the ball comes nearer
+    # m beyond a post (its radius, the ball's and the belief's error) where the ball may still
+    # cross the goal line and count as going in
+    WIDE_MARGIN = 0.35
+    WIDE_CHECK_VX = 0.8  # m/s towards the goal line at least, for a ball to be judged wide
 
     def __init__(self, name: str | None = None) -> None:
         super().__init__(name)
@@ -136,7 +142,18 @@ class SaveShot(Position):
         if v * v < 2.0 * s.params.rolling_decel * way:
             return None  # stops short of the line
         y = ball.y + ball.vy / ball.vx * dx
-        return (line_x, y) if abs(y) < FIELD.goal_width / 2.0 + 0.5 else None
+        if abs(y) >= FIELD.goal_width / 2.0 + 0.5:
+            return None
+        # a ball that misses the goal is not saved: one coming steeply across the goal mouth may
+        # cross the keeper's line in front of the goal and the goal line wide of the far post; a
+        # keeper that went for it there deflected it in (a tournament goal; 7 of 300 such balls
+        # in a drill). Only where the ball comes at the goal line fast enough for its crossing
+        # to be told: one rolling across the mouth with little x velocity may go in anywhere
+        if -ball.vx >= cls.WIDE_CHECK_VX:
+            goal_y = ball.y + ball.vy / ball.vx * (-_HL - ball.x)
+            if abs(goal_y) >= FIELD.goal_width / 2.0 + cls.WIDE_MARGIN:
+                return None
+        return (line_x, y)
 
     def applies(self, s: PlaySituation) -> bool:
         return self._crossing(s) is not None

@@ -353,6 +353,20 @@ def test_goalkeeper_meets_a_ball_already_inside_its_line_on_the_last_line():
     assert towards(bel, cmd, -8.7, 1.0)
 
 
+def test_goalkeeper_lets_a_ball_coming_steeply_across_the_mouth_wide_of_the_far_post_pass():
+    """A ball from the right coming across the goal mouth that crosses the keeper's line in
+    front of the goal (y = +0.88) but the goal line wide of the far post (y = +1.6): no save (a
+    keeper that went for it there deflected such balls in, in a tournament game and in the
+    keeper_wide drill); the same ball a little flatter goes in (y = +0.7) and is saved."""
+    wide = belief(-8.4, 0.0, b=ball(-6.0, -2.0, -2.0, 2.4))
+    _, path, _ = decide(wide, context("goalkeeper", number=1))
+    assert path[-1] != "SaveShot"
+    inside = belief(-8.4, 0.0, b=ball(-6.0, -2.0, -2.0, 1.8))
+    cmd, path, _ = decide(inside, context("goalkeeper", number=1))
+    assert path[-1] == "SaveShot"
+    assert cmd.vy > 0.0
+
+
 def test_a_field_player_behind_a_ball_rolling_into_the_own_goal_leaves_it_to_the_keeper():
     """A traced game: a slow kick-in from the halfway line rolls into the own goal; the attacker
     chasing it from up the field would catch it up in front of the goal and push it in. It runs
