@@ -352,15 +352,14 @@ def keeper_shot(behavior: str, seed: int, trial: int, kind: str) -> tuple[bool, 
     shot's `beats_keeper` margin from where the keeper stands at the kick, as the shooter
     reckons it)."""
     rng = np.random.default_rng((seed, DRILLS.index(kind), trial))
-    if kind in ("keeper_shot", "keeper_margin"):
-        near, slow = (3.0, 5.0) if kind == "keeper_shot" else (2.0, 6.0)
-        d, a = rng.uniform(near, 9.0), rng.uniform(-math.radians(60), math.radians(60))
+    if kind in ("keeper_shot", "keeper_margin", "keeper_wide"):
+        near, far = {"keeper_shot": (3.0, 9.0), "keeper_margin": (2.0, 9.0), "keeper_wide": (2.0, 7.0)}[kind]
+        d, a = rng.uniform(near, far), rng.uniform(-math.radians(60), math.radians(60))
         ox, oy = -_HL + d * math.cos(a), d * math.sin(a)
-        aim, speed = rng.uniform(-0.85, 0.85), rng.uniform(slow, 8.5)
-    elif kind == "keeper_wide":
-        d, a = rng.uniform(2.0, 7.0), rng.uniform(-math.radians(60), math.radians(60))
-        ox, oy = -_HL + d * math.cos(a), d * math.sin(a)
-        aim, speed = rng.choice([-1.0, 1.0]) * rng.uniform(0.95, 1.6), rng.uniform(3.0, 7.0)
+        if kind == "keeper_wide":  # at the post or wide of it
+            aim, speed = rng.choice([-1.0, 1.0]) * rng.uniform(0.95, 1.6), rng.uniform(3.0, 7.0)
+        else:
+            aim, speed = rng.uniform(-0.85, 0.85), rng.uniform(5.0 if kind == "keeper_shot" else 6.0, 8.5)
     else:
         ox, oy = -_HL + rng.uniform(0.3, 2.5), rng.choice([-1.0, 1.0]) * rng.uniform(2.0, 5.0)
         aim = rng.uniform(-0.85, 0.85)

@@ -149,10 +149,8 @@ class SaveShot(Position):
         # keeper that went for it there deflected it in (a tournament goal; 7 of 300 such balls
         # in a drill). Only where the ball comes at the goal line fast enough for its crossing
         # to be told: one rolling across the mouth with little x velocity may go in anywhere
-        if -ball.vx >= cls.WIDE_CHECK_VX:
-            goal_y = ball.y + ball.vy / ball.vx * (-_HL - ball.x)
-            if abs(goal_y) >= FIELD.goal_width / 2.0 + cls.WIDE_MARGIN:
-                return None
+        if -ball.vx >= cls.WIDE_CHECK_VX and abs(s.own_goal_line_y) >= FIELD.goal_width / 2.0 + cls.WIDE_MARGIN:  # type: ignore[arg-type]
+            return None
         return (line_x, y)
 
     def applies(self, s: PlaySituation) -> bool:

@@ -242,6 +242,17 @@ class PlaySituation(Situation):
         return abs(rx * ball.vy - ry * ball.vx) / sp < 0.9
 
     @cached_property
+    def own_goal_line_y(self) -> float | None:
+        """Where the believed ball's line crosses the own goal line (y), if the ball is known and
+        comes nearer to it; None otherwise."""
+        if not self.ball_known:
+            return None
+        ball = self.belief.ball
+        if ball.vx > -0.05:
+            return None
+        return ball.y + ball.vy / ball.vx * (-_HL - ball.x)
+
+    @cached_property
     def ball_into_own_goal(self) -> bool:
         """The ball rolls into the own goal mouth (its line within `BALL_INTO_GOAL_MARGIN` of the
         posts), slowing down on the carpet (`rolling_decel`) and still reaching the goal line."""
@@ -253,10 +264,9 @@ class PlaySituation(Situation):
         v = self.ball_speed
         if v < 0.25:
             return False
-        dx = -_HL - ball.x
-        if v * v < 2.0 * self.params.rolling_decel * dx * v / ball.vx:
+        if v * v < 2.0 * self.params.rolling_decel * (-_HL - ball.x) * v / ball.vx:
             return False  # stops short of the line
-        return abs(ball.y + ball.vy / ball.vx * dx) < FIELD.goal_width / 2.0 + BALL_INTO_GOAL_MARGIN
+        return abs(self.own_goal_line_y) < FIELD.goal_width / 2.0 + BALL_INTO_GOAL_MARGIN  # type: ignore[arg-type]
 
     @cached_property
     def first_at_ball(self) -> bool:
