@@ -55,6 +55,9 @@ DEEP_SET_PIECE_X = -4.0  # m (team frame): an own free kick or kick-in short of 
 PASS_STOPPED_SPEED = 0.3  # m/s
 PASS_AWAY_FROM_SENDER = 1.0  # m ... and this far from the sender's reported place
 PASS_MIN_AGE = 0.3  # s since the announcement (the sender's place is relayed with some delay)
+# a team-mate's report older than this claims its own obstacle farther than `teammate_radius`
+# (`PlaySituation.opponents`): by this much a second more, up to the most
+MATE_CLAIM_AGE, MATE_CLAIM_SPEED, MATE_CLAIM_MAX = 0.2, 1.0, 1.2
 
 
 def rule_ball_spot(set_piece: str | None, own: bool, last: Point) -> Point:
@@ -162,13 +165,34 @@ class PlaySituation(Situation):
 
     @cached_property
     def opponents(self) -> list[tuple[float, float, float]]:  # type: ignore[override]
+        """Believed obstacles that are not team-mates: none within `teammate_radius` of a
+        team-mate's reported place (carried on to now, `predict_teammates`), and none that a
+        team-mate with an old report claims: its nearest obstacle within a radius that grows
+        with the report's age (`MATE_CLAIM_SPEED` from `MATE_CLAIM_AGE` on, at most
+        `MATE_CLAIM_MAX`), if it has none within `teammate_radius`. In games the coach's news
+        of a team-mate is 0.33 s old in the median and 0.9 s in the 90th percentile (session 28,
+        a traced game), and a team-mate turning or braking meanwhile is 0.5-1 m from the place
+        predicted: its own obstacle was taken for an opponent beside it, that marked it and
+        blocked the lines to it."""
+        obs = self.belief.obstacles
         lim = self.teammate_radius**2
-        mates = [(m.x, m.y) for m in self.mates]
-        return [
-            (o.x, o.y, o.radius)
-            for o in self.belief.obstacles
-            if all((o.x - mx) ** 2 + (o.y - my) ** 2 > lim for mx, my in mates)
-        ]
+        mates = self.mates
+        keep = [all((o.x - m.x) ** 2 + (o.y - m.y) ** 2 > lim for m in mates) for o in obs]
+        for m in mates:
+            r = min(self.teammate_radius + MATE_CLAIM_SPEED * max(m.age - MATE_CLAIM_AGE, 0.0), MATE_CLAIM_MAX)
+            if r <= self.teammate_radius:
+                continue
+            best, bd = -1, r * r
+            for i, o in enumerate(obs):
+                d2 = (o.x - m.x) ** 2 + (o.y - m.y) ** 2
+                if d2 <= lim:
+                    best = -1
+                    break  # it has its obstacle
+                if keep[i] and d2 < bd:
+                    best, bd = i, d2
+            if best >= 0:
+                keep[best] = False
+        return [(o.x, o.y, o.radius) for o, k in zip(obs, keep) if k]
 
     @cached_property
     def mates(self) -> list[TeammateInfo]:

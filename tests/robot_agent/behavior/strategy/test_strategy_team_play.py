@@ -46,6 +46,26 @@ def test_a_pass_not_played_is_called_off():
     assert ctx.outbox == [("all", PASS_OFF)]
 
 
+def test_a_mate_reported_late_is_not_marked_by_its_own_obstacle():
+    """Team-mate 3's report is 0.8 s old (a coach's news in games is 0.33 s old in the median,
+    0.9 s in the 90th percentile): it has moved on, and the obstacle the captain sees is 0.8 m
+    from the place reported. That obstacle is the team-mate, not an opponent marking it: the
+    pass is announced. The same obstacle beside a fresh report is an opponent that marks it."""
+    from dataclasses import replace
+
+    from robot_agent.interfaces import ObstacleBelief
+
+    for age, passes in ((0.8, True), (0.1, False)):
+        m = replace(mate(3, 2.0, 2.5, "supporter"), age=age)
+        bel = holding(-2.0, 0.0, 0.0, obstacles=[(-0.6, 0.0)])
+        bel = replace(bel, obstacles=bel.obstacles + (ObstacleBelief(2.7, 2.9, 0.0, 0.0, 0.25),), teammates=(m,))
+        ctx = context("attacker", number=2, strategy={"pass_readiness": 0.8})
+        _, path, strat = decide(bel, ctx)
+        opponents = strat.last_situation.opponents
+        assert ((2.7, 2.9, 0.25) in opponents) is not passes
+        assert (path[-2:] == ["PlayPass", "AnnouncePass"]) is passes, (age, path)
+
+
 def test_pass_readiness_zero_never_passes():
     bel, ctx = _captain_with_a_mate_ahead(readiness=0.0)
     _, path, _ = decide(bel, ctx)
