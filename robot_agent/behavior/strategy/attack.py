@@ -86,9 +86,15 @@ FOLLOW_GAIN = 0.7
 # aggressiveness, a little less. (The drill's keeper knows the ball's true velocity from its
 # team-mates at once; in games it knows of a ball kicked from beyond its own sight only once it
 # sees it, which `beats_keeper` counts since session 25: `ShootParams.keeper_sight`.)
-SHOT_TIME_MARGIN = -0.1
+# In games the shots the drill said were worth it were not: at -0.1 (-0.15 at full
+# aggressiveness) the team shot 24 times from 6-9 m and 9 times from farther in ten games and
+# scored once, the keeper stopping 18 of them (`tribots tournament --games 10 --seed 61
+# --strategy-params formation=offensive`, session 28); from closer than 6 m 9 of 20 went in.
+# Now a shot must pass the keeper by 0.1 s (pressed 0.05): a well placed keeper is no longer shot
+# at from beyond 5 m, and the captain dribbles on.
+SHOT_TIME_MARGIN = 0.1
 PRESSURE_TIME_MARGIN = 0.05
-AGGRESSIVE_TIME_MARGIN = 0.05
+AGGRESSIVE_TIME_MARGIN = 0.0
 # close in, the keeper tracks the ball on its line: it is in the way after this reaction already,
 # so a scramble shot must pass it by what it covers in the rest of the ball's flight
 CLOSE_KEEPER = ShootParams(keeper_reaction=0.15)

@@ -84,7 +84,7 @@ __all__ = [
 ]
 
 _HL, _HW = FIELD.half_length, FIELD.half_width
-_SHOOT = ShootParams(max_distance=10.0, min_margin=-0.15)  # as `attack.shot_ok` at full aggressiveness
+_SHOOT = ShootParams(max_distance=10.0, min_margin=0.1)  # as `attack.shot_ok` at full aggressiveness
 _SCRAMBLE = ShootParams(max_distance=10.0, min_margin=-0.8)
 
 

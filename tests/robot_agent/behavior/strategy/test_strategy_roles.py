@@ -474,8 +474,9 @@ def test_from_6_m_a_shot_the_keeper_reaches_is_not_taken():
 
 
 def test_from_beyond_3_m_a_shot_through_a_defender_is_not_taken():
-    assert _shot_ok(_shooter(5.0, 0.6))
-    assert not _shot_ok(_shooter(5.0, 0.6, obstacles=[(FIELD.half_length - 2.5, 0.3)]))
+    keeper = (FIELD.half_length - 0.5, -0.5)  # at the other post: the shot beats it
+    assert _shot_ok(_shooter(5.0, 0.6, obstacles=[keeper]))
+    assert not _shot_ok(_shooter(5.0, 0.6, obstacles=[keeper, (FIELD.half_length - 2.5, 0.3)]))
 
 
 def test_a_far_shot_needs_a_crossing_farther_inside_the_post():
