@@ -57,7 +57,7 @@ from robot_agent.behavior.skills import (
     choose_goal_aim,
     turn_with_ball_command,
 )
-from robot_agent.behavior.skills.kicks import ChipShot, ChipShotParams, KickPlan, plan_chip_shot, plan_pass
+from robot_agent.behavior.skills.kicks import ChipShot, ChipShotParams, KickPlan, beats_keeper, line_blockers, opponent_keeper, plan_chip_shot, plan_pass
 from robot_agent.behavior.skills.situation import Point, wrap
 from robot_agent.behavior.strategy.common import HARD_X, Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
 from robot_agent.behavior.strategy.situation import PlaySituation
@@ -158,23 +158,61 @@ def _chip_near(s: PlaySituation) -> bool:
     return s.pose_known and s.ball_in_mouth and s.goal_distance < CHIP_REACH
 
 
+KEEP_AIM_MARGIN = 0.1  # s: the aim chosen is kept while a shot at it beats the keeper by this less
+
+
 class ShootAtGoal(Shoot):
     """A shot at the goal's free corner (the `Shoot` skill) from within `shoot_distance` (farther
     the more aggressive the team), scrambling closer than `scramble_distance`, or pressed closer
     than `pressed_shot_distance` (an aim the keeper may just reach is still taken: better a shot
-    than the ball lost). The plan is made once a cycle."""
+    than the ball lost). The plan is made once a cycle.
+
+    The aim chosen as it gains control is kept while the line to it stays clear and a shot at it
+    still passes the keeper by `KEEP_AIM_MARGIN` less than it had to: turning with the ball to a
+    corner takes half a second and more, in which the margin of the moment wavers about the
+    threshold as the robot, the ball and the keeper move. Without the memory, in a traced game
+    (session 28) 9 turns to the open corner and 21 of 25 turns to shoot ended without the shot:
+    they lost the aim for a cycle before the heading was on it, or turned towards the other
+    corner and back."""
 
     def __init__(self, name: str | None = None) -> None:
         super().__init__(_SHOOT, name)
         self._memo: tuple[PlaySituation | None, KickPlan | None] = (None, None)
+        self.kept: Point | None = None  # the aim, while active
 
     def plan(self, s: PlaySituation) -> KickPlan | None:  # type: ignore[override]
         if self._memo[0] is s:
             return self._memo[1]
-        a = self._aim(s) if s.ball_in_mouth and s.goal_distance <= self._reach(s) else None
+        a = None
+        if s.ball_in_mouth and s.goal_distance <= self._reach(s):
+            p = self._aim_params(s)
+            if p is not None:
+                a = self._kept_aim(s, p) if self.kept is not None else None
+                if a is None:
+                    a = choose_goal_aim(s, p)
         plan = KickPlan("flat", s.team.kick_speed, a[0]) if a is not None else None
         self._memo = (s, plan)
         return plan
+
+    def _kept_aim(self, s: PlaySituation, p: ShootParams) -> tuple | None:
+        """The kept aim with its margin, if the line to it is clear and the margin at least
+        `p.min_margin` less `KEEP_AIM_MARGIN`."""
+        aim = self.kept
+        assert aim is not None
+        start = s.mouth
+        keeper = opponent_keeper(s, p)
+        others = [o for o in s.obstacles if (o[0] - keeper[0]) ** 2 + (o[1] - keeper[1]) ** 2 > 0.09]
+        if line_blockers(s, start, aim, obstacles=others):
+            return None
+        m = beats_keeper(start, aim, p.kick_speed, keeper, p)
+        return (aim, m) if m >= p.min_margin - KEEP_AIM_MARGIN else None
+
+    def gain_control(self, s: PlaySituation) -> None:
+        plan = self.plan(s)
+        self.kept = plan.aim if plan is not None else None
+
+    def lose_control(self, s: PlaySituation) -> None:
+        self.kept = None
 
     @staticmethod
     def _reach(s: PlaySituation) -> float:
@@ -182,11 +220,11 @@ class ShootAtGoal(Shoot):
         p = s.params
         return p.shoot_distance + (p.aggressive_shoot_distance - p.shoot_distance) * s.team.aggressiveness
 
-    def _aim(self, s: PlaySituation) -> tuple | None:
-        """The aim of the shot (`choose_goal_aim`), with the ball in the mouth within reach."""
+    def _aim_params(self, s: PlaySituation) -> ShootParams | None:
+        """How the aim is chosen (`choose_goal_aim`), with the ball in the mouth within reach."""
         p = s.params
         close = s.goal_distance < p.scramble_distance or (s.pressed and s.goal_distance < p.pressed_shot_distance)
-        return choose_goal_aim(s, _SCRAMBLE if close else self.params)
+        return _SCRAMBLE if close else self.params
 
     def output(self, s: PlaySituation) -> DriveCommand:
         cmd = super().output(s)
@@ -200,10 +238,11 @@ class ShootAtOpenCorner(ShootAtGoal):
     """A free corner of the goal from farther out: an aim the keeper cannot reach in time
     (`beats_keeper` by `_OPEN_CORNER.min_margin`) on a clear line, within the team's shot reach:
     turn with the ball and shoot at once rather than dribble on (the simple play shoots as soon
-    as it can; every metre dribbled lets the defenders close the corner)."""
+    as it can; every metre dribbled lets the defenders close the corner). The aim is kept as
+    `ShootAtGoal` keeps it."""
 
-    def _aim(self, s: PlaySituation) -> tuple | None:
-        return choose_goal_aim(s, _OPEN_CORNER) if s.mouth[0] < _HL - 0.5 else None
+    def _aim_params(self, s: PlaySituation) -> ShootParams | None:
+        return _OPEN_CORNER if s.mouth[0] < _HL - 0.5 else None
 
 
 OPPONENT_SPEED = 2.0  # m/s an opponent makes on average going for a passed ball ...

@@ -473,6 +473,38 @@ def test_from_6_m_a_shot_the_keeper_reaches_is_not_taken():
     assert _shot_ok(_shooter(6.0, 0.6, obstacles=[keeper_at(SHOT_TIME_MARGIN + 0.05)]))
 
 
+def test_the_open_corner_chosen_is_kept_while_turning_to_it():
+    """6.5 m out on the goal's axis facing the centre, the keeper a little to the left: the right
+    corner is open (the keeper reaches it 0.08 s after the ball), and the captain turns with the
+    ball to it. A cycle later the keeper has stepped towards it and a shot there passes it by 0.0 s
+    only, less than a fresh choice asks (`_OPEN_CORNER`: 0.05): the turn goes on to the same
+    corner (`KEEP_AIM_MARGIN`); a captain that had not chosen it does not start it."""
+    from robot_agent.behavior.skills.kicks import beats_keeper
+    from robot_agent.behavior.strategy.ball_play import _OPEN_CORNER, KEEP_AIM_MARGIN
+
+    hl, md = FIELD.half_length, ROBOT.mouth_distance
+    start, aim = (hl - 6.5, 0.0), (hl, -0.7)
+
+    def keeper_at(margin):
+        lo, hi = -0.2, 0.9
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if beats_keeper(start, aim, 7.0, (hl - 0.6, mid), _OPEN_CORNER) < margin else (lo, mid)
+        return (hl - 0.6, hi)
+
+    assert _OPEN_CORNER.min_margin - KEEP_AIM_MARGIN < 0.0 < _OPEN_CORNER.min_margin
+    x = hl - 6.5 - md
+    strat = TribotsStrategy("blue", 2, debug=True)
+    ctx = context("attacker")
+    cmd, path, _ = decide(holding(x, 0.0, 0.0, obstacles=[keeper_at(0.08)]), ctx, strat)
+    assert path[-1] == "ShootAtOpenCorner" and cmd.omega < 0.0 and cmd.kick == "none"
+    later = holding(x, 0.0, -0.03, obstacles=[keeper_at(0.0)], t=10.1)
+    cmd, path, _ = decide(later, ctx, strat)
+    assert path[-1] == "ShootAtOpenCorner" and cmd.omega < 0.0
+    _, path, _ = decide(later, ctx)
+    assert path[-1] != "ShootAtOpenCorner"
+
+
 def test_from_beyond_3_m_a_shot_through_a_defender_is_not_taken():
     keeper = (FIELD.half_length - 0.5, -0.5)  # at the other post: the shot beats it
     assert _shot_ok(_shooter(5.0, 0.6, obstacles=[keeper]))
