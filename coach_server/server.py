@@ -66,7 +66,7 @@ from shared.process import on_stop_signal
 from shared.geometry import team_sign, to_team_frame
 from shared.impairment import ImpairmentConfig
 from shared.link_quality import quiet_limit_s, state_rate_hz
-from shared.strategy import StrategyParameters
+from shared.strategy import StrategyParameters, starting_parameters
 from shared.messages import (
     BallMsg,
     BehaviorActivityMsg,
@@ -279,7 +279,8 @@ class CoachServer:
             self.link.add_peer(n, None, cfg.link_impairment(team, n, "down"))
         self.robots: dict[int, RobotRecord] = {n: RobotRecord(n) for n in self.numbers}
         self.link_control = LinkControl(self)
-        self.strategy = StrategyControl(self, StrategyParameters.model_validate(self.tc.strategy), source="configuration")
+        behavior = self.tc.behavior or cfg.robot.behavior
+        self.strategy = StrategyControl(self, starting_parameters(behavior, self.tc.strategy), source="configuration")
         self.referee_by_hand_log: list[dict[str, Any]] = []
         plugged = []
         for name in cfg.coach.message_filters:

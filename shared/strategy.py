@@ -48,6 +48,21 @@ class StrategyParameters(BaseModel):
         return self.model_dump()
 
 
+# The team strategy parameters a behaviour plays best with: a team whose robots play it starts
+# with these, under the ones its configuration sets (`starting_parameters`). The Tribots strategy
+# plays the offensive formation: against the simple play, whose defenders never attack the ball,
+# two supporters and one defender kept the ball in the opponent half (territory 0.58) and
+# conceded 3 goals in 10 games (`tribots tournament --games 10 --seed 61`, session 28); the
+# balanced formation conceded 10-12 in seeds 51-60 (session 27).
+BEHAVIOR_STRATEGY: dict[str, dict[str, Any]] = {"tribots": {"formation": "offensive"}}
+
+
+def starting_parameters(behavior: str | None, configured: dict[str, Any]) -> StrategyParameters:
+    """The parameters a team starts with: its behaviour's (`BEHAVIOR_STRATEGY`), then the
+    defaults, under those its configuration names (validated: raises pydantic.ValidationError)."""
+    return StrategyParameters.model_validate({**BEHAVIOR_STRATEGY.get(behavior or "", {}), **configured})
+
+
 class _Update(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
 

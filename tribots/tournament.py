@@ -27,6 +27,7 @@ from typing import Any
 
 from shared.config import TribotsConfig
 from shared.geometry import TEAMS, other_team
+from shared.strategy import starting_parameters
 from tribots.game import START_TRIES, play, play_until_started, prepare
 
 BASELINE = "simple_play"  # the spine's simple way of playing
@@ -315,6 +316,8 @@ def run_tournament(base: TribotsConfig, a: argparse.Namespace) -> int:
     result = {
         "strategy": strategy,
         "strategy_params": params,
+        # what the strategy's team starts with: its behaviour's own parameters under those given
+        "team_strategy": starting_parameters(strategy, params).model_dump(),
         "opponent": opponent,
         "games_requested": a.games,
         "seed": a.seed,

@@ -11,8 +11,16 @@ from shared.messages import RobotStateMsg, dump, parse
 from shared.transport import Message
 
 
-def coach(team_size=5):
+def config():
+    """A configuration whose teams play the simple play: a behaviour without parameters of its
+    own (`shared.strategy.BEHAVIOR_STRATEGY`), so that a coach starts with the defaults."""
     d = TribotsConfig().model_dump()
+    d["robot"]["behavior"] = "simple_play"
+    return d
+
+
+def coach(team_size=5):
+    d = config()
     d["game"]["team_size"] = team_size
     return CoachServer(TribotsConfig.model_validate(d), "blue", use_sim=False, dashboard=False)
 
@@ -93,7 +101,7 @@ def test_changes_need_the_teams_bearer_token_reads_do_not(monkeypatch):
 
     monkeypatch.delenv("TRIBOTS_API_TOKEN", raising=False)
     monkeypatch.delenv("TRIBOTS_API_TOKEN_BLUE", raising=False)
-    d = TribotsConfig().model_dump()
+    d = config()
     d["teams"]["blue"]["api_token"] = "s3cret-token"
     c = CoachServer(TribotsConfig.model_validate(d), "blue", use_sim=False, dashboard=False)
     assert (c.api_token, c.api_token_generated) == ("s3cret-token", False)
@@ -194,7 +202,7 @@ def test_a_team_starts_with_the_strategy_of_its_configuration():
     import pytest
     from pydantic import ValidationError
 
-    d = TribotsConfig().model_dump()
+    d = config()
     d["game"]["team_size"] = 5
     d["teams"]["blue"]["strategy"] = {"formation": "offensive", "pass_readiness": 0.3}
     c = CoachServer(TribotsConfig.model_validate(d), "blue", use_sim=False, dashboard=False)
@@ -213,3 +221,20 @@ def test_a_team_starts_with_the_strategy_of_its_configuration():
         d["teams"]["blue"]["strategy"] = bad
         with pytest.raises(ValidationError, match=field):
             TribotsConfig.model_validate(d)
+
+
+def test_a_team_of_the_tribots_strategy_starts_with_its_formation():
+    """The Tribots strategy plays the offensive formation (`BEHAVIOR_STRATEGY`): its team's coach
+    starts with it (version 1, from the configuration, pushed like a change) unless the team's
+    configuration names another; a team of the simple play keeps the defaults."""
+    d = TribotsConfig().model_dump()  # robot.behavior "tribots"
+    d["teams"]["yellow"]["behavior"] = "simple_play"
+    cfg = TribotsConfig.model_validate(d)
+    b = CoachServer(cfg, "blue", use_sim=False, dashboard=False)
+    assert b.strategy.version == 1 and b.strategy.params.formation == "offensive" and b.roles.formation_style == "offensive"
+    assert b.strategy.changes[0].source == "configuration" and b.strategy.changes[0].changes == {"formation": ["balanced", "offensive"]}
+    y = CoachServer(cfg, "yellow", use_sim=False, dashboard=False)
+    assert y.strategy.version == 0 and y.roles.formation_style == "balanced"
+    d["teams"]["blue"]["strategy"] = {"formation": "balanced"}
+    b = CoachServer(TribotsConfig.model_validate(d), "blue", use_sim=False, dashboard=False)
+    assert b.strategy.version == 0 and b.roles.formation_style == "balanced"

@@ -47,7 +47,9 @@ def test_strategy_panel_live(live) -> None:
     errors: list[str] = []
     pg.on("pageerror", lambda exc: errors.append(str(exc)))
     pg.goto(team.url)
-    pg.wait_for_function("window.tribots && window.tribots.strategy.version === 0", timeout=15_000)
+    # the team plays the Tribots strategy, which starts with its own formation (v1, from the configuration)
+    pg.wait_for_function("window.tribots && window.tribots.strategy.version === 1", timeout=15_000)
+    assert "formation balanced \u2192 offensive" in pg.locator("#st-status").inner_text()
     slider = pg.locator("#st-pass_readiness")
     assert float(slider.input_value()) == 0.5
     box = slider.bounding_box()
@@ -55,21 +57,21 @@ def test_strategy_panel_live(live) -> None:
     slider.click(position={"x": box["width"] * 0.9, "y": box["height"] / 2})
     want = float(slider.input_value())
     assert want > 0.8
-    pg.wait_for_function("window.tribots.strategy.version === 1", timeout=10_000)
-    pg.select_option("#st-formation", "defensive")
     pg.wait_for_function("window.tribots.strategy.version === 2", timeout=10_000)
-    assert "formation balanced" in pg.locator("#st-status").inner_text()
+    pg.select_option("#st-formation", "defensive")
+    pg.wait_for_function("window.tribots.strategy.version === 3", timeout=10_000)
+    assert "formation offensive \u2192 defensive" in pg.locator("#st-status").inner_text()
     view = team.coach.strategy.view()
     assert view["parameters"]["pass_readiness"] == pytest.approx(want) and view["parameters"]["formation"] == "defensive"
-    assert [c["source"].split()[0] for c in view["changes"]] == ["dashboard", "dashboard"]
+    assert [c["source"].split()[0] for c in view["changes"]] == ["configuration", "dashboard", "dashboard"]
     deadline = time.monotonic() + 10
-    while time.monotonic() < deadline and not all(r.strategy_version == 2 for r in team.robots):
+    while time.monotonic() < deadline and not all(r.strategy_version == 3 for r in team.robots):
         time.sleep(0.1)
     assert [r.strategy["pass_readiness"] for r in team.robots] == [pytest.approx(want)] * 3
-    assert all(r.strategy_version == 2 for r in team.robots)
+    assert all(r.strategy_version == 3 for r in team.robots)
     # an out-of-range value from elsewhere is refused whole, and the page says why
     r = httpx.put(team.url + "api/strategy", json={"aggressiveness": 3.0, "kick_speed": 5.0})
-    assert r.status_code == 422 and team.coach.strategy.version == 2
+    assert r.status_code == 422 and team.coach.strategy.version == 3
     pg.screenshot(path="/tmp/me/strategy.png", full_page=True)
     assert errors == []
 
