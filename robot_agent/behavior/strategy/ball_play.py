@@ -40,6 +40,7 @@ ball to behind it, facing the goal aim; the goalkeeper and the pressing supporte
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from robot_agent.behavior.framework import SequenceArbitrator, Stage
 from robot_agent.behavior.skills import (
@@ -57,7 +58,7 @@ from robot_agent.behavior.skills import (
     choose_goal_aim,
     turn_with_ball_command,
 )
-from robot_agent.behavior.skills.kicks import ChipShot, ChipShotParams, KickPlan, beats_keeper, line_blockers, opponent_keeper, plan_chip_shot, plan_pass
+from robot_agent.behavior.skills.kicks import ChipShot, ChipShotParams, KickPlan, plan_chip_shot, plan_pass
 from robot_agent.behavior.skills.situation import Point, wrap
 from robot_agent.behavior.strategy.common import HARD_X, Play, clear_direction, clear_kick, dosed_kick, free_direction, kick_command
 from robot_agent.behavior.strategy.situation import PlaySituation
@@ -195,17 +196,10 @@ class ShootAtGoal(Shoot):
         return plan
 
     def _kept_aim(self, s: PlaySituation, p: ShootParams) -> tuple | None:
-        """The kept aim with its margin, if the line to it is clear and the margin at least
-        `p.min_margin` less `KEEP_AIM_MARGIN`."""
-        aim = self.kept
-        assert aim is not None
-        start = s.mouth
-        keeper = opponent_keeper(s, p)
-        others = [o for o in s.obstacles if (o[0] - keeper[0]) ** 2 + (o[1] - keeper[1]) ** 2 > 0.09]
-        if line_blockers(s, start, aim, obstacles=others):
-            return None
-        m = beats_keeper(start, aim, p.kick_speed, keeper, p)
-        return (aim, m) if m >= p.min_margin - KEEP_AIM_MARGIN else None
+        """The kept aim with its margin, as `choose_goal_aim` judges it alone, asking
+        `KEEP_AIM_MARGIN` less."""
+        assert self.kept is not None
+        return choose_goal_aim(s, replace(p, aims=(self.kept[1],), min_margin=p.min_margin - KEEP_AIM_MARGIN))
 
     def gain_control(self, s: PlaySituation) -> None:
         plan = self.plan(s)
